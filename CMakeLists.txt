@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.25)
+project(qlod VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+option(QLOD_WERROR "Treat warnings as errors (CI)" OFF)
+option(QLOD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(QLOD_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(QLOD_BUILD_BENCH "Build the benchmarks in bench/" ON)
+
+find_package(draco REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(FastFloat REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+add_library(qlod_warnings INTERFACE)
+target_compile_options(qlod_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter $<$<BOOL:${QLOD_WERROR}>:-Werror>)
+if(QLOD_SANITIZE)
+  target_compile_options(qlod_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(qlod_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+# The library: the store and the algorithms (src/), readers and writers (formats/).
+add_library(qlod
+  src/column.cpp
+  src/store.cpp
+)
+target_include_directories(qlod PUBLIC src formats)
+target_link_libraries(qlod
+  PUBLIC Eigen3::Eigen spdlog::spdlog TBB::tbb
+  PRIVATE qlod_warnings draco::draco FastFloat::fast_float nlohmann_json::nlohmann_json)
+target_include_directories(qlod PRIVATE /usr/include/stb)
+add_library(qlod::qlod ALIAS qlod)
+
+# The command line.
+add_executable(qlod_cli
+  tools/main.cpp
+  tools/cmd_stats.cpp
+  tools/cmd_demo.cpp
+)
+set_target_properties(qlod_cli PROPERTIES OUTPUT_NAME qlod)
+target_compile_definitions(qlod_cli PRIVATE QLOD_VERSION="${PROJECT_VERSION}")
+target_link_libraries(qlod_cli PRIVATE qlod qlod_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+if(QLOD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(QLOD_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

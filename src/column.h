@@ -1,0 +1,144 @@
+// SPDX-License-Identifier: MIT
+// Column<T>: one fixed-width array of plain data, backed either by anonymous memory or by a
+// memory-mapped file, so that the same store runs in core and out of core (STYLE.md rule 4).
+//
+// Method: the bytes live in one mmap. Anonymous columns grow with mremap; file columns grow with
+// ftruncate + mremap. A file column starts with a 4096-byte versioned header (magic, version,
+// element size, count, a tag naming the column); the elements follow, page-aligned, so a column
+// reopened after a crash or by a later phase is checked before it is trusted. Capacity grows
+// geometrically, so push_back is amortised O(1). New elements are zero-filled (fresh pages).
+#pragma once
+
+#include <cassert>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <type_traits>
+#include <utility>
+
+#include "status.h"
+
+namespace qlod {
+
+constexpr uint32_t kInvalid = ~0u;
+
+// The untyped part: one mapping, its backing and its header.
+class ColumnBuffer {
+public:
+    static constexpr uint32_t kVersion = 1;
+    static constexpr size_t kHeaderBytes = 4096;
+
+    ColumnBuffer() = default;
+    ~ColumnBuffer();
+    ColumnBuffer(ColumnBuffer&& o) noexcept { swap(o); }
+    ColumnBuffer& operator=(ColumnBuffer&& o) noexcept {
+        if (this != &o) { release(); swap(o); }
+        return *this;
+    }
+    ColumnBuffer(const ColumnBuffer&) = delete;
+    ColumnBuffer& operator=(const ColumnBuffer&) = delete;
+
+    // Creates a file-backed buffer at path (truncating it) holding count zeroed elements.
+    Status create_file(const std::string& path, size_t elem_size, size_t count, const char* tag);
+    // Reopens a file written by create_file; checks magic, version, element size and length.
+    Status open_file(const std::string& path, size_t elem_size, const char* tag);
+    // Grows (or shrinks) to count elements; new ones are zero. Returns false when out of memory/disk.
+    bool resize(size_t count);
+    bool reserve(size_t count);
+    // Writes the header's count and msyncs a file-backed buffer.
+    Status sync();
+    // Unmaps; a file-backed buffer keeps its file (remove it yourself if it was scratch).
+    void release();
+
+    void* data() const { return data_; }
+    size_t size() const { return count_; }
+    size_t capacity() const { return capacity_; }
+    size_t elem_size() const { return elem_size_; }
+    bool file_backed() const { return fd_ >= 0; }
+    const std::string& path() const { return path_; }
+    // Bytes mapped (header included): what the column costs in memory or on disk.
+    size_t mapped_bytes() const { return mapped_; }
+
+    void set_elem_size(size_t s) { assert(mapped_ == 0 || s == elem_size_); elem_size_ = s; }
+
+private:
+    void swap(ColumnBuffer& o) noexcept {
+        std::swap(base_, o.base_); std::swap(data_, o.data_); std::swap(count_, o.count_);
+        std::swap(capacity_, o.capacity_); std::swap(elem_size_, o.elem_size_);
+        std::swap(mapped_, o.mapped_); std::swap(fd_, o.fd_); std::swap(path_, o.path_);
+    }
+    bool remap(size_t capacity);
+    void write_header();
+
+    char* base_ = nullptr;   // start of the mapping (the header for files)
+    void* data_ = nullptr;   // first element
+    size_t count_ = 0;
+    size_t capacity_ = 0;
+    size_t elem_size_ = 1;
+    size_t mapped_ = 0;
+    int fd_ = -1;
+    std::string path_;
+};
+
+template <class T>
+class Column {
+    static_assert(std::is_trivially_copyable_v<T>, "columns hold plain data only");
+
+public:
+    Column() { buf_.set_elem_size(sizeof(T)); }
+    explicit Column(size_t n) : Column() { resize(n); }
+    Column(size_t n, const T& value) : Column() { assign(n, value); }
+
+    Status create_file(const std::string& path, size_t count, const char* tag) {
+        return buf_.create_file(path, sizeof(T), count, tag);
+    }
+    Status open_file(const std::string& path, const char* tag) { return buf_.open_file(path, sizeof(T), tag); }
+    Status sync() { return buf_.sync(); }
+    void release() { buf_.release(); }
+
+    T* data() { return static_cast<T*>(buf_.data()); }
+    const T* data() const { return static_cast<const T*>(buf_.data()); }
+    size_t size() const { return buf_.size(); }
+    bool empty() const { return buf_.size() == 0; }
+    size_t capacity() const { return buf_.capacity(); }
+    bool file_backed() const { return buf_.file_backed(); }
+    size_t mapped_bytes() const { return buf_.mapped_bytes(); }
+
+    T& operator[](size_t i) { assert(i < size()); return data()[i]; }
+    const T& operator[](size_t i) const { assert(i < size()); return data()[i]; }
+    T* begin() { return data(); }
+    T* end() { return data() + size(); }
+    const T* begin() const { return data(); }
+    const T* end() const { return data() + size(); }
+    T& back() { assert(!empty()); return data()[size() - 1]; }
+
+    // Aborts with a clear message when memory or disk runs out; use try_resize to handle it.
+    void resize(size_t n) { check(buf_.resize(n)); }
+    bool try_resize(size_t n) { return buf_.resize(n); }
+    void reserve(size_t n) { check(buf_.reserve(n)); }
+    void clear() { buf_.resize(0); }
+    void assign(size_t n, const T& value) {
+        resize(n);
+        for (size_t i = 0; i < n; ++i) data()[i] = value;
+    }
+    void push_back(const T& value) {
+        size_t n = size();
+        if (n == capacity()) reserve(n < 16 ? 16 : n + n / 2);
+        check(buf_.resize(n + 1));
+        data()[n] = value;
+    }
+
+private:
+    static void check(bool ok);
+    ColumnBuffer buf_;
+};
+
+[[noreturn]] void column_out_of_memory();
+
+template <class T>
+void Column<T>::check(bool ok) {
+    if (!ok) column_out_of_memory();
+}
+
+}  // namespace qlod

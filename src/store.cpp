@@ -1,0 +1,152 @@
+// SPDX-License-Identifier: MIT
+// QuadStore housekeeping: backing, element creation, tombstones, vertex links and compaction.
+// See store.h for the layout and the orbit convention.
+#include "store.h"
+
+#include <cassert>
+
+namespace qlod {
+
+namespace {
+
+template <class T>
+Status make_column(Column<T>& c, const StoreBacking& b, const char* name) {
+    if (b.dir.empty()) {
+        c = Column<T>();
+        return Status::ok();
+    }
+    return c.create_file(b.dir + "/" + name + ".col", 0, name);
+}
+
+// Keeps the entries of c whose map entry is valid, at their new index.
+template <class T>
+void squeeze(Column<T>& c, const std::vector<uint32_t>& map, size_t per_element) {
+    if (c.empty()) return;
+    size_t kept = 0;
+    for (size_t i = 0; i < map.size(); ++i) {
+        if (map[i] == kInvalid) continue;
+        for (size_t k = 0; k < per_element; ++k) c[map[i] * per_element + k] = c[i * per_element + k];
+        kept = map[i] + 1;
+    }
+    c.resize(kept * per_element);
+}
+
+}  // namespace
+
+Status QuadStore::init(const StoreBacking& b) {
+    Status s;
+    if (!(s = make_column(he_vert, b, "he_vert"))) return s;
+    if (!(s = make_column(he_twin, b, "he_twin"))) return s;
+    if (!(s = make_column(he_flags, b, "he_flags"))) return s;
+    if (!(s = make_column(v_pos, b, "v_pos"))) return s;
+    if (!(s = make_column(v_out, b, "v_out"))) return s;
+    if (!(s = make_column(v_flags, b, "v_flags"))) return s;
+    if (!(s = make_column(v_quadric, b, "v_quadric"))) return s;
+    if (!(s = make_column(he_uv, b, "he_uv"))) return s;
+    if (!(s = make_column(uv, b, "uv"))) return s;
+    if (!(s = make_column(he_nrm, b, "he_nrm"))) return s;
+    if (!(s = make_column(nrm, b, "nrm"))) return s;
+    if (!(s = make_column(f_material, b, "f_material"))) return s;
+    materials.clear();
+    material_library.clear();
+    live_faces = live_vertices = 0;
+    return Status::ok();
+}
+
+uint32_t QuadStore::add_vertex(Vec3f p) {
+    uint32_t v = num_vertices();
+    v_pos.push_back(p);
+    v_out.push_back(kInvalid);
+    v_flags.push_back(0);
+    ++live_vertices;
+    return v;
+}
+
+uint32_t QuadStore::add_quad(uint32_t a, uint32_t b, uint32_t c, uint32_t d) {
+    uint32_t f = num_faces();
+    for (uint32_t v : {a, b, c, d}) {
+        he_vert.push_back(v);
+        he_twin.push_back(kInvalid);
+    }
+    ++live_faces;
+    return f;
+}
+
+void QuadStore::kill_face(uint32_t f) {
+    assert(!face_dead(f));
+    for (uint32_t k = 0; k < 4; ++k) {
+        he_vert[4 * f + k] = kInvalid;
+        he_twin[4 * f + k] = kInvalid;
+    }
+    --live_faces;
+}
+
+void QuadStore::kill_vertex(uint32_t v) {
+    assert(!vertex_dead(v));
+    v_flags[v] = kVDead;
+    v_out[v] = kInvalid;
+    --live_vertices;
+}
+
+void QuadStore::rebuild_vertex_links() {
+    const uint32_t nv = num_vertices();
+    for (uint32_t v = 0; v < nv; ++v) {
+        if (vertex_dead(v)) continue;
+        v_out[v] = kInvalid;
+        v_flags[v] &= uint8_t(~kVBoundary);
+    }
+    const uint32_t nh = num_halfedges();
+    for (uint32_t h = 0; h < nh; ++h) {
+        uint32_t v = he_vert[h];
+        if (v == kInvalid) continue;
+        if (he_twin[h] == kInvalid) {
+            v_out[v] = h;  // the boundary outgoing half-edge wins
+            v_flags[v] |= kVBoundary;
+        } else if (v_out[v] == kInvalid) {
+            v_out[v] = h;
+        }
+    }
+}
+
+CompactMap QuadStore::compact() {
+    CompactMap m;
+    const uint32_t nf = num_faces(), nv = num_vertices();
+    m.face.assign(nf, kInvalid);
+    m.vertex.assign(nv, kInvalid);
+    uint32_t next_f = 0, next_v = 0;
+    for (uint32_t f = 0; f < nf; ++f)
+        if (!face_dead(f)) m.face[f] = next_f++;
+    for (uint32_t v = 0; v < nv; ++v)
+        if (!vertex_dead(v)) m.vertex[v] = next_v++;
+
+    auto map_he = [&](uint32_t h) { return h == kInvalid ? kInvalid : 4 * m.face[h >> 2] + (h & 3); };
+    for (uint32_t h = 0; h < 4 * nf; ++h) {
+        if (m.face[h >> 2] == kInvalid) continue;
+        he_vert[h] = m.vertex[he_vert[h]];
+        he_twin[h] = map_he(he_twin[h]);
+    }
+    for (uint32_t v = 0; v < nv; ++v)
+        if (m.vertex[v] != kInvalid) v_out[v] = map_he(v_out[v]);
+
+    squeeze(he_vert, m.face, 4);
+    squeeze(he_twin, m.face, 4);
+    squeeze(he_flags, m.face, 4);
+    squeeze(he_uv, m.face, 4);
+    squeeze(he_nrm, m.face, 4);
+    squeeze(f_material, m.face, 1);
+    squeeze(v_pos, m.vertex, 1);
+    squeeze(v_out, m.vertex, 1);
+    squeeze(v_flags, m.vertex, 1);
+    squeeze(v_quadric, m.vertex, 1);
+    live_faces = next_f;
+    live_vertices = next_v;
+    return m;
+}
+
+size_t QuadStore::bytes() const {
+    return he_vert.mapped_bytes() + he_twin.mapped_bytes() + he_flags.mapped_bytes() + v_pos.mapped_bytes() +
+           v_out.mapped_bytes() + v_flags.mapped_bytes() + v_quadric.mapped_bytes() + he_uv.mapped_bytes() +
+           uv.mapped_bytes() + he_nrm.mapped_bytes() + nrm.mapped_bytes() + f_material.mapped_bytes();
+}
+
+}  // namespace qlod

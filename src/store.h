@@ -1,0 +1,137 @@
+// SPDX-License-Identifier: MIT
+// QuadStore: the compact quad half-edge store every algorithm works on.
+//
+// Method: implicit half-edges (halfedge.h): the quad index buffer he_vert is the half-edge-to-vertex
+// column and only he_twin is added. Per vertex: position, one outgoing half-edge, flags, and optional
+// columns for a quadric and attributes. Deleting marks tombstones (he_vert[4f] = kInvalid, kVDead);
+// compact() between phases squeezes them out and returns the old-to-new permutations so that any
+// column kept outside the store can follow. Every column is a Column<T>, in anonymous memory or in
+// mapped files under one directory (StoreBacking), so the same code runs in core and out of core.
+//
+// Orbit convention: the outgoing half-edges of v, counter-clockwise, are h, twin(prev(h)), ...
+// For a boundary vertex v_out[v] is the outgoing half-edge whose twin is kInvalid, so the
+// counter-clockwise walk from it ends at the outgoing half-edge h with twin(prev(h)) == kInvalid.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "column.h"
+#include "halfedge.h"
+#include "status.h"
+#include "vec.h"
+
+namespace qlod {
+
+enum VertexFlag : uint8_t {
+    kVDead = 1,      // tombstone: removed by a collapse or by cleaning
+    kVBoundary = 2,  // lies on an open boundary
+    kVFeature = 4,   // lies on a feature curve
+    kVCorner = 8,    // feature corner (feature valence other than 2): never moves
+    kVLocked = 16,   // must not move or merge (block borders out of core, user locks)
+};
+
+enum HalfEdgeFlag : uint8_t {
+    kHFeature = 1,   // the edge is a feature edge (set on both half-edges of a twin pair)
+    kHSeam = 2,      // UV seam: the two sides carry different UVs
+    kHMaterial = 4,  // material boundary
+};
+
+// Plane quadric of Garland and Heckbert: error(p) = p^T A p + 2 b^T p + c, A symmetric.
+// Float is enough because quadrics are built on positions normalised to the unit box.
+struct Quadric {
+    float a00, a01, a02, a11, a12, a22;
+    float b0, b1, b2;
+    float c;
+};
+
+// Where the columns live: anonymous memory (dir empty) or mapped files in dir.
+struct StoreBacking {
+    std::string dir;  // empty: anonymous memory; else a scratch directory for the column files
+};
+
+// Old-to-new index maps returned by compact(); kInvalid for removed elements.
+struct CompactMap {
+    std::vector<uint32_t> face;
+    std::vector<uint32_t> vertex;
+};
+
+struct QuadStore {
+    // Half-edges, 4 per quad.
+    Column<uint32_t> he_vert;  // tail vertex of h; he_vert[4f] == kInvalid marks a dead quad
+    Column<uint32_t> he_twin;  // opposite half-edge in the neighbouring quad; kInvalid on a boundary
+    Column<uint8_t> he_flags;  // HalfEdgeFlag bits; empty when no edge is flagged
+    // Vertices.
+    Column<Vec3f> v_pos;       // position
+    Column<uint32_t> v_out;    // one outgoing half-edge (the boundary one on a boundary); kInvalid if dead
+    Column<uint8_t> v_flags;   // VertexFlag bits
+    Column<Quadric> v_quadric; // empty until an algorithm accumulates quadrics
+    // Optional attributes, per corner (one entry per half-edge, at the corner of its tail vertex).
+    Column<uint32_t> he_uv;    // empty, or index into uv (kInvalid: none)
+    Column<Vec2f> uv;
+    Column<uint32_t> he_nrm;   // empty, or index into nrm (kInvalid: none)
+    Column<Vec3f> nrm;
+    Column<uint16_t> f_material;      // empty, or material index per quad
+    std::vector<std::string> materials;
+    std::string material_library;
+
+    uint32_t live_faces = 0;     // quads that are not tombstones
+    uint32_t live_vertices = 0;  // vertices that are not tombstones
+
+    // Creates empty columns on the given backing (files named <dir>/<column>.col).
+    Status init(const StoreBacking& backing = {});
+
+    uint32_t num_faces() const { return uint32_t(he_vert.size() / 4); }  // tombstones included
+    uint32_t num_vertices() const { return uint32_t(v_pos.size()); }     // tombstones included
+    uint32_t num_halfedges() const { return uint32_t(he_vert.size()); }
+
+    bool face_dead(uint32_t f) const { return he_vert[4 * f] == kInvalid; }
+    bool vertex_dead(uint32_t v) const { return (v_flags[v] & kVDead) != 0; }
+    uint32_t vert(uint32_t h) const { return he_vert[h]; }
+    uint32_t twin(uint32_t h) const { return he_twin[h]; }
+    uint32_t head(uint32_t h) const { return he_vert[he_next(h)]; }
+    bool is_boundary_he(uint32_t h) const { return he_twin[h] == kInvalid; }
+    bool is_boundary_vertex(uint32_t v) const { return (v_flags[v] & kVBoundary) != 0; }
+
+    // Next outgoing half-edge of the same vertex, counter-clockwise; kInvalid past a boundary.
+    uint32_t rotate_ccw(uint32_t h) const {
+        uint32_t t = he_twin[he_prev(h)];
+        return t;
+    }
+
+    // Calls f(h) for every outgoing half-edge of v, counter-clockwise from v_out[v].
+    template <class F>
+    void for_each_outgoing(uint32_t v, F&& f) const {
+        const uint32_t start = v_out[v];
+        if (start == kInvalid) return;
+        uint32_t h = start;
+        do {
+            f(h);
+            h = rotate_ccw(h);
+        } while (h != kInvalid && h != start);
+    }
+
+    // Number of edges at v: outgoing half-edges, plus one on a boundary.
+    uint32_t valence(uint32_t v) const {
+        uint32_t n = 0;
+        for_each_outgoing(v, [&](uint32_t) { ++n; });
+        return n + (is_boundary_vertex(v) ? 1u : 0u);
+    }
+
+    uint32_t add_vertex(Vec3f p);
+    uint32_t add_quad(uint32_t a, uint32_t b, uint32_t c, uint32_t d);  // twins left kInvalid
+    void kill_face(uint32_t f);    // tombstone; twins of its neighbours are not touched
+    void kill_vertex(uint32_t v);  // tombstone
+
+    // Recomputes v_out and the kVBoundary flag of every live vertex from he_vert and he_twin.
+    void rebuild_vertex_links();
+
+    // Removes tombstones, renumbers faces and vertices (order kept) and returns the maps.
+    CompactMap compact();
+
+    // Bytes held by all columns (mapped size, headers included).
+    size_t bytes() const;
+};
+
+}  // namespace qlod

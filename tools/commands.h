@@ -1,0 +1,23 @@
+// SPDX-License-Identifier: MIT
+// The qlod subcommands. Each lives in its own file (tools/cmd_<name>.cpp) and registers itself on the
+// CLI11 app: it adds its subcommand, its options, and sets `run` to the function that does the work
+// and returns the process exit code (0, or the ErrorKind of a Status, see status.h).
+#pragma once
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+#include "status.h"
+
+namespace qlod::cli {
+
+using Runner = std::function<int()>;
+
+// Prints one error line (through spdlog, to stderr) and returns the exit code for its class.
+int fail(const Status& s);
+
+void add_stats_command(CLI::App& app, Runner& run);
+void add_demo_command(CLI::App& app, Runner& run);
+
+}  // namespace qlod::cli

@@ -33,6 +33,8 @@ endif()
 add_library(qlod
   src/column.cpp
   src/store.cpp
+  src/build_store.cpp
+  src/validate.cpp
 )
 target_include_directories(qlod PUBLIC src formats)
 target_link_libraries(qlod

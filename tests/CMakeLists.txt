@@ -4,6 +4,7 @@ include(Catch)
 add_executable(qlod_tests
   main.cpp
   test_column.cpp
+  test_store.cpp
 )
 target_link_libraries(qlod_tests PRIVATE qlod qlod_warnings Catch2::Catch2 nlohmann_json::nlohmann_json)
 target_compile_definitions(qlod_tests PRIVATE

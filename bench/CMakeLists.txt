@@ -1,1 +1,3 @@
-# Benchmarks: built with the project, run by hand or by bench/run.sh; never part of ctest.
+# Benchmarks: built with the project, run by hand or by the bench/*.sh scripts; never part of ctest.
+add_executable(qlod_bench_store bench_store.cpp)
+target_link_libraries(qlod_bench_store PRIVATE qlod)

@@ -33,8 +33,14 @@ endif()
 add_library(qlod
   src/column.cpp
   src/store.cpp
+  src/metrics.cpp
+  src/hausdorff.cpp
+  src/stats_json.cpp
   src/build_store.cpp
   src/validate.cpp
+  src/catmull_clark.cpp
+  src/demo_model.cpp
+  formats/gltf.cpp
 )
 target_include_directories(qlod PUBLIC src formats)
 target_link_libraries(qlod

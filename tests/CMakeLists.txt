@@ -5,6 +5,7 @@ add_executable(qlod_tests
   main.cpp
   test_column.cpp
   test_store.cpp
+  test_catmull_clark.cpp
 )
 target_link_libraries(qlod_tests PRIVATE qlod qlod_warnings Catch2::Catch2 nlohmann_json::nlohmann_json)
 target_compile_definitions(qlod_tests PRIVATE

@@ -3,7 +3,11 @@
 // legal (and if not, why: a Reject reason that is counted), apply it, and report what it touched so
 // the driver re-queues only that. The operators live one per file: polychord_collapse.cpp,
 // quad_collapse.cpp, doublet_collapse.cpp; the link condition they share in link_condition.cpp.
-// No allocation per candidate: every variable-size result goes into an OpScratch reused by the caller.
+// No allocation per candidate: every variable-size result goes into an OpScratch reused by the caller
+// (vectors keep their capacity, marks are stamps, so nothing is cleared per candidate).
+//
+// Invariants every apply_* keeps (tests assert them after every single operation): validate()
+// passes, the mesh is quad-only, V - E + F and the number of boundary loops do not change.
 #pragma once
 
 #include <cstdint>
@@ -17,34 +21,54 @@ namespace qlod {
 // Why a collapse was refused. Counted per reason in the statistics.
 enum class Reject : uint8_t {
     none = 0,
-    link_condition,  // would change the topology (genus, boundary loops, pinch two sheets)
-    normal_flip,     // a surviving quad would fold over
-    non_manifold,    // would create a non-manifold edge or vertex, or a degenerate quad
+    link_condition,  // would change the topology (genus, boundary loops, pinch two sheets), or join two
+                     // vertices by a second edge, or fold a quad onto itself (the link condition)
+    normal_flip,     // a surviving quad would fold over or get a non-convex corner (it had none before)
+    non_manifold,    // would leave an edge or a vertex without quads, or two quads glued on all 4 edges
     boundary,        // would merge boundary vertices illegally or destroy a boundary loop
-    feature,         // would break a feature curve (features issue)
-    locked,          // touches a locked vertex (block borders, user locks)
-    too_long,        // poly-chord longer than the settings allow
+    feature,         // would break a feature curve (merges two feature curves, moves a kVCorner)
+    locked,          // touches a kVLocked vertex (block borders, user locks)
+    too_long,        // poly-chord longer than the settings allow (trace_polychord's max_quads)
     stale,           // the candidate no longer exists (its quad or chord was changed)
+    not_doublet,     // doublet collapse asked for a vertex that is not an interior valence-2 vertex
     count
 };
 const char* reject_name(Reject r);
 
 // A traced poly-chord: the quads it crosses and the vertex groups its collapse merges.
-// For crossed edge i (dual edge of the chord), both endpoints end up in one group; groups with more
-// than two vertices arise where the chord runs alongside or across itself (paper Fig. 3).
+// Crossed edges: a closed chord of k quad visits crosses k edges, edges[i] being the half-edge through
+// which it enters quads[i] (so opp(edges[i]) is twin of edges[i+1]); an open chord crosses k + 1 edges,
+// edges[0] and edges[k] = opp(edges[k-1]) being boundary half-edges. The endpoints of every crossed edge
+// end up in one group (union-find); groups with more than two vertices arise where the chord runs
+// alongside itself or across itself (paper Fig. 3). A quad crossed twice (through both pairs of
+// opposite edges) is a self-intersection: it appears twice in `quads` and all four corners join one group.
 struct PolyChord {
-    uint32_t start_he = kInvalid;     // a half-edge crossed by the chord (its quad is in the chord)
+    uint32_t start_he = kInvalid;     // the half-edge the trace started from
     bool closed = false;              // a loop (no boundary met)
-    bool self_intersecting = false;   // some quad is crossed twice (through both pairs of opposite edges)
+    bool self_intersecting = false;   // some quad is crossed twice
+    uint32_t self_intersections = 0;  // number of quads crossed twice
+    uint32_t cycle_rank = 0;          // independent cycles in the graph of crossed edges; the collapse keeps
+                                      // V - E + F only when this equals self_intersections
     std::vector<uint32_t> quads;      // quads crossed, in order (a self-intersecting quad appears twice)
-    std::vector<uint32_t> edges;      // crossed half-edges, one per dual edge, in order
-    std::vector<uint32_t> group_vert; // vertices of all groups, group by group
+    std::vector<uint32_t> edges;      // crossed half-edges (see above)
+    std::vector<uint32_t> group_vert; // vertices of all groups, group by group, groups in order of first
+                                      // appearance along the chord, vertices in order of appearance
     std::vector<uint32_t> group_start;// group g is group_vert[group_start[g] .. group_start[g+1])
+    // Per group, for the paper's E_v and E_d (Sec. 3.2):
+    std::vector<uint32_t> group_valence_after;  // valence of the merged vertex (edges at it after the collapse)
+    std::vector<float> group_edge_length;       // summed length of the crossed edges inside the group
+    std::vector<uint8_t> group_boundary;        // 1 when the merged vertex lies on a boundary
+    float max_edge_length = 0;                  // longest crossed edge of the chord
+
     uint32_t num_groups() const { return group_start.empty() ? 0 : uint32_t(group_start.size() - 1); }
+    uint32_t num_distinct_quads() const { return uint32_t(quads.size()) - self_intersections; }
+    uint32_t group_size(uint32_t g) const { return group_start[g + 1] - group_start[g]; }
+    const uint32_t* group(uint32_t g) const { return group_vert.data() + group_start[g]; }
 };
 
 // What an applied operation changed: surviving vertices whose neighbourhood changed (their quads need
-// new costs), and the chords whose poly-chords changed (re-trace lazily).
+// new costs), and the surviving quads whose shape or vertices changed (the poly-chords through them
+// are stale: re-trace lazily).
 struct Touched {
     std::vector<uint32_t> vertices;
     std::vector<uint32_t> quads;     // surviving quads whose shape or vertices changed
@@ -53,11 +77,30 @@ struct Touched {
     void clear() { vertices.clear(); quads.clear(); removed_quads = removed_vertices = 0; }
 };
 
-// Reusable buffers for checks (visited marks by stamp, link sets as sorted small vectors).
+// Reusable buffers for the operators. Marks are stamps: an entry is in the current set when it equals
+// the set's stamp, so starting a new set is O(1). Owned by one thread; the operators size it themselves.
 struct OpScratch {
-    std::vector<uint32_t> mark;  // per vertex or per face stamp; sized on first use
+    std::vector<uint32_t> v_mark, v_val;  // per vertex: membership stamp and a value (e.g. group index)
+    std::vector<uint32_t> v_mark2;        // per vertex: a second set (neighbours during a fan walk)
+    std::vector<uint32_t> f_mark, f_val;  // per quad: membership stamp and a value (e.g. visit count)
+    std::vector<uint32_t> f_mark2;        // per quad: a second set
     uint32_t stamp = 0;
-    std::vector<uint32_t> a, b, c;
+    std::vector<uint32_t> a, b, c, d;     // temporaries (contents undefined between calls)
+    std::vector<float> fa;
+
+    // Grows the per-element arrays to the store's sizes (never shrinks; O(1) when big enough).
+    void fit(const QuadStore& s);
+    // A stamp no entry carries yet; on wrap-around every mark is reset.
+    uint32_t new_stamp();
 };
+
+// Sets v_out[v] and the kVBoundary flag of v from its current orbit, given any live half-edge leaving
+// v (walks clockwise to the boundary half-edge, if any). O(valence).
+void relink_vertex(QuadStore& s, uint32_t v, uint32_t any_outgoing);
+
+// The geometric part of every check: would the quad with corners p (before) and q (after) fold over
+// (its diagonal normal turns by more than 90 degrees, or collapses to zero) or get a corner that is
+// non-convex (corner normal against the quad normal) when none of its corners was before?
+bool quad_folds(const Vec3f p[4], const Vec3f q[4]);
 
 }  // namespace qlod

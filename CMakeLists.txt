@@ -33,6 +33,9 @@ endif()
 add_library(qlod
   src/column.cpp
   src/store.cpp
+  src/indexed_heap.cpp
+  src/quadric.cpp
+  src/priority.cpp
   src/metrics.cpp
   src/hausdorff.cpp
   src/stats_json.cpp

@@ -1,0 +1,120 @@
+// SPDX-License-Identifier: MIT
+// IndexedHeap: sift-up/sift-down with a hole (one write per level), Floyd's O(n) heapify.
+#include "indexed_heap.h"
+
+#include <cassert>
+
+namespace qlod {
+
+void IndexedHeap::reset(uint32_t id_count) {
+    heap_.clear();
+    pos_.assign(id_count, kInvalid);
+}
+
+void IndexedHeap::grow_ids(uint32_t id_count) {
+    uint32_t old = uint32_t(pos_.size());
+    if (id_count <= old) return;
+    pos_.resize(id_count);
+    for (uint32_t i = old; i < id_count; ++i) pos_[i] = kInvalid;
+}
+
+void IndexedHeap::sift_up(uint32_t i) {
+    const Entry e = heap_[i];
+    while (i > 0) {
+        uint32_t parent = (i - 1) >> 1;
+        if (!less(e, heap_[parent])) break;
+        place(i, heap_[parent]);
+        i = parent;
+    }
+    place(i, e);
+}
+
+void IndexedHeap::sift_down(uint32_t i) {
+    const uint32_t n = size();
+    const Entry e = heap_[i];
+    for (;;) {
+        uint32_t c = 2 * i + 1;
+        if (c >= n) break;
+        if (c + 1 < n && less(heap_[c + 1], heap_[c])) ++c;
+        if (!less(heap_[c], e)) break;
+        place(i, heap_[c]);
+        i = c;
+    }
+    place(i, e);
+}
+
+IndexedHeap::Entry IndexedHeap::pop() {
+    assert(!empty());
+    const Entry top = heap_[0];
+    pos_[top.id] = kInvalid;
+    const uint32_t last = size() - 1;
+    if (last > 0) {
+        heap_[0] = heap_[last];
+        heap_.resize(last);
+        sift_down(0);
+    } else {
+        heap_.resize(0);
+    }
+    return top;
+}
+
+void IndexedHeap::push_or_update(uint32_t id, float key) {
+    assert(id < pos_.size());
+    uint32_t i = pos_[id];
+    if (i == kInvalid) {
+        i = size();
+        heap_.push_back({key, id});
+        pos_[id] = i;
+        sift_up(i);
+        return;
+    }
+    const float old = heap_[i].key;
+    heap_[i].key = key;
+    if (key < old) sift_up(i);
+    else if (key > old) sift_down(i);
+}
+
+void IndexedHeap::remove(uint32_t id) {
+    const uint32_t i = pos_[id];
+    if (i == kInvalid) return;
+    pos_[id] = kInvalid;
+    const uint32_t last = size() - 1;
+    if (i == last) {
+        heap_.resize(last);
+        return;
+    }
+    const Entry moved = heap_[last];
+    heap_.resize(last);
+    place(i, moved);
+    if (i > 0 && less(moved, heap_[(i - 1) >> 1])) sift_up(i);
+    else sift_down(i);
+}
+
+void IndexedHeap::append_unordered(uint32_t id, float key) {
+    assert(pos_[id] == kInvalid);
+    pos_[id] = size();
+    heap_.push_back({key, id});
+}
+
+void IndexedHeap::build() {
+    const uint32_t n = size();
+    for (uint32_t i = n / 2; i-- > 0;) sift_down(i);
+}
+
+bool IndexedHeap::check() const {
+    const uint32_t n = size();
+    for (uint32_t i = 0; i < n; ++i) {
+        const Entry& e = heap_[i];
+        if (e.id >= pos_.size() || pos_[e.id] != i) return false;
+        if (i > 0 && less(e, heap_[(i - 1) >> 1])) return false;
+    }
+    uint32_t queued = 0;
+    for (uint32_t id = 0; id < pos_.size(); ++id) {
+        if (pos_[id] == kInvalid) continue;
+        if (pos_[id] >= n || heap_[pos_[id]].id != id) return false;
+        ++queued;
+    }
+    return queued == n;
+}
+
+}  // namespace qlod

@@ -1,0 +1,189 @@
+// SPDX-License-Identifier: MIT
+// Quad quadrics: four centroid triangles per quad, area-weighted planes per vertex, boundary planes,
+// and the truncated-eigen minimiser. See quadric.h for the method.
+#include "quadric.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Dense>
+
+namespace qlod {
+
+QuadricFrame compute_quadric_frame(const QuadStore& store) {
+    QuadricFrame fr;
+    Vec3d lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    bool any = false;
+    const uint32_t nv = store.num_vertices();
+    for (uint32_t v = 0; v < nv; ++v) {
+        if (store.vertex_dead(v)) continue;
+        const Vec3d p = to_d(store.v_pos[v]);
+        lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+        hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+        any = true;
+    }
+    if (!any) return fr;
+    fr.centre = (lo + hi) * 0.5;
+    const double diag = norm(hi - lo);
+    fr.scale = diag > 0 ? diag : 1.0;
+    fr.inv_scale = 1.0 / fr.scale;
+    return fr;
+}
+
+QuadricD to_double(const Quadric& q) {
+    return {q.a00, q.a01, q.a02, q.a11, q.a12, q.a22, q.b0, q.b1, q.b2, q.c};
+}
+
+Quadric to_float(const QuadricD& q) {
+    return {float(q.a00), float(q.a01), float(q.a02), float(q.a11), float(q.a12), float(q.a22),
+            float(q.b0),  float(q.b1),  float(q.b2),  float(q.c)};
+}
+
+void add(QuadricD& s, const QuadricD& q) {
+    s.a00 += q.a00; s.a01 += q.a01; s.a02 += q.a02; s.a11 += q.a11; s.a12 += q.a12; s.a22 += q.a22;
+    s.b0 += q.b0; s.b1 += q.b1; s.b2 += q.b2; s.c += q.c;
+}
+
+void add(QuadricD& s, const Quadric& q) {
+    s.a00 += q.a00; s.a01 += q.a01; s.a02 += q.a02; s.a11 += q.a11; s.a12 += q.a12; s.a22 += q.a22;
+    s.b0 += q.b0; s.b1 += q.b1; s.b2 += q.b2; s.c += q.c;
+}
+
+void add(Quadric& s, const Quadric& q) {
+    s.a00 += q.a00; s.a01 += q.a01; s.a02 += q.a02; s.a11 += q.a11; s.a12 += q.a12; s.a22 += q.a22;
+    s.b0 += q.b0; s.b1 += q.b1; s.b2 += q.b2; s.c += q.c;
+}
+
+QuadricD plane_quadric(Vec3d n, double d, double w) {
+    QuadricD q;
+    q.a00 = w * n.x * n.x; q.a01 = w * n.x * n.y; q.a02 = w * n.x * n.z;
+    q.a11 = w * n.y * n.y; q.a12 = w * n.y * n.z; q.a22 = w * n.z * n.z;
+    q.b0 = w * d * n.x; q.b1 = w * d * n.y; q.b2 = w * d * n.z;
+    q.c = w * d * d;
+    return q;
+}
+
+double evaluate(const QuadricD& q, Vec3d p) {
+    const double ax = q.a00 * p.x + q.a01 * p.y + q.a02 * p.z;
+    const double ay = q.a01 * p.x + q.a11 * p.y + q.a12 * p.z;
+    const double az = q.a02 * p.x + q.a12 * p.y + q.a22 * p.z;
+    return p.x * ax + p.y * ay + p.z * az + 2 * (q.b0 * p.x + q.b1 * p.y + q.b2 * p.z) + q.c;
+}
+
+double weight(const QuadricD& q) { return q.a00 + q.a11 + q.a22; }
+
+namespace {
+
+void add_to(Quadric& dst, const QuadricD& q) {
+    dst.a00 += float(q.a00); dst.a01 += float(q.a01); dst.a02 += float(q.a02);
+    dst.a11 += float(q.a11); dst.a12 += float(q.a12); dst.a22 += float(q.a22);
+    dst.b0 += float(q.b0); dst.b1 += float(q.b1); dst.b2 += float(q.b2);
+    dst.c += float(q.c);
+}
+
+}  // namespace
+
+void compute_vertex_quadrics(QuadStore& store, const QuadricFrame& frame, const QuadricSettings& settings) {
+    const uint32_t nv = store.num_vertices();
+    store.v_quadric.resize(nv);
+    const Quadric zero{0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+    for (uint32_t v = 0; v < nv; ++v) store.v_quadric[v] = zero;
+
+    const uint32_t nf = store.num_faces();
+    for (uint32_t f = 0; f < nf; ++f) {
+        if (store.face_dead(f)) continue;
+        uint32_t vi[4];
+        Vec3d p[4];
+        for (uint32_t k = 0; k < 4; ++k) {
+            vi[k] = store.he_vert[4 * f + k];
+            p[k] = frame.to_local(store.v_pos[vi[k]]);
+        }
+        const Vec3d m = (p[0] + p[1] + p[2] + p[3]) * 0.25;
+        Vec3d face_n{0, 0, 0};
+        for (uint32_t k = 0; k < 4; ++k) {
+            const uint32_t k1 = (k + 1) & 3;
+            const Vec3d n2 = cross(p[k1] - p[k], m - p[k]);  // twice the area along the normal
+            face_n += n2;
+            const double len = norm(n2);
+            if (len <= 0) continue;
+            const Vec3d n = n2 * (1.0 / len);
+            const QuadricD q = plane_quadric(n, -dot(n, p[k]), 0.5 * len);
+            add_to(store.v_quadric[vi[k]], q);
+            add_to(store.v_quadric[vi[k1]], q);
+        }
+        if (settings.boundary_weight <= 0) continue;
+        for (uint32_t k = 0; k < 4; ++k) {
+            if (store.he_twin[4 * f + k] != kInvalid) continue;
+            const uint32_t k1 = (k + 1) & 3;
+            const Vec3d e = p[k1] - p[k];
+            const Vec3d n = normalized(cross(e, face_n));
+            if (dot(n, n) == 0) continue;
+            const QuadricD q = plane_quadric(n, -dot(n, p[k]), settings.boundary_weight * dot(e, e));
+            add_to(store.v_quadric[vi[k]], q);
+            add_to(store.v_quadric[vi[k1]], q);
+        }
+    }
+}
+
+bool minimize(const QuadricD& q, Vec3d c, double radius, const QuadricSettings& settings, Vec3d& out) {
+    out = c;
+    Eigen::Matrix3d a;
+    a << q.a00, q.a01, q.a02, q.a01, q.a11, q.a12, q.a02, q.a12, q.a22;
+    // Residual of the normal equations A p = -b at the centroid: solve A x = r for the offset x.
+    const Eigen::Vector3d cc(c.x, c.y, c.z);
+    const Eigen::Vector3d r = -(a * cc + Eigen::Vector3d(q.b0, q.b1, q.b2));
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+    es.computeDirect(a);
+    const Eigen::Vector3d lambda = es.eigenvalues();  // ascending
+    const double lmax = lambda[2];
+    if (!(lmax > 0)) return true;  // empty quadric: the centroid
+    Eigen::Vector3d x = Eigen::Vector3d::Zero();
+    for (int i = 0; i < 3; ++i) {
+        if (lambda[i] <= settings.eigen_cutoff * lmax) continue;
+        const Eigen::Vector3d u = es.eigenvectors().col(i);
+        x += (u.dot(r) / lambda[i]) * u;
+    }
+    if (!x.allFinite()) return false;
+    const double limit = settings.max_offset * radius;
+    if (x.norm() > limit && radius > 0) return false;
+    out = {c.x + x[0], c.y + x[1], c.z + x[2]};
+    return true;
+}
+
+MergeResult evaluate_merge(const QuadStore& store, const QuadricFrame& frame, const uint32_t* verts, uint32_t n,
+                           Placement placement, const QuadricSettings& settings) {
+    MergeResult r;
+    QuadricD q;
+    Vec3d c{0, 0, 0};
+    const bool have_q = !store.v_quadric.empty();
+    for (uint32_t i = 0; i < n; ++i) {
+        if (have_q) add(q, store.v_quadric[verts[i]]);
+        c += frame.to_local(store.v_pos[verts[i]]);
+    }
+    c = c * (1.0 / double(n ? n : 1));
+    double radius = 0;
+    for (uint32_t i = 0; i < n; ++i) radius = std::max(radius, norm(frame.to_local(store.v_pos[verts[i]]) - c));
+
+    Vec3d p = c;
+    if (placement == Placement::quadric && have_q && !minimize(q, c, radius, settings, p)) {
+        // Refused: the best of the centroid and the group's own vertices.
+        r.fallback = true;
+        double best = evaluate(q, c);
+        p = c;
+        for (uint32_t i = 0; i < n; ++i) {
+            const Vec3d pi = frame.to_local(store.v_pos[verts[i]]);
+            const double e = evaluate(q, pi);
+            if (e < best) {
+                best = e;
+                p = pi;
+            }
+        }
+    }
+    r.position = frame.to_world(p);
+    r.error = have_q ? std::max(0.0, evaluate(q, p)) : 0.0;
+    const double w = weight(q);
+    r.mean_sq = w > 0 ? r.error / w : 0.0;
+    return r;
+}
+
+}  // namespace qlod

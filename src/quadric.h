@@ -1,0 +1,86 @@
+// SPDX-License-Identifier: MIT
+// Quadric error metric for quad meshes (Garland and Heckbert 1997; Daniels et al. 2008, Sec. 2:
+// "subdividing each quadrilateral into four triangular elements and connecting the centroid to each
+// corner, we accumulate planar equations for the original vertices").
+//
+// Method: positions are first mapped into a local frame (centre of the bounding box at the origin,
+// bounding-box diagonal 1), so the float quadrics of QuadStore::v_quadric keep ~7 significant digits
+// of a unit-size problem whatever the model's units. Each live quad is cut into four triangles
+// (v_k, v_k+1, centroid); each triangle's plane, weighted by its area, is added to its two mesh
+// corners. Open boundary edges add a plane through the edge, perpendicular to the quad, weighted by
+// boundary_weight * edge length^2, so boundaries do not shrink. Because every plane normal is a unit
+// vector, trace(A) of a quadric is its total weight: Q(p) / trace(A) is the area-weighted mean squared
+// distance to the planes, in units of the diagonal squared, with no extra column.
+// A merge of a vertex group is placed at the quadric's minimiser, solved with the eigen-decomposition
+// of the 3x3 A around the group's centroid, small eigenvalues truncated (Lindstrom 2000: the optimum
+// closest to the centroid on a plane or a crease); if the result leaves the group's neighbourhood the
+// best of the centroid and the group's own vertices is used instead.
+#pragma once
+
+#include <cstdint>
+
+#include "store.h"
+#include "vec.h"
+
+namespace qlod {
+
+// Local frame of the quadrics: local = (world - centre) * inv_scale; inv_scale = 1 / bbox diagonal.
+struct QuadricFrame {
+    Vec3d centre{0, 0, 0};
+    double scale = 1;      // the bounding-box diagonal of the live vertices (world units)
+    double inv_scale = 1;
+    Vec3d to_local(Vec3f p) const { return (to_d(p) - centre) * inv_scale; }
+    Vec3f to_world(Vec3d q) const { return to_f(q * scale + centre); }
+};
+
+// Bounding box of the live vertices; a degenerate box (one point) gets scale 1.
+QuadricFrame compute_quadric_frame(const QuadStore& store);
+
+// Double-precision quadric used while summing and solving: Q(p) = p^T A p + 2 b^T p + c.
+struct QuadricD {
+    double a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0;
+    double b0 = 0, b1 = 0, b2 = 0;
+    double c = 0;
+};
+
+QuadricD to_double(const Quadric& q);
+Quadric to_float(const QuadricD& q);
+void add(QuadricD& acc, const QuadricD& q);
+void add(QuadricD& acc, const Quadric& q);
+void add(Quadric& acc, const Quadric& q);
+// weight * (n.p + d)^2 with n a unit normal.
+QuadricD plane_quadric(Vec3d n, double d, double weight);
+double evaluate(const QuadricD& q, Vec3d p);
+double weight(const QuadricD& q);  // trace(A): the summed plane weights
+
+struct QuadricSettings {
+    double boundary_weight = 1.0;   // boundary planes: this * edge length^2 (local units)
+    double eigen_cutoff = 1e-3;     // eigenvalues below this * the largest are treated as zero
+    double max_offset = 2.0;        // a minimiser farther than this * group radius from the centroid is refused
+};
+
+// Fills store.v_quadric (resized to num_vertices) from the live quads, in the local frame.
+void compute_vertex_quadrics(QuadStore& store, const QuadricFrame& frame, const QuadricSettings& settings = {});
+
+// Where a merged group goes and what it costs.
+struct MergeResult {
+    Vec3f position;       // world coordinates
+    double error = 0;     // Q(p) of the summed quadric, local units (area * diagonal^2)
+    double mean_sq = 0;   // error / weight: mean squared distance, in diagonal^2 units
+    bool fallback = false; // the minimiser was refused; position is the best of centroid and vertices
+};
+
+enum class Placement : uint8_t {
+    quadric,   // quadric minimiser (with the fallback above)
+    midpoint,  // centroid of the group (for comparison)
+};
+
+// Merges the quadrics of verts[0..n) and places the merged vertex. Reads store.v_quadric.
+MergeResult evaluate_merge(const QuadStore& store, const QuadricFrame& frame, const uint32_t* verts, uint32_t n,
+                           Placement placement = Placement::quadric, const QuadricSettings& settings = {});
+
+// The minimiser alone, for a summed quadric, a centroid and group radius (local units).
+// Returns false when the minimiser is refused (then out = centroid).
+bool minimize(const QuadricD& q, Vec3d centroid, double radius, const QuadricSettings& settings, Vec3d& out);
+
+}  // namespace qlod

@@ -1,0 +1,137 @@
+// SPDX-License-Identifier: MIT
+// Quad quadrics on a plane and on two planes (a fold): exact accumulated values in the local frame,
+// the truncated minimiser on a crease, mean squared distances, and the fallback.
+#include <cmath>
+
+#include "build_store.h"
+#include "quadric.h"
+#include "support.h"
+#include "validate.h"
+
+using namespace qlod;
+
+namespace {
+
+// Fold along the y axis: two quads on z = 0 (x in [0,2]) and one on x = 0 (z in [0,1]).
+//   v0 (0,0,0) v1 (1,0,0) v2 (2,0,0) v3 (0,1,0) v4 (1,1,0) v5 (2,1,0) v6 (0,0,1) v7 (0,1,1)
+void make_fold(QuadStore& s) {
+    PolygonSoup soup;
+    const Vec3f p[8] = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0, 1, 0}, {1, 1, 0}, {2, 1, 0}, {0, 0, 1}, {0, 1, 1}};
+    for (auto& q : p) soup.positions.push_back(q);
+    const uint32_t f[3][4] = {{0, 1, 4, 3}, {1, 2, 5, 4}, {0, 3, 7, 6}};
+    for (auto& q : f) soup.add_face(q, 4);
+    BuildReport rep;
+    REQUIRE(build_store(soup, s, rep));
+    REQUIRE(validate(s));
+    REQUIRE(s.num_vertices() == 8);
+}
+
+}  // namespace
+
+TEST_CASE("quadric frame: bbox centre and diagonal", "[quadric]") {
+    QuadStore s;
+    make_fold(s);
+    QuadricFrame fr = compute_quadric_frame(s);
+    CHECK(fr.centre.x == 1.0);
+    CHECK(fr.centre.y == 0.5);
+    CHECK(fr.centre.z == 0.5);
+    CHECK(fr.scale == Approx(std::sqrt(4.0 + 1.0 + 1.0)));
+    Vec3d l = fr.to_local({2, 1, 1});
+    CHECK(norm(l) == Approx(0.5));
+}
+
+TEST_CASE("quadrics of a plane and of a fold, exact", "[quadric]") {
+    QuadStore s;
+    make_fold(s);
+    QuadricFrame fr = compute_quadric_frame(s);
+    QuadricSettings qs;
+    qs.boundary_weight = 0;
+    compute_vertex_quadrics(s, fr, qs);
+    const double k = 1.0 / 6.0;  // local units per world unit: 1 / sqrt(6)^2 for areas
+    // v1 (1,0,0) lies in quads 0 and 1 (both on z = 0), two centroid triangles each, triangle area 1/4
+    // world = k/4 local: weight 4 * k / 4 = k. Plane z_local = -0.5 / sqrt(6): n = (0,0,1), d = 0.5/sqrt(6).
+    const Quadric& q1 = s.v_quadric[1];
+    const double d = 0.5 / std::sqrt(6.0);
+    CHECK(q1.a22 == Approx(k));
+    CHECK(q1.a00 == Approx(0).margin(1e-7));
+    CHECK(q1.a11 == Approx(0).margin(1e-7));
+    CHECK(q1.a02 == Approx(0).margin(1e-7));
+    CHECK(std::fabs(q1.b2) == Approx(k * d));
+    CHECK(q1.c == Approx(k * d * d));
+    CHECK(weight(to_double(q1)) == Approx(k));
+    // v0 is on both planes: k/2 from quad 0 (z plane) and k/2 from quad 2 (x plane, x_local = -1/sqrt(6)).
+    const Quadric& q0 = s.v_quadric[0];
+    CHECK(q0.a22 == Approx(k / 2));
+    CHECK(q0.a00 == Approx(k / 2));
+    CHECK(q0.a01 == Approx(0).margin(1e-7));
+    CHECK(q0.c == Approx(k / 2 * d * d + k / 2 * (1.0 / 6.0)));
+    // Every vertex's quadric vanishes at the vertex itself.
+    for (uint32_t v = 0; v < 8; ++v)
+        CHECK(evaluate(to_double(s.v_quadric[v]), fr.to_local(s.v_pos[v])) == Approx(0).margin(1e-7));
+}
+
+TEST_CASE("merge placement: crease minimiser, midpoint, mean squared distance", "[quadric]") {
+    QuadStore s;
+    make_fold(s);
+    QuadricFrame fr = compute_quadric_frame(s);
+    QuadricSettings qs;
+    qs.boundary_weight = 0;
+    compute_vertex_quadrics(s, fr, qs);
+    const uint32_t g[2] = {0, 1};  // crease vertex + plane vertex
+    MergeResult m = evaluate_merge(s, fr, g, 2, Placement::quadric, qs);
+    CHECK_FALSE(m.fallback);
+    // Rank 2 (two planes): the point of the crease line closest to the centroid (0.5, 0, 0).
+    CHECK(m.position.x == Approx(0).margin(1e-6));
+    CHECK(m.position.y == Approx(0).margin(1e-6));
+    CHECK(m.position.z == Approx(0).margin(1e-6));
+    CHECK(m.error == Approx(0).margin(1e-9));
+    // Midpoint: 0.5 world from the x plane, which carries 1/4 of the weight (k/2 of 2k):
+    // mean squared distance = 1/4 * (0.5 / sqrt 6)^2 = 1/96 in diagonal^2 units.
+    MergeResult mid = evaluate_merge(s, fr, g, 2, Placement::midpoint, qs);
+    CHECK(mid.position.x == Approx(0.5));
+    CHECK(mid.mean_sq == Approx(1.0 / 96.0));
+    CHECK(mid.error == Approx((1.0 / 12.0) * (0.25 / 6.0)));
+    // A flat pair (rank 1): the minimiser is the centroid itself.
+    const uint32_t g2[2] = {1, 2};
+    MergeResult flat = evaluate_merge(s, fr, g2, 2, Placement::quadric, qs);
+    CHECK(flat.position.x == Approx(1.5));
+    CHECK(flat.position.y == Approx(0).margin(1e-6));
+    CHECK(flat.position.z == Approx(0).margin(1e-6));
+    CHECK(flat.error == Approx(0).margin(1e-9));
+}
+
+TEST_CASE("minimiser: full rank solve and refusal when far away", "[quadric]") {
+    // Three orthogonal planes through (1, 2, 3): the minimiser is that point.
+    QuadricD q;
+    add(q, plane_quadric({1, 0, 0}, -1, 1));
+    add(q, plane_quadric({0, 1, 0}, -2, 2));
+    add(q, plane_quadric({0, 0, 1}, -3, 3));
+    CHECK(weight(q) == 6.0);
+    QuadricSettings qs;
+    Vec3d p;
+    REQUIRE(minimize(q, {1.1, 2.1, 2.9}, 1.0, qs, p));
+    CHECK(p.x == Approx(1));
+    CHECK(p.y == Approx(2));
+    CHECK(p.z == Approx(3));
+    CHECK(evaluate(q, p) == Approx(0).margin(1e-12));
+    CHECK(evaluate(q, {0, 2, 3}) == Approx(1.0));
+    // The same optimum seen from a centroid far away with a small group radius: refused.
+    CHECK_FALSE(minimize(q, {10, 10, 10}, 0.1, qs, p));
+    CHECK(p.x == 10);
+    // Empty quadric: the centroid.
+    REQUIRE(minimize(QuadricD{}, {4, 5, 6}, 1.0, qs, p));
+    CHECK(p.y == 5);
+}
+
+TEST_CASE("boundary planes keep an open edge in place", "[quadric]") {
+    QuadStore s;
+    make_fold(s);
+    QuadricFrame fr = compute_quadric_frame(s);
+    compute_vertex_quadrics(s, fr);  // boundary_weight 1
+    // v2 (2,0,0) is a corner of the open sheet: its quadric now has weight along x and y too.
+    QuadricD q = to_double(s.v_quadric[2]);
+    CHECK(q.a00 > 0);
+    CHECK(q.a11 > 0);
+    CHECK(evaluate(q, fr.to_local(s.v_pos[2])) == Approx(0).margin(1e-7));
+    CHECK(evaluate(q, fr.to_local({2.5f, 0, 0})) > 0);
+}

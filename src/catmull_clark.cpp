@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -138,7 +139,7 @@ Status catmull_clark_split(const PolygonSoup& in, PolygonSoup& out, const SplitS
 
     // Pass 1: one side key per corner; the child quad of corner c starts at its original corner and
     // holds its parent's face id in slot 2 until the face points are numbered.
-    std::vector<SideKey> sides(nc);
+    std::unique_ptr<SideKey[]> sides(new SideKey[nc]);  // every entry is written below: no zero fill
     for (uint32_t f = 0; f < nf; ++f) {
         const uint32_t b = in.face_start[f], e = in.face_start[f + 1];
         for (uint32_t c = b; c < e; ++c) {
@@ -153,7 +154,7 @@ Status catmull_clark_split(const PolygonSoup& in, PolygonSoup& out, const SplitS
     }
 
     // Pass 2: sort, so the sides of an edge are adjacent and edges come in key order.
-    tbb::parallel_sort(sides.begin(), sides.end(), [](const SideKey& x, const SideKey& y) {
+    tbb::parallel_sort(sides.get(), sides.get() + nc, [](const SideKey& x, const SideKey& y) {
         return x.edge < y.edge || (x.edge == y.edge && x.c < y.c);
     });
 
@@ -265,6 +266,7 @@ Status catmull_clark_split(const PolygonSoup& in, PolygonSoup& out, const SplitS
         }
         i = j;
     }
+    sides.reset();
     unmatched_features.insert(unmatched_features.end(), features.begin() + next_feature, features.end());
     for (uint64_t key : unmatched_features) out.feature_edges.insert(out.feature_edges.end(), {key_lo(key), key_hi(key)});
 

@@ -9,8 +9,10 @@ add_executable(qlod_tests
   test_priority.cpp
   test_store.cpp
   test_catmull_clark.cpp
+  test_gltf_read.cpp
 )
 target_link_libraries(qlod_tests PRIVATE qlod qlod_warnings Catch2::Catch2 nlohmann_json::nlohmann_json)
+target_link_libraries(qlod_tests PRIVATE draco::draco)  # test_gltf_*: Draco's encoder and decoder
 target_compile_definitions(qlod_tests PRIVATE
   QLOD_DEFAULT_MODELS="${PROJECT_SOURCE_DIR}/../shared/models"
   QLOD_BINARY="$<TARGET_FILE:qlod_cli>")

@@ -120,6 +120,7 @@ Status check_input(const PolygonSoup& in) {
 
 Status catmull_clark_split(const PolygonSoup& in, PolygonSoup& out, const SplitSettings& s) {
     assert(&in != &out);
+    out = PolygonSoup{};
     if (Status st = check_input(in); !st) return st;
     const bool smooth = s.points == SplitSettings::Points::smooth;
     const bool has_uv = !in.corner_uv.empty(), has_nrm = !in.corner_nrm.empty();
@@ -127,7 +128,6 @@ Status catmull_clark_split(const PolygonSoup& in, PolygonSoup& out, const SplitS
     const uint32_t nv = uint32_t(in.num_vertices()), nf = uint32_t(in.num_faces());
     const uint32_t nc = uint32_t(in.num_corners());
 
-    out = PolygonSoup{};
     out.materials = in.materials;
     out.material_library = in.material_library;
     out.face_start.resize(size_t(nc) + 1);
@@ -161,9 +161,11 @@ Status catmull_clark_split(const PolygonSoup& in, PolygonSoup& out, const SplitS
     // Pass 3: count the edges and size the vertex array.
     uint64_t ne64 = 0;
     for (uint32_t i = 0; i < nc; ++i) ne64 += (i == 0 || sides[i].edge != sides[i - 1].edge);
-    if (uint64_t(nv) + ne64 + nf >= kInvalid)
+    if (uint64_t(nv) + ne64 + nf >= kInvalid) {
+        out = PolygonSoup{};
         return Status::bad_input("catmull_clark_split: " + std::to_string(uint64_t(nv) + ne64 + nf) +
                                  " output vertices would not fit 32-bit indices");
+    }
     const uint32_t ne = uint32_t(ne64);
     const uint32_t face_base = nv + ne;
     out.positions.resize(size_t(face_base) + nf);

@@ -53,7 +53,7 @@ struct SplitSettings {
 //
 // Errors: bad_input when a face or feature edge refers to a vertex, UV or normal that does not
 // exist, when the attribute columns do not match the corner or face count, or when the output
-// would not fit 32-bit indices. `out` must not be `in`.
+// would not fit 32-bit indices; `out` is then empty. `out` must not be `in`.
 Status catmull_clark_split(const PolygonSoup& in, PolygonSoup& out, const SplitSettings& s = {});
 
 }  // namespace qlod

@@ -1,0 +1,622 @@
+// SPDX-License-Identifier: MIT
+// The QMS state machine (Daniels et al. 2008, Fig. 5) over the operators of ops.h; see simplify.h.
+//
+// Per quad the driver keeps one byte of state (which diagonal is queued, whether the other one was
+// already tried, which chord carries a poly-chord heap entry, and "seen" marks for the chord walks) and
+// one indexed-heap entry (12 B). Poly-chords are few and long, so their heap is lazy: an entry is
+// (key, representative half-edge) and it is current only while its chord carries the rep bit.
+#include "simplify.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "doublet_collapse.h"
+#include "indexed_heap.h"
+#include "polychord_collapse.h"
+#include "quad_collapse.h"
+#include "validate.h"
+
+namespace qlod {
+
+const char* stop_reason_name(StopReason r) {
+    switch (r) {
+        case StopReason::reached: return "reached";
+        case StopReason::max_error: return "max_error";
+        case StopReason::stuck: return "stuck";
+    }
+    return "?";
+}
+
+std::vector<uint32_t> level_targets(const SimplifySettings& s, uint32_t quads) {
+    std::vector<uint32_t> t;
+    if (!s.target_quads.empty()) {
+        t = s.target_quads;
+        std::sort(t.begin(), t.end(), [](uint32_t a, uint32_t b) { return a > b; });
+        t.erase(std::unique(t.begin(), t.end()), t.end());
+        return t;
+    }
+    double x = quads;
+    for (uint32_t k = 0; k < s.levels; ++k) {
+        x *= s.target_ratio;
+        uint32_t n = uint32_t(std::max(1.0, std::round(x)));
+        if (!t.empty() && n >= t.back()) n = t.back() > 1 ? t.back() - 1 : 1;
+        if (!t.empty() && n == t.back()) break;
+        t.push_back(n);
+    }
+    return t;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// Per-quad state bits.
+constexpr uint8_t kDiag = 1;        // the queued entry is for diagonal 1 (corners 1-3)
+constexpr uint8_t kOtherTried = 2;  // the queued diagonal is the second choice (the first was refused)
+constexpr uint8_t kRep0 = 4;        // chord 0 (kRep0 << 1: chord 1) is the representative of a heap entry
+constexpr uint8_t kSeen0 = 16;      // chord 0 (kSeen0 << 1: chord 1) walked in the current round
+constexpr uint8_t kDeferred = 64;   // taken out of the heap because it would overshoot the target
+
+struct PcEntry {
+    float key;
+    uint32_t he;  // representative: 4 f + dir, dir 0 or 1
+};
+struct PcAfter {  // std heap functions build a max-heap: "after" puts the smallest key on top
+    bool operator()(const PcEntry& a, const PcEntry& b) const {
+        return a.key > b.key || (a.key == b.key && a.he > b.he);
+    }
+};
+
+struct QuadEval {
+    bool ok = false;
+    bool over_error = false;
+    float key = 0;
+    double eq = 0;
+    Vec3f target{0, 0, 0};
+};
+
+enum class OpKind { polychord, quad };
+
+class Driver {
+public:
+    Driver(QuadStore& s, const SimplifySettings& cfg, SimplifyResult& res) : s_(s), cfg_(cfg), res_(res) {}
+    Status run(const LevelSink& sink);
+
+private:
+    // Valence and boundary flag of a vertex.
+    int valence(uint32_t v) const { return int(s_.valence(v)); }
+    bool boundary(uint32_t v) const { return s_.is_boundary_vertex(v); }
+    uint32_t live() const { return s_.live_faces; }
+    uint32_t budget() const {
+        const uint32_t room = live() > target_ ? live() - target_ : 0;
+        const uint32_t share = uint32_t(cfg_.polychord_max_share * double(live()));
+        return std::min(room, std::max(share, 1u));
+    }
+
+    // Quad candidates.
+    QuadEval eval_quad(uint32_t f, uint32_t diag, const int val[4], const bool bnd[4]) const;
+    void corner_valences(uint32_t f, int val[4], bool bnd[4]) const;
+    void rekey_quad(uint32_t f);
+    bool try_quad();
+    void apply_quad(uint32_t f, uint32_t diag, const QuadEval& e);
+
+    // Poly-chords.
+    bool seen(uint32_t f, uint32_t d) const { return (fstate_[f] & (kSeen0 << d)) != 0; }
+    void mark_seen(uint32_t f, uint32_t d) {
+        if (seen(f, d)) return;
+        fstate_[f] |= uint8_t(kSeen0 << d);
+        visited_.push_back(f);
+    }
+    void clear_seen() {
+        for (uint32_t f : visited_) fstate_[f] &= uint8_t(~(kSeen0 | (kSeen0 << 1)));
+        visited_.clear();
+    }
+    bool prefilter(uint32_t h, uint32_t budget);
+    bool eval_polychord(float& key, double& eq);
+    void trace_and_push(uint32_t h);
+    void process_dirty();
+    void rescan_polychords();
+    bool try_polychord();
+    void compact_pc_heap();
+
+    // After any collapse: doublets, quadric bookkeeping done by the caller, re-keying, dirty chords.
+    Status after_op(OpKind kind);
+    StopReason run_level();
+
+    QuadStore& s_;
+    const SimplifySettings& cfg_;
+    SimplifyResult& res_;
+    PriorityWeights w_;
+    QuadricFrame frame_;
+    uint32_t target_ = 0;
+    bool allow_overshoot_ = false;
+
+    IndexedHeap qheap_;
+    Column<uint8_t> fstate_;
+    std::vector<PcEntry> pheap_;
+    size_t pheap_compacted_ = 0;
+    std::vector<uint32_t> deferred_;
+
+    OpScratch scratch_;
+    Touched touched_, touched2_;
+    PolyChord pc_;
+    std::vector<Vec3f> group_pos_;
+    std::vector<uint32_t> quads_tmp_, dirty_, rescue_, visited_;
+    uint32_t doublet_rejects_[size_t(Reject::count)] = {};
+
+    OpCounts ops_;
+    RejectCounts rejects_;
+    double error_ = 0;
+    Status check_;
+};
+
+// ---------------------------------------------------------------- quad candidates
+
+void Driver::corner_valences(uint32_t f, int val[4], bool bnd[4]) const {
+    for (uint32_t k = 0; k < 4; ++k) {
+        const uint32_t v = s_.he_vert[4 * f + k];
+        val[k] = valence(v);
+        bnd[k] = boundary(v);
+    }
+}
+
+QuadEval Driver::eval_quad(uint32_t f, uint32_t diag, const int val[4], const bool bnd[4]) const {
+    QuadEval e;
+    const uint32_t ka = diag, kb = (diag + 1) & 3, kc = (diag + 2) & 3, kd = (diag + 3) & 3;
+    const double ev = quad_valence_term(val[ka], val[kb], val[kc], val[kd], bnd[ka], bnd[kb], bnd[kc], bnd[kd], w_.rule);
+    const uint32_t g[2] = {s_.he_vert[4 * f + ka], s_.he_vert[4 * f + kc]};
+    const MergeResult m = evaluate_merge(s_, frame_, g, 2, cfg_.placement, cfg_.quadric);
+    e.eq = std::sqrt(m.mean_sq);
+    if (e.eq > cfg_.max_error) {
+        e.over_error = true;
+        return e;
+    }
+    const double ed = norm(to_d(s_.v_pos[g[0]]) - to_d(s_.v_pos[g[1]])) * frame_.inv_scale;
+    e.key = float(combine(w_, {e.eq, ed, ev}));
+    e.target = m.position;
+    e.ok = true;
+    return e;
+}
+
+void Driver::rekey_quad(uint32_t f) {
+    if (s_.face_dead(f)) {
+        qheap_.remove(f);
+        return;
+    }
+    int val[4];
+    bool bnd[4];
+    corner_valences(f, val, bnd);
+    const QuadEval e0 = eval_quad(f, 0, val, bnd);
+    const QuadEval e1 = eval_quad(f, 1, val, bnd);
+    fstate_[f] &= uint8_t(~(kDiag | kOtherTried | kDeferred));
+    if (!e0.ok && !e1.ok) {
+        qheap_.remove(f);
+        ++rejects_.over_max_error;
+        return;
+    }
+    const bool use1 = !e0.ok || (e1.ok && e1.key < e0.key);
+    if (use1) fstate_[f] |= kDiag;
+    qheap_.push_or_update(f, use1 ? e1.key : e0.key);
+}
+
+bool Driver::try_quad() {
+    for (;;) {
+        while (!qheap_.empty()) {
+            const uint32_t f = qheap_.top().id;
+            if (s_.face_dead(f)) {
+                qheap_.pop();
+                continue;
+            }
+            const uint32_t diag = fstate_[f] & kDiag;
+            int val[4];
+            bool bnd[4];
+            corner_valences(f, val, bnd);
+            const QuadEval e = eval_quad(f, diag, val, bnd);
+            if (!e.ok) {  // keyed before, so only beyond max_error: leave it out
+                qheap_.pop();
+                ++rejects_.over_max_error;
+                continue;
+            }
+            // Doublets the collapse will create at b and d (interior valence 3 -> 2).
+            if (!allow_overshoot_) {
+                const uint32_t kb = (diag + 1) & 3, kd = (diag + 3) & 3;
+                const uint32_t removes = 1 + uint32_t(!bnd[kb] && val[kb] == 3) + uint32_t(!bnd[kd] && val[kd] == 3);
+                if (live() - target_ < removes) {
+                    qheap_.pop();
+                    fstate_[f] |= kDeferred;
+                    deferred_.push_back(f);
+                    ++rejects_.overshoot;
+                    continue;
+                }
+            }
+            const Reject r = check_quad_collapse(s_, f, diag, e.target, scratch_);
+            if (r != Reject::none) {
+                ++rejects_.quad[size_t(r)];
+                qheap_.pop();
+                if (!(fstate_[f] & kOtherTried)) {
+                    const QuadEval o = eval_quad(f, diag ^ 1, val, bnd);
+                    if (o.ok) {
+                        fstate_[f] = uint8_t((fstate_[f] & ~kDiag) | (diag ^ 1) | kOtherTried);
+                        qheap_.push_or_update(f, o.key);
+                    }
+                }
+                continue;
+            }
+            qheap_.pop();
+            apply_quad(f, diag, e);
+            return true;
+        }
+        if (deferred_.empty()) return false;
+        // Every remaining candidate passes the target: take the best of them after all.
+        allow_overshoot_ = true;
+        for (uint32_t f : deferred_) rekey_quad(f);
+        deferred_.clear();
+    }
+}
+
+void Driver::apply_quad(uint32_t f, uint32_t diag, const QuadEval& e) {
+    const QuadCorners q = quad_collapse_corners(s_, f, diag);
+    add(s_.v_quadric[q.a], s_.v_quadric[q.c]);
+    touched_.clear();
+    apply_quad_collapse(s_, f, diag, e.target, touched_, scratch_);
+    ++ops_.quad;
+    error_ = std::max(error_, e.eq);
+    check_ = after_op(OpKind::quad);
+}
+
+// ---------------------------------------------------------------- poly-chords
+
+// Walks the chord through h with the simple pair model (each crossed edge merges its two endpoints),
+// marking the chords it passes as seen. False at the first pair whose charge exceeds the threshold,
+// past the budget, or when the chord was already walked in this round.
+bool Driver::prefilter(uint32_t h, uint32_t budget) {
+    uint32_t visits = 0;
+    const double max_worst = cfg_.polychord_max_worst;
+    auto edge_ok = [&](uint32_t e, int quads_on_edge) {
+        const uint32_t a = s_.he_vert[e], b = s_.head(e);
+        const int na = valence(a), nb = valence(b);
+        const bool ba = boundary(a), bb = boundary(b);
+        const int dv = valence_deviation(na + nb - 2 - quads_on_edge, ba || bb);
+        const double ca = valence_charge(valence_deviation(na, ba), dv, w_.rule);
+        const double cb = valence_charge(valence_deviation(nb, bb), dv, w_.rule);
+        return std::max(ca, cb) <= max_worst;
+    };
+    // Returns 0: closed or done, 1: reached a boundary, -1: refuse.
+    auto walk = [&](uint32_t e) -> int {
+        for (;;) {
+            const uint32_t f = he_face(e), d = e & 1;
+            if (seen(f, d)) return (f == he_face(h) && d == (h & 1)) ? 0 : -1;
+            mark_seen(f, d);
+            if (++visits > budget) return -1;
+            const uint32_t o = he_opp(e), t = s_.he_twin[o];
+            if (!edge_ok(o, t == kInvalid ? 1 : 2)) return -1;
+            if (t == kInvalid) return 1;
+            e = t;
+        }
+    };
+    if (!edge_ok(h, s_.he_twin[h] == kInvalid ? 1 : 2)) return false;
+    int r = walk(h);
+    if (r < 0) return false;
+    if (r == 1 && s_.he_twin[h] != kInvalid) r = walk(s_.he_twin[h]);
+    return r >= 0;
+}
+
+// Exact terms of the freshly traced pc_; fills group_pos_. False when beyond the thresholds.
+bool Driver::eval_polychord(float& key, double& eq) {
+    const uint32_t ng = pc_.num_groups();
+    PolychordValence pv(w_.rule);
+    double ed = 0;
+    for (uint32_t g = 0; g < ng; ++g) {
+        pv.begin_group(int(pc_.group_valence_after[g]), pc_.group_boundary[g] != 0);
+        const uint32_t* gv = pc_.group(g);
+        for (uint32_t i = 0; i < pc_.group_size(g); ++i) pv.add_vertex(valence(gv[i]), boundary(gv[i]));
+        pv.end_group();
+        ed = std::max(ed, double(pc_.group_edge_length[g]));
+    }
+    if (pv.worst() > cfg_.polychord_max_worst) return false;
+    const double ev = pv.value();
+    ed *= frame_.inv_scale;
+    const double lower = combine(w_, {0, ed, ev});
+    if (lower > cfg_.polychord_max_priority) return false;
+    group_pos_.resize(ng);
+    eq = 0;
+    for (uint32_t g = 0; g < ng; ++g) {
+        const MergeResult m = evaluate_merge(s_, frame_, pc_.group(g), pc_.group_size(g), cfg_.placement, cfg_.quadric);
+        group_pos_[g] = m.position;
+        eq = std::max(eq, std::sqrt(m.mean_sq));
+    }
+    if (eq > cfg_.max_error) {
+        ++rejects_.over_max_error;
+        return false;
+    }
+    if (eq > cfg_.polychord_max_error) return false;
+    const double e = combine(w_, {eq, ed, ev});
+    if (e > cfg_.polychord_max_priority) return false;
+    key = float(e);
+    return true;
+}
+
+void Driver::trace_and_push(uint32_t h) {
+    const uint32_t b = budget();
+    if (!trace_polychord(s_, h, pc_, scratch_, b)) return;
+    // Any older entry of this chord goes stale; mark the whole chord as walked.
+    for (size_t i = 0; i < pc_.quads.size(); ++i) {
+        const uint32_t f = pc_.quads[i], d = pc_.edges[i] & 1;
+        fstate_[f] &= uint8_t(~(kRep0 << d));
+        mark_seen(f, d);
+    }
+    if (pc_.num_distinct_quads() > b) return;
+    float key;
+    double eq;
+    if (!eval_polychord(key, eq)) {
+        ++rejects_.polychord_ineligible;
+        return;
+    }
+    fstate_[he_face(h)] |= uint8_t(kRep0 << (h & 1));
+    pheap_.push_back({key, h});
+    std::push_heap(pheap_.begin(), pheap_.end(), PcAfter{});
+}
+
+void Driver::process_dirty() {
+    const uint32_t b = budget();
+    for (uint32_t h : dirty_) {
+        const uint32_t f = he_face(h), d = h & 1;
+        if (s_.face_dead(f) || seen(f, d)) continue;
+        if (prefilter(h, b)) trace_and_push(h);
+    }
+    dirty_.clear();
+    clear_seen();
+    if (pheap_.size() > 2 * pheap_compacted_ + 4096) compact_pc_heap();
+}
+
+void Driver::rescan_polychords() {
+    pheap_.clear();
+    const uint32_t nf = s_.num_faces();
+    for (uint32_t f = 0; f < nf; ++f) fstate_[f] &= uint8_t(~(kRep0 | (kRep0 << 1)));
+    const uint32_t b = budget();
+    for (uint32_t f = 0; f < nf; ++f) {
+        if (s_.face_dead(f)) continue;
+        for (uint32_t d = 0; d < 2; ++d) {
+            if (seen(f, d)) continue;
+            if (prefilter(4 * f + d, b)) trace_and_push(4 * f + d);
+        }
+    }
+    clear_seen();
+    pheap_compacted_ = pheap_.size();
+}
+
+void Driver::compact_pc_heap() {
+    size_t n = 0;
+    for (const PcEntry& e : pheap_) {
+        const uint32_t f = he_face(e.he);
+        if (!s_.face_dead(f) && (fstate_[f] & (kRep0 << (e.he & 1)))) pheap_[n++] = e;
+    }
+    pheap_.resize(n);
+    std::sort(pheap_.begin(), pheap_.end(), [](const PcEntry& a, const PcEntry& b) {
+        return a.he < b.he || (a.he == b.he && a.key < b.key);
+    });
+    pheap_.erase(std::unique(pheap_.begin(), pheap_.end(), [](const PcEntry& a, const PcEntry& b) { return a.he == b.he; }),
+                 pheap_.end());
+    std::make_heap(pheap_.begin(), pheap_.end(), PcAfter{});
+    pheap_compacted_ = pheap_.size();
+}
+
+bool Driver::try_polychord() {
+    while (!pheap_.empty()) {
+        std::pop_heap(pheap_.begin(), pheap_.end(), PcAfter{});
+        const PcEntry top = pheap_.back();
+        pheap_.pop_back();
+        const uint32_t f = he_face(top.he), d = top.he & 1;
+        if (s_.face_dead(f) || !(fstate_[f] & (kRep0 << d))) continue;  // stale
+        const uint32_t b = budget();
+        if (!trace_polychord(s_, top.he, pc_, scratch_, b) || pc_.num_distinct_quads() > b) {
+            fstate_[f] &= uint8_t(~(kRep0 << d));
+            ++rejects_.polychord[size_t(Reject::too_long)];
+            continue;
+        }
+        float key;
+        double eq;
+        if (!eval_polychord(key, eq)) {
+            fstate_[f] &= uint8_t(~(kRep0 << d));
+            ++rejects_.polychord_ineligible;
+            continue;
+        }
+        if (!pheap_.empty() && key > pheap_.front().key) {  // got worse since it was queued: requeue
+            pheap_.push_back({key, top.he});
+            std::push_heap(pheap_.begin(), pheap_.end(), PcAfter{});
+            continue;
+        }
+        const Reject r = check_polychord_collapse(s_, pc_, scratch_, group_pos_.data());
+        if (r != Reject::none) {
+            fstate_[f] &= uint8_t(~(kRep0 << d));
+            ++rejects_.polychord[size_t(r)];
+            continue;
+        }
+        // Crossing poly-chords whose representative dies with this chord: re-trace them from a neighbour.
+        rescue_.clear();
+        for (size_t i = 0; i < pc_.quads.size(); ++i) {
+            const uint32_t q = pc_.quads[i], cross = (pc_.edges[i] & 1) ^ 1;
+            if (!(fstate_[q] & (kRep0 << cross))) continue;
+            for (uint32_t side : {4 * q + cross, 4 * q + cross + 2}) {
+                const uint32_t t = s_.he_twin[side];
+                if (t != kInvalid) rescue_.push_back((t & ~3u) | (t & 1));
+            }
+        }
+        // Merged quadrics go to each group's survivor (its first vertex).
+        for (uint32_t g = 0; g < pc_.num_groups(); ++g) {
+            const uint32_t* gv = pc_.group(g);
+            QuadricD sum;
+            for (uint32_t i = 0; i < pc_.group_size(g); ++i) add(sum, s_.v_quadric[gv[i]]);
+            s_.v_quadric[gv[0]] = to_float(sum);
+        }
+        const uint32_t before = live();
+        touched_.clear();
+        apply_polychord_collapse(s_, pc_, group_pos_.data(), touched_, scratch_);
+        ++ops_.polychord;
+        ops_.polychord_quads += before - live();
+        error_ = std::max(error_, eq);
+        check_ = after_op(OpKind::polychord);
+        return true;
+    }
+    return false;
+}
+
+// ---------------------------------------------------------------- after every collapse
+
+Status Driver::after_op(OpKind kind) {
+    // Doublets, cascades included (Sec. 3.4: after every collapse).
+    touched2_.clear();
+    ops_.doublet += collapse_doublets(s_, touched_.vertices.data(), uint32_t(touched_.vertices.size()), touched2_,
+                                      scratch_, doublet_rejects_);
+    // Quads whose key may have changed: every quad around a touched vertex.
+    quads_tmp_.clear();
+    auto around = [&](const std::vector<uint32_t>& verts) {
+        for (uint32_t v : verts) {
+            if (s_.vertex_dead(v)) continue;
+            s_.for_each_outgoing(v, [&](uint32_t h) { quads_tmp_.push_back(he_face(h)); });
+        }
+    };
+    around(touched_.vertices);
+    around(touched2_.vertices);
+    for (uint32_t f : touched_.quads) quads_tmp_.push_back(f);
+    for (uint32_t f : touched2_.quads) quads_tmp_.push_back(f);
+    std::sort(quads_tmp_.begin(), quads_tmp_.end());
+    quads_tmp_.erase(std::unique(quads_tmp_.begin(), quads_tmp_.end()), quads_tmp_.end());
+    if (cfg_.quad_collapses)
+        for (uint32_t f : quads_tmp_) rekey_quad(f);
+
+    // Poly-chords the operation re-wired or re-valenced. After a poly-chord collapse only those changed by
+    // its doublets and the crossing chords that lost their representative (the rest stay lazy).
+    if (cfg_.polychords) {
+        dirty_.clear();
+        if (kind == OpKind::quad) {
+            for (uint32_t f : quads_tmp_)
+                if (!s_.face_dead(f)) {
+                    dirty_.push_back(4 * f);
+                    dirty_.push_back(4 * f + 1);
+                }
+        } else {
+            for (uint32_t v : touched2_.vertices) {
+                if (s_.vertex_dead(v)) continue;
+                s_.for_each_outgoing(v, [&](uint32_t h) {
+                    dirty_.push_back(h & ~3u);
+                    dirty_.push_back((h & ~3u) | 1);
+                });
+            }
+            dirty_.insert(dirty_.end(), rescue_.begin(), rescue_.end());
+        }
+        process_dirty();
+    }
+
+    if (cfg_.check_each_op) {
+        quads_tmp_.clear();
+        for (uint32_t v : touched_.vertices) quads_tmp_.push_back(v);
+        for (uint32_t v : touched2_.vertices) quads_tmp_.push_back(v);
+        Status st = validate_local(s_, quads_tmp_.data(), uint32_t(quads_tmp_.size()));
+        if (!st) return Status::error(ErrorKind::internal, "after a collapse: " + st.message());
+    }
+    return Status::ok();
+}
+
+StopReason Driver::run_level() {
+    allow_overshoot_ = false;
+    StopReason why = StopReason::reached;
+    while (live() > target_) {
+        if (cfg_.polychords && try_polychord()) {
+            if (!check_) break;
+            continue;
+        }
+        if (cfg_.quad_collapses && try_quad()) {
+            if (!check_) break;
+            continue;
+        }
+        why = (std::isfinite(cfg_.max_error) && rejects_.over_max_error > 0) ? StopReason::max_error : StopReason::stuck;
+        break;
+    }
+    for (uint32_t f : deferred_) rekey_quad(f);
+    deferred_.clear();
+    return why;
+}
+
+Status Driver::run(const LevelSink& sink) {
+    const Clock::time_point t0 = Clock::now();
+    w_ = cfg_.weights;
+    if (!w_.normalize()) return Status::error(ErrorKind::usage, "simplify: the alphas must not be negative");
+    if (cfg_.smoothing) return Status::error(ErrorKind::usage, "simplify: smoothing is not implemented yet");
+    if (cfg_.target_quads.empty() && !(cfg_.target_ratio > 0 && cfg_.target_ratio < 1))
+        return Status::error(ErrorKind::usage, "simplify: the target ratio must be in (0, 1)");
+
+    res_ = SimplifyResult{};
+    res_.input_quads = live();
+    frame_ = compute_quadric_frame(s_);
+    compute_vertex_quadrics(s_, frame_, cfg_.quadric);
+
+    const uint32_t nf = s_.num_faces();
+    fstate_.assign(nf, 0);
+    qheap_.reset(nf);
+    if (cfg_.quad_collapses) {
+        for (uint32_t f = 0; f < nf; ++f) {
+            if (s_.face_dead(f)) continue;
+            int val[4];
+            bool bnd[4];
+            corner_valences(f, val, bnd);
+            const QuadEval e0 = eval_quad(f, 0, val, bnd), e1 = eval_quad(f, 1, val, bnd);
+            if (!e0.ok && !e1.ok) {
+                ++rejects_.over_max_error;
+                continue;
+            }
+            const bool use1 = !e0.ok || (e1.ok && e1.key < e0.key);
+            if (use1) fstate_[f] |= kDiag;
+            qheap_.append_unordered(f, use1 ? e1.key : e0.key);
+        }
+        qheap_.build();
+    }
+
+    const std::vector<uint32_t> targets = level_targets(cfg_, live());
+    Clock::time_point level_start = Clock::now();
+    check_ = Status::ok();
+    for (size_t i = 0; i < targets.size(); ++i) {
+        target_ = targets[i];
+        if (cfg_.polychords && live() > target_) rescan_polychords();
+        const StopReason why = run_level();
+        if (!check_) return check_;
+        res_.peak_queue_bytes = std::max(res_.peak_queue_bytes, qheap_.bytes() + fstate_.mapped_bytes() +
+                                                                    pheap_.capacity() * sizeof(PcEntry));
+        for (size_t r = 0; r < size_t(Reject::count); ++r) rejects_.doublet[r] = doublet_rejects_[r];
+        LevelInfo info;
+        info.index = uint32_t(i + 1);
+        info.target = target_;
+        info.quads = live();
+        info.reached = live() <= target_;
+        info.reason = why;
+        info.error = error_;
+        info.seconds = seconds_since(level_start);
+        info.total_seconds = seconds_since(t0);
+        info.ops = ops_;
+        info.rejects = rejects_;
+        if (cfg_.check_levels) {
+            Status st = validate(s_);
+            if (!st) return Status::error(ErrorKind::internal, "level " + std::to_string(i + 1) + ": " + st.message());
+        }
+        res_.levels.push_back(info);
+        if (sink) sink(s_, info);
+        level_start = Clock::now();
+        if (!info.reached) {
+            res_.reason = why;
+            break;
+        }
+    }
+    res_.final_quads = live();
+    return Status::ok();
+}
+
+}  // namespace
+
+Status simplify(QuadStore& store, const SimplifySettings& settings, const LevelSink& sink, SimplifyResult& result) {
+    Driver d(store, settings, result);
+    return d.run(sink);
+}
+
+}  // namespace qlod

@@ -1,0 +1,115 @@
+// SPDX-License-Identifier: MIT
+// simplify(): the QMS simplification loop (Daniels et al. 2008, Sec. 3.4 and Fig. 5) on a QuadStore,
+// producing a chain of levels of detail from one pass.
+//
+// Method: poly-chord collapses while one is eligible (within the thresholds below), else the best
+// quadrilateral collapse, then back to the poly-chords; after every collapse the doublets it created are
+// removed (cascades included). Quad candidates live in an indexed heap keyed by the priority E
+// (priority.h), one entry per quad holding the better of its two diagonals; the other diagonal is queued
+// in its place when the first is refused. Only the quads around the vertices an operation touched are
+// re-keyed. Poly-chords live in a lazy heap: a poly-chord is (re)traced when a quad or doublet collapse
+// touches it, when the level starts, and when it reaches the top (its key is then recomputed and it goes
+// back if it got worse); a cheap pre-filter walk (pairwise valences, early exit at the first vertex worse
+// than polychord_max_worst or past the quad budget) runs before the exact trace, so ineligible chords on
+// irregular meshes cost a few steps. The loop stops at each target quad count (a snapshot is handed to
+// the level sink) or when no collapse is left (none legal, or all beyond max_error): that is a result with
+// its reason, not an error.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <vector>
+
+#include "ops.h"
+#include "priority.h"
+#include "quadric.h"
+#include "status.h"
+#include "store.h"
+
+namespace qlod {
+
+// Every knob of the simplification, filled by the command line and by library users alike.
+struct SimplifySettings {
+    PriorityWeights weights;                 // alpha_q, alpha_d, alpha_v (sum 1) and the valence rule
+    // Targets: explicit quad counts (decreasing) if given, else `levels` levels of target_ratio each.
+    std::vector<uint32_t> target_quads;      // e.g. {10000, 2500}; overrides ratio and levels
+    double target_ratio = 0.25;              // each level keeps this share of the previous level's target
+    uint32_t levels = 4;                     // number of levels after the input
+    double max_error = std::numeric_limits<double>::infinity();  // no collapse with E_q (RMS quadric
+                                             // distance / bbox diagonal) above this; the chain stops there
+    // Poly-chord eligibility (the thresholds of Fig. 5's transition to quad collapses).
+    bool polychords = true;                  // use poly-chord collapses at all
+    bool quad_collapses = true;              // use quadrilateral collapses at all
+    double polychord_max_worst = 1.0;        // the worst per-vertex valence charge of the chord at most this
+    double polychord_max_priority = 0.95;    // E(p) at most this
+    double polychord_max_error = std::numeric_limits<double>::infinity();  // E_q(p) at most this
+    double polychord_max_share = 0.25;       // one poly-chord removes at most this share of the live quads
+    // Geometry.
+    Placement placement = Placement::quadric;  // where merged vertices go
+    QuadricSettings quadric;                 // boundary plane weight, minimiser cut-off and fallback radius
+    bool smoothing = false;                  // a-posteriori smoothing (Zhang et al. 2007): not implemented yet
+    // Checks (tests): validate_local() around every operation, validate() at every level.
+    bool check_each_op = false;
+    bool check_levels = false;
+};
+
+// The target quad counts for a mesh of `quads` quads: explicit counts, or quads * ratio^k for k = 1..levels
+// (rounded, at least 1, strictly decreasing; duplicates dropped).
+std::vector<uint32_t> level_targets(const SimplifySettings& s, uint32_t quads);
+
+enum class StopReason : uint8_t {
+    reached,     // every target was reached
+    max_error,   // the remaining collapses all exceed max_error
+    stuck,       // no legal collapse is left (all refused: link condition, flips, boundary, ...)
+};
+const char* stop_reason_name(StopReason r);
+
+// Counters (cumulative since the start of the pass).
+struct OpCounts {
+    uint64_t polychord = 0;          // poly-chord collapses applied
+    uint64_t quad = 0;               // quadrilateral collapses applied
+    uint64_t doublet = 0;            // doublet collapses applied
+    uint64_t polychord_quads = 0;    // quads removed by poly-chord collapses
+};
+
+struct RejectCounts {
+    uint64_t polychord[size_t(Reject::count)] = {};  // poly-chord checks refused, by reason
+    uint64_t quad[size_t(Reject::count)] = {};       // quad checks refused, by reason
+    uint64_t doublet[size_t(Reject::count)] = {};    // doublets left in place, by reason
+    uint64_t over_max_error = 0;     // candidates left out because their E_q exceeds max_error
+    uint64_t overshoot = 0;          // quad collapses deferred because their doublets would pass the target
+    uint64_t polychord_ineligible = 0;  // poly-chords traced and found beyond the thresholds
+};
+
+// One level handed to the sink.
+struct LevelInfo {
+    uint32_t index = 0;         // 1, 2, ... (0 is the input)
+    uint32_t target = 0;        // the target quad count of this level
+    uint32_t quads = 0;         // the quads it has
+    bool reached = false;       // quads <= target
+    StopReason reason = StopReason::reached;  // why the level ended (reached, or why not)
+    double error = 0;           // largest E_q of the collapses applied so far (RMS quadric distance / diagonal)
+    double seconds = 0;         // simplification time since the previous level
+    double total_seconds = 0;   // since the start (quadrics and queue included)
+    OpCounts ops;
+    RejectCounts rejects;
+};
+
+struct SimplifyResult {
+    std::vector<LevelInfo> levels;  // one per sink call
+    StopReason reason = StopReason::reached;
+    uint32_t input_quads = 0;
+    uint32_t final_quads = 0;
+    size_t peak_queue_bytes = 0;    // quad heap + flags + poly-chord heap, at its largest
+};
+
+// Called at each level with the store as it is (tombstones included; store_to_soup or compact a copy).
+using LevelSink = std::function<void(const QuadStore& store, const LevelInfo& info)>;
+
+// Simplifies `store` in place through every target, calling sink at each. Computes store.v_quadric.
+// Status: usage for bad settings (alphas, smoothing); internal when a check of check_each_op or
+// check_levels fails. Not reaching a target is not an error: see the last LevelInfo and result.reason.
+Status simplify(QuadStore& store, const SimplifySettings& settings, const LevelSink& sink, SimplifyResult& result);
+
+}  // namespace qlod

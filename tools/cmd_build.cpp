@@ -1,0 +1,259 @@
+// SPDX-License-Identifier: MIT
+// qlod build INPUT -o OUT [--obj-dir DIR] [--report FILE.json] [--ratio R --levels N | --quads N,N,...]:
+// a chain of quad levels of detail from one QMS pass (simplify.h). Stages: read (mesh_io.h), split
+// non-quad inputs into quads (catmull_clark.h, Daniels et al. Sec. 4.1), build the store, simplify to
+// every target, write the last level to OUT (quad OBJ or PLY for now), each level to DIR/lodK.obj
+// (lod0 is the cleaned input), and the report: per level the `qlod stats` fields plus the Hausdorff
+// distance to the input, seconds, operations applied and rejections by reason (this level's counts).
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include <spdlog/spdlog.h>
+
+#include "build_store.h"
+#include "catmull_clark.h"
+#include "commands.h"
+#include "hausdorff.h"
+#include "lod.h"
+#include "mesh_io.h"
+#include "metrics.h"
+#include "stats_json.h"
+
+namespace qlod::cli {
+namespace {
+
+struct BuildOptions {
+    std::string input, output, obj_dir, report;
+    std::vector<uint32_t> quads;
+    double ratio = 0.25;
+    uint32_t levels = 4;
+    double max_error = -1;  // < 0: none
+    double alpha_q = -1, alpha_d = -1, alpha_v = -1;  // < 0: default
+    std::string placement = "quadric";
+    std::string valence_rule = "paper";
+    bool no_polychords = false, no_quads = false, check = false;
+    double pc_max_worst = SimplifySettings{}.polychord_max_worst;
+    double pc_max_priority = SimplifySettings{}.polychord_max_priority;
+    uint64_t samples = 200000;
+};
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+Status make_settings(const BuildOptions& o, SimplifySettings& s) {
+    s.target_quads = o.quads;
+    s.target_ratio = o.ratio;
+    s.levels = o.levels;
+    if (o.max_error >= 0) s.max_error = o.max_error;
+    // Alphas: the ones not given share what the given ones leave, in the default proportions; the
+    // three are then scaled to sum to 1.
+    const PriorityWeights def;
+    double a[3] = {o.alpha_q, o.alpha_d, o.alpha_v};
+    const double d[3] = {def.alpha_q, def.alpha_d, def.alpha_v};
+    double given = 0, rest = 0;
+    for (int i = 0; i < 3; ++i) (a[i] >= 0 ? given : rest) += a[i] >= 0 ? a[i] : d[i];
+    if (given > 1 + 1e-9 && rest > 0)
+        return Status::error(ErrorKind::usage, "build: the alphas given sum to more than 1");
+    for (int i = 0; i < 3; ++i)
+        if (a[i] < 0) a[i] = rest > 0 ? (1 - given) * d[i] / rest : 0;
+    s.weights.alpha_q = a[0];
+    s.weights.alpha_d = a[1];
+    s.weights.alpha_v = a[2];
+    if (!s.weights.normalize()) return Status::error(ErrorKind::usage, "build: the alphas must not be negative");
+    if (o.placement == "quadric") s.placement = Placement::quadric;
+    else if (o.placement == "midpoint") s.placement = Placement::midpoint;
+    else return Status::error(ErrorKind::usage, "build: --placement must be quadric or midpoint");
+    if (o.valence_rule == "paper") s.weights.rule = ValenceRule::paper;
+    else if (o.valence_rule == "signed") s.weights.rule = ValenceRule::signed_change;
+    else return Status::error(ErrorKind::usage, "build: --valence-rule must be paper or signed");
+    s.polychords = !o.no_polychords;
+    s.quad_collapses = !o.no_quads;
+    s.polychord_max_worst = o.pc_max_worst;
+    s.polychord_max_priority = o.pc_max_priority;
+    s.check_levels = o.check;
+    return Status::ok();
+}
+
+nlohmann::json rejects_json(const uint64_t* now, const uint64_t* before) {
+    nlohmann::json j = nlohmann::json::object();
+    for (size_t r = 1; r < size_t(Reject::count); ++r) {
+        const uint64_t n = now[r] - (before ? before[r] : 0);
+        if (n) j[reject_name(Reject(r))] = n;
+    }
+    return j;
+}
+
+nlohmann::json level_json(const LodLevel& level, const LodLevel* prev, const PolygonSoup& input, const BuildOptions& o) {
+    nlohmann::json j = stats_to_json(compute_stats(level.mesh));
+    const LevelInfo& i = level.info;
+    j["level"] = i.index;
+    j["target"] = i.target;
+    j["reached"] = i.reached;
+    j["reason"] = stop_reason_name(i.reason);
+    j["error"] = i.error;
+    j["seconds"] = i.seconds;
+    j["total_seconds"] = i.total_seconds;
+    const OpCounts zero_ops;
+    const RejectCounts zero_rej;
+    const OpCounts& po = prev ? prev->info.ops : zero_ops;
+    const RejectCounts& pr = prev ? prev->info.rejects : zero_rej;
+    j["operations"] = {{"polychord", i.ops.polychord - po.polychord},
+                       {"polychord_quads", i.ops.polychord_quads - po.polychord_quads},
+                       {"quad", i.ops.quad - po.quad},
+                       {"doublet", i.ops.doublet - po.doublet}};
+    j["rejections"] = {{"polychord", rejects_json(i.rejects.polychord, pr.polychord)},
+                       {"quad", rejects_json(i.rejects.quad, pr.quad)},
+                       {"doublet", rejects_json(i.rejects.doublet, pr.doublet)},
+                       {"over_max_error", i.rejects.over_max_error - pr.over_max_error},
+                       {"overshoot", i.rejects.overshoot - pr.overshoot},
+                       {"polychord_ineligible", i.rejects.polychord_ineligible - pr.polychord_ineligible}};
+    HausdorffSettings hs;
+    hs.face_samples = o.samples;
+    j["hausdorff"] = hausdorff_to_json(hausdorff(input, level.mesh, hs));
+    return j;
+}
+
+Status write_text(const std::string& path, const std::string& text) {
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    f << text;
+    f.close();
+    if (!f) return Status::io(path + ": cannot write the report");
+    return Status::ok();
+}
+
+Status run_build(const BuildOptions& o) {
+    const Clock::time_point t0 = Clock::now();
+    SimplifySettings settings;
+    if (Status s = make_settings(o, settings); !s) return s;
+    const std::string ext = mesh_extension(o.output);
+    if (ext != ".obj" && ext != ".ply")
+        return Status::error(ErrorKind::usage, o.output + ": OUT must end in .obj or .ply (glTF output comes later)");
+
+    // Read; split anything that is not a quad into quads.
+    PolygonSoup input;
+    if (Status s = read_mesh(o.input, input); !s) return s;
+    bool all_quads = true;
+    for (size_t f = 0; f < input.num_faces() && all_quads; ++f) all_quads = input.face_size(f) == 4;
+    PolygonSoup split;
+    if (!all_quads) {
+        if (Status s = catmull_clark_split(input, split); !s) return s;
+        spdlog::info("{}: not all quads: split into {} quads (Catmull-Clark)", o.input, split.num_faces());
+    }
+
+    // Store.
+    QuadStore store;
+    if (Status s = store.init(); !s) return s;
+    BuildReport br;
+    if (Status s = build_store(all_quads ? input : split, store, br); !s) return s;
+    split = PolygonSoup();
+    const double prep_seconds = since(t0);
+
+    // Simplify.
+    LodChain chain;
+    if (Status s = build_lod_chain(store, settings, chain); !s) return s;
+    chain.levels[0].info.seconds = prep_seconds;
+    const LevelInfo& last = chain.levels.back().info;
+    spdlog::info("{}: {} -> {} quads in {} levels, {:.3f} s ({})", o.input, chain.result.input_quads,
+                 chain.result.final_quads, chain.levels.size() - 1, last.total_seconds,
+                 stop_reason_name(chain.result.reason));
+    if (!last.reached)
+        spdlog::warn("level {}: target {} not reached, stopped at {} quads ({})", last.index, last.target, last.quads,
+                     stop_reason_name(last.reason));
+
+    // Write.
+    if (!o.obj_dir.empty()) {
+        std::error_code ec;
+        std::filesystem::create_directories(o.obj_dir, ec);
+        if (ec) return Status::io(o.obj_dir + ": cannot create the directory: " + ec.message());
+        for (const LodLevel& l : chain.levels)
+            if (Status s = write_mesh(o.obj_dir + "/lod" + std::to_string(l.info.index) + ".obj", l.mesh); !s) return s;
+    }
+    if (Status s = write_mesh(o.output, chain.levels.back().mesh); !s) return s;
+
+    // Report.
+    if (!o.report.empty()) {
+        nlohmann::json r;
+        r["input"] = o.input;
+        r["input_faces"] = input.num_faces();
+        r["split"] = !all_quads;
+        r["cleaning"] = {{"degenerate_faces", br.degenerate_faces},         {"duplicate_faces", br.duplicate_faces},
+                         {"nonmanifold_edges", br.nonmanifold_edges},       {"nonmanifold_vertices", br.nonmanifold_vertices},
+                         {"unreferenced_vertices", br.unreferenced_vertices}, {"flipped_faces", br.flipped_faces},
+                         {"orientation_conflicts", br.orientation_conflicts}};
+        const PriorityWeights& w = settings.weights;
+        r["settings"] = {{"alpha_q", w.alpha_q},
+                         {"alpha_d", w.alpha_d},
+                         {"alpha_v", w.alpha_v},
+                         {"valence_rule", o.valence_rule},
+                         {"placement", o.placement},
+                         {"targets", level_targets(settings, chain.result.input_quads)},
+                         {"polychord_max_worst", settings.polychord_max_worst},
+                         {"polychord_max_priority", settings.polychord_max_priority},
+                         {"error_rule", "error: largest RMS quadric distance of a collapse / bbox diagonal"}};
+        if (std::isfinite(settings.max_error)) r["settings"]["max_error"] = settings.max_error;
+        r["stop_reason"] = stop_reason_name(chain.result.reason);
+        r["input_quads"] = chain.result.input_quads;
+        r["final_quads"] = chain.result.final_quads;
+        r["queue_bytes"] = chain.result.peak_queue_bytes;
+        nlohmann::json levels = nlohmann::json::array();
+        for (size_t i = 0; i < chain.levels.size(); ++i)
+            levels.push_back(level_json(chain.levels[i], i > 1 ? &chain.levels[i - 1] : nullptr, input, o));
+        r["levels"] = levels;
+        if (Status s = write_text(o.report, r.dump(2) + "\n"); !s) return s;
+    }
+    return Status::ok();
+}
+
+}  // namespace
+
+void add_build_command(CLI::App& app, Runner& run) {
+    auto o = std::make_shared<BuildOptions>();
+    CLI::App* cmd = app.add_subcommand("build", "Build a chain of quad levels of detail (QMS simplification)");
+    cmd->add_option("INPUT", o->input, "Mesh to simplify (OBJ, PLY, OFF, glTF); non-quad faces are split first")
+        ->required();
+    cmd->add_option("-o,--output", o->output, "The last level, as a quad .obj or .ply")->required();
+    cmd->add_option("--obj-dir", o->obj_dir, "Also write every level as DIR/lodK.obj (lod0: the cleaned input)");
+    cmd->add_option("--report", o->report, "Write a JSON report: per level the stats, Hausdorff distance to the "
+                                           "input, seconds, operations and rejections");
+    auto* ratio = cmd->add_option("--ratio", o->ratio, "Each level keeps this share of the previous level's quads")
+                      ->capture_default_str();
+    auto* levels = cmd->add_option("--levels", o->levels, "Number of levels after the input")->capture_default_str();
+    cmd->add_option("--quads", o->quads, "Explicit target quad counts, e.g. 10000,2500,600")
+        ->delimiter(',')
+        ->excludes(ratio)
+        ->excludes(levels);
+    cmd->add_option("--max-error", o->max_error,
+                    "Refuse collapses whose RMS quadric distance exceeds this fraction of the bbox diagonal");
+    cmd->add_option("--alpha-q", o->alpha_q, "Weight of the quadric error term (default 0.025)");
+    cmd->add_option("--alpha-d", o->alpha_d, "Weight of the collapsed length term (default 0.025)");
+    cmd->add_option("--alpha-v", o->alpha_v, "Weight of the valence term (default 0.95)");
+    cmd->add_option("--placement", o->placement, "Merged vertex position: quadric or midpoint")->capture_default_str();
+    cmd->add_option("--valence-rule", o->valence_rule, "E_v: paper (deteriorations only) or signed")
+        ->capture_default_str();
+    cmd->add_flag("--no-polychords", o->no_polychords, "Quad and doublet collapses only");
+    cmd->add_flag("--no-quad-collapses", o->no_quads, "Poly-chord and doublet collapses only");
+    cmd->add_option("--polychord-max-worst", o->pc_max_worst, "Poly-chord eligibility: worst valence charge")
+        ->capture_default_str();
+    cmd->add_option("--polychord-max-priority", o->pc_max_priority, "Poly-chord eligibility: largest E(p)")
+        ->capture_default_str();
+    cmd->add_option("--hausdorff-samples", o->samples, "Face samples per direction for the report's Hausdorff")
+        ->capture_default_str();
+    cmd->add_flag("--check", o->check, "validate() the store at every level (slow on big meshes)");
+    cmd->footer(
+        "Examples:\n"
+        "  qlod build spot_quadrangulated.obj -o spot_lod.obj --obj-dir lods --report spot.json\n"
+        "  qlod build bunny.ply -o bunny_lod.ply --quads 20000,5000,1200 --max-error 0.01\n"
+        "Not reaching a target is not an error: the report says where and why the chain stopped.");
+    cmd->callback([o, &run] {
+        run = [o] {
+            Status s = run_build(*o);
+            return s ? 0 : fail(s);
+        };
+    });
+}
+
+}  // namespace qlod::cli

@@ -44,6 +44,12 @@ add_library(qlod
   src/catmull_clark.cpp
   src/demo_model.cpp
   formats/gltf.cpp
+  formats/line_reader.cpp
+  formats/atomic_file.cpp
+  formats/mesh_io.cpp
+  formats/obj.cpp
+  formats/ply.cpp
+  formats/off.cpp
 )
 target_include_directories(qlod PUBLIC src formats)
 target_link_libraries(qlod

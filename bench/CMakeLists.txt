@@ -1,3 +1,5 @@
 # Benchmarks: built with the project, run by hand or by the bench/*.sh scripts; never part of ctest.
 add_executable(qlod_bench_store bench_store.cpp)
 target_link_libraries(qlod_bench_store PRIVATE qlod)
+add_executable(qlod_bench_read bench_read.cpp)
+target_link_libraries(qlod_bench_read PRIVATE qlod)

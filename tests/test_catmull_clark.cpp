@@ -4,11 +4,11 @@
 // materials, non-manifold edges, bad input; counts and Euler characteristic on shared models.
 #include <algorithm>
 #include <cmath>
-#include <set>
 #include <utility>
 #include <vector>
 
 #include "catmull_clark.h"
+#include "mesh_io.h"
 #include "support.h"
 
 using namespace qlod;
@@ -26,16 +26,18 @@ std::vector<uint32_t> corners(const PolygonSoup& s) { return {s.corner_vert.begi
 
 // Unique undirected edges of a soup, sorted, computed independently of the split.
 std::vector<std::pair<uint32_t, uint32_t>> edges_of(const PolygonSoup& s) {
-    std::set<std::pair<uint32_t, uint32_t>> e;
+    std::vector<std::pair<uint32_t, uint32_t>> e;
     for (size_t f = 0; f < s.num_faces(); ++f) {
         const uint32_t* v = s.face(f);
         const uint32_t n = s.face_size(f);
         for (uint32_t i = 0; i < n; ++i) {
             uint32_t a = v[i], b = v[(i + 1) % n];
-            e.insert({std::min(a, b), std::max(a, b)});
+            e.push_back({std::min(a, b), std::max(a, b)});
         }
     }
-    return {e.begin(), e.end()};
+    std::sort(e.begin(), e.end());
+    e.erase(std::unique(e.begin(), e.end()), e.end());
+    return e;
 }
 
 long euler(const PolygonSoup& s) {
@@ -329,9 +331,12 @@ TEST_CASE("split: a non-manifold edge gets one shared point", "[catmull_clark]")
 TEST_CASE("split: bad input is a status, not a crash", "[catmull_clark]") {
     PolygonSoup in = make_soup({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 5}});
     PolygonSoup out;
+    REQUIRE(catmull_clark_split(make_soup({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 2}}), out));
     Status st = catmull_clark_split(in, out);
     CHECK(st.kind() == ErrorKind::bad_input);
     CHECK(st.message() == "catmull_clark_split: face 0: vertex index 5 is out of range (3 vertices)");
+    CHECK(out.num_faces() == 0);
+    CHECK(out.num_vertices() == 0);
     PolygonSoup bad_feature = make_soup({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 2}});
     bad_feature.feature_edges = {0, 3};
     CHECK(catmull_clark_split(bad_feature, out).kind() == ErrorKind::bad_input);
@@ -339,4 +344,45 @@ TEST_CASE("split: bad input is a status, not a crash", "[catmull_clark]") {
     REQUIRE(catmull_clark_split(empty, out));
     CHECK(out.num_faces() == 0);
     CHECK(out.num_vertices() == 0);
+}
+
+// Counts on shared models: F' = corners, V' = V + E + F, all quads, Euler characteristic kept.
+// (V - E + F is kept by any split: V' = V + E + F, E' = 2E + corners, F' = corners.)
+static void check_model_split(const std::string& rel, size_t expect_quads, long expect_euler, bool known_euler = true) {
+    const std::string path = test::model(rel);
+    if (path.empty()) return;
+    PolygonSoup in;
+    REQUIRE(read_mesh(path, in));
+    const size_t e = edges_of(in).size();
+    if (known_euler) CHECK(euler(in) == expect_euler);
+    expect_euler = euler(in);
+    for (auto points : {SplitSettings::Points::on_surface, SplitSettings::Points::smooth}) {
+        SplitSettings s;
+        s.points = points;
+        PolygonSoup out;
+        REQUIRE(catmull_clark_split(in, out, s));
+        CHECK(out.num_faces() == expect_quads);
+        CHECK(out.num_faces() == in.num_corners());
+        CHECK(out.num_vertices() == in.num_vertices() + e + in.num_faces());
+        size_t non_quads = 0;
+        for (size_t f = 0; f < out.num_faces(); ++f) non_quads += out.face_size(f) != 4;
+        CHECK(non_quads == 0);
+        CHECK(euler(out) == expect_euler);
+        CHECK(out.corner_uv.empty() == in.corner_uv.empty());
+        CHECK(out.corner_nrm.empty() == in.corner_nrm.empty());
+    }
+}
+
+TEST_CASE("split: tri/rocker-arm.obj", "[catmull_clark][models]") {
+    check_model_split("tri/rocker-arm.obj", 60264, 0);  // 20088 triangles, genus 1
+}
+
+TEST_CASE("split: quad_dominant/suzanne.obj", "[catmull_clark][models]") {
+    // 32 triangles and 468 quads: 32 * 3 + 468 * 4 quads; open, 3 pieces, 4 boundary loops.
+    check_model_split("quad_dominant/suzanne.obj", 1968, 3 * 2 - 4);
+}
+
+TEST_CASE("split: tri/dragon_vrip_res2.ply, non-manifold edges", "[catmull_clark][models]") {
+    // 202520 triangles with 2534 edges shared by more than two faces: one point per edge all the same.
+    check_model_split("tri/dragon_vrip_res2.ply", 607560, 0, false);
 }

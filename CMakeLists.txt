@@ -33,6 +33,12 @@ endif()
 add_library(qlod
   src/column.cpp
   src/store.cpp
+  src/ops.cpp
+  src/link_condition.cpp
+  src/polychord_collapse.cpp
+  src/quad_collapse.cpp
+  src/doublet_collapse.cpp
+  src/fixtures.cpp
   src/indexed_heap.cpp
   src/quadric.cpp
   src/priority.cpp

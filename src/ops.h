@@ -92,15 +92,25 @@ struct OpScratch {
     void fit(const QuadStore& s);
     // A stamp no entry carries yet; on wrap-around every mark is reset.
     uint32_t new_stamp();
+    // Makes sure the next n stamps do not wrap around (call before taking several that must coexist).
+    void reserve_stamps(uint64_t n);
 };
 
 // Sets v_out[v] and the kVBoundary flag of v from its current orbit, given any live half-edge leaving
 // v (walks clockwise to the boundary half-edge, if any). O(valence).
 void relink_vertex(QuadStore& s, uint32_t v, uint32_t any_outgoing);
 
+// Per-corner attributes of a merged vertex: `corners` are the half-edges (corners) that now belong to
+// it, in runs by `member` (which of the merged vertices each came from). When every member carries one
+// UV index on all its corners (no seam through it) and they differ, all corners get one new UV entry,
+// the mean of the members' UVs; likewise for normals (renormalised). Otherwise corners keep theirs.
+void blend_corner_attributes(QuadStore& s, const std::vector<uint32_t>& corners, const std::vector<uint32_t>& member);
+
 // The geometric part of every check: would the quad with corners p (before) and q (after) fold over
 // (its diagonal normal turns by more than 90 degrees, or collapses to zero) or get a corner that is
-// non-convex (corner normal against the quad normal) when none of its corners was before?
-bool quad_folds(const Vec3f p[4], const Vec3f q[4]);
+// non-convex (corner normal against the quad normal; straight is allowed) when none was before? Corners in
+// skip_corners (bit k: corner k) are not tested for convexity: a vertex about to become a doublet has
+// one non-convex corner whatever its position (its two corners sum to 360 degrees).
+bool quad_folds(const Vec3f p[4], const Vec3f q[4], uint32_t skip_corners = 0);
 
 }  // namespace qlod

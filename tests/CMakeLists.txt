@@ -4,6 +4,9 @@ include(Catch)
 add_executable(qlod_tests
   main.cpp
   test_column.cpp
+  test_polychord.cpp
+  test_quad_collapse.cpp
+  test_doublet.cpp
   test_heap.cpp
   test_quadric.cpp
   test_priority.cpp

@@ -1,0 +1,98 @@
+// SPDX-License-Identifier: MIT
+// Doublet collapse (Daniels et al. 2008, Sec. 3.1, Fig. 3 g-l).
+// Method: at an interior valence-2 vertex v with outgoing half-edges h1 (quad Q1 = v, x, w, y) and
+// h2 = twin(prev(h1)) (quad Q2 = v, y, z, x), Q1's slot becomes the quad (z, x, w, y): the half-edge
+// of v becomes z -> x (Q2's, with its twin), the half-edge y -> v becomes y -> z (Q2's, with its twin);
+// Q2 and v die. x and y lose one edge each, so they may become doublets: the cascade re-examines them.
+#include "doublet_collapse.h"
+
+namespace qlod {
+
+bool is_doublet(const QuadStore& s, uint32_t v) {
+    if (v >= s.num_vertices() || s.vertex_dead(v) || s.is_boundary_vertex(v)) return false;
+    const uint32_t h1 = s.v_out[v];
+    const uint32_t h2 = s.rotate_ccw(h1);
+    return h2 != kInvalid && h2 != h1 && s.rotate_ccw(h2) == h1;
+}
+
+Reject check_doublet_collapse(const QuadStore& s, uint32_t v) {
+    if (!is_doublet(s, v)) return Reject::not_doublet;
+    if (s.v_flags[v] & kVLocked) return Reject::locked;
+    if (s.v_flags[v] & kVCorner) return Reject::feature;
+    const uint32_t h1 = s.v_out[v], h2 = s.rotate_ccw(h1);
+    if (!s.he_flags.empty() && ((s.he_flags[h1] | s.he_flags[h2]) & kHFeature)) return Reject::feature;
+    if (he_face(h1) == he_face(h2)) return Reject::non_manifold;
+    const uint32_t w = s.he_vert[he_opp(h1)], z = s.he_vert[he_opp(h2)];
+    if (w == z) return Reject::non_manifold;
+    // The merged quad's four edges: x->w and w->y from Q1, y->z and z->x from Q2.
+    const uint32_t t[4] = {s.he_twin[he_next(h1)], s.he_twin[he_opp(h1)], s.he_twin[he_next(h2)],
+                           s.he_twin[he_opp(h2)]};
+    if (t[0] != kInvalid && t[1] != kInvalid && t[2] != kInvalid && t[3] != kInvalid &&
+        he_face(t[0]) == he_face(t[1]) && he_face(t[0]) == he_face(t[2]) && he_face(t[0]) == he_face(t[3]))
+        return Reject::non_manifold;
+    return Reject::none;
+}
+
+void apply_doublet_collapse(QuadStore& s, uint32_t v, Touched& touched) {
+    const uint32_t h1 = s.v_out[v], h2 = s.rotate_ccw(h1);
+    const uint32_t q1 = he_face(h1), q2 = he_face(h2);
+    const uint32_t x = s.head(h1), w = s.he_vert[he_opp(h1)], y = s.he_vert[he_prev(h1)], z = s.he_vert[he_opp(h2)];
+    const uint32_t hy = he_prev(h1);                       // y -> v, becomes y -> z
+    const uint32_t g_yz = he_next(h2), g_zx = he_opp(h2);  // Q2's y -> z and z -> x
+    const uint32_t t_yz = s.he_twin[g_yz], t_zx = s.he_twin[g_zx];
+
+    // 1. h1 becomes z -> x, hy becomes y -> z, each with Q2's twin and corner attributes.
+    s.he_vert[h1] = z;
+    s.he_twin[h1] = t_zx;
+    if (t_zx != kInvalid) s.he_twin[t_zx] = h1;
+    s.he_twin[hy] = t_yz;
+    if (t_yz != kInvalid) s.he_twin[t_yz] = hy;
+    if (!s.he_flags.empty()) {
+        s.he_flags[h1] = s.he_flags[g_zx];
+        s.he_flags[hy] = s.he_flags[g_yz];
+    }
+    if (!s.he_uv.empty()) s.he_uv[h1] = s.he_uv[g_zx];
+    if (!s.he_nrm.empty()) s.he_nrm[h1] = s.he_nrm[g_zx];
+
+    // 2. Q2 and v die.
+    s.kill_face(q2);
+    s.kill_vertex(v);
+    ++touched.removed_quads;
+    ++touched.removed_vertices;
+
+    // 3. x, y, z may have pointed into Q2.
+    relink_vertex(s, x, he_next(h1));
+    relink_vertex(s, y, hy);
+    relink_vertex(s, z, h1);
+    touched.vertices.push_back(x);
+    touched.vertices.push_back(y);
+    touched.vertices.push_back(z);
+    touched.vertices.push_back(w);
+    touched.quads.push_back(q1);
+}
+
+uint32_t collapse_doublets(QuadStore& s, const uint32_t* seeds, uint32_t n, Touched& touched, OpScratch& sc,
+                           uint32_t* reject_counts) {
+    auto& work = sc.a;
+    work.assign(seeds, seeds + n);
+    uint32_t removed = 0;
+    while (!work.empty()) {
+        const uint32_t v = work.back();
+        work.pop_back();
+        if (!is_doublet(s, v)) continue;
+        const Reject r = check_doublet_collapse(s, v);
+        if (r != Reject::none) {
+            if (reject_counts) ++reject_counts[size_t(r)];
+            continue;
+        }
+        const uint32_t h1 = s.v_out[v];
+        const uint32_t x = s.head(h1), y = s.he_vert[he_prev(h1)];
+        apply_doublet_collapse(s, v, touched);
+        ++removed;
+        work.push_back(x);
+        work.push_back(y);
+    }
+    return removed;
+}
+
+}  // namespace qlod

@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: MIT
+// Doublet collapse (Daniels et al. 2008, Sec. 3.1 and Fig. 3 g-l): two quads sharing two consecutive
+// edges, i.e. an interior vertex of valence 2, become one quad. Run after every collapse, cascades
+// included.
+//
+// Boundary: a boundary vertex is never a doublet. Two quads sharing two consecutive edges always meet
+// at an interior valence-2 vertex (if the middle vertex were on a boundary its fan would have to close),
+// and a boundary vertex of valence 2 with one quad is an ordinary corner of an open mesh.
+#pragma once
+
+#include <cstdint>
+
+#include "ops.h"
+
+namespace qlod {
+
+// An interior live vertex of valence 2 (its two quads are then distinct).
+bool is_doublet(const QuadStore& store, uint32_t v);
+
+// Is the collapse of the doublet at v legal? With quads (v, x, w, y) and (v, y, z, x):
+//  not_doublet    v is dead, on a boundary or not of valence 2;
+//  locked/feature v is kVLocked / kVCorner, or one of its two edges is a feature edge (the paper's
+//                 synchronised double collapse along features is not done: refused deliberately);
+//  non_manifold   w == z (the merged quad would repeat a vertex), or the merged quad (x, w, y, z) would
+//                 share all four edges with one other quad (a two-quad "pillow").
+// No geometric test: the merged quad is the outline of the two, the paper removes doublets always.
+Reject check_doublet_collapse(const QuadStore& store, uint32_t v);
+
+// Applies a legal doublet collapse: the first quad of v becomes (x, w, y, z) (its corners x, w, y keep
+// their attributes, z takes the second quad's), the second quad and v die. Touched: x, y, z, w and the
+// merged quad. O(valence(x) + valence(y) + valence(z)).
+void apply_doublet_collapse(QuadStore& store, uint32_t v, Touched& touched);
+
+// Collapses the doublets among seeds[0..n) and every doublet the removals create (x and y of each
+// removal are re-examined), until none is left. Returns how many were removed; a refused doublet is
+// counted in reject_counts[reason] (an array of Reject::count entries) when given. The seeds may point
+// into touched.vertices (they are copied first).
+uint32_t collapse_doublets(QuadStore& store, const uint32_t* seeds, uint32_t n, Touched& touched,
+                           OpScratch& scratch, uint32_t* reject_counts = nullptr);
+
+}  // namespace qlod

@@ -1,0 +1,192 @@
+// SPDX-License-Identifier: MIT
+// Fixtures: tiny quad meshes drawn in code (see fixtures.h for the index conventions) and the topology
+// summary. Method: positions and quads by formula, twins by a map from directed edge to half-edge
+// (fixtures are tiny), vertex links by QuadStore::rebuild_vertex_links(). The self-adjacent and
+// self-intersecting poly-chords are made from a torus by quad collapses, which splice poly-chords.
+#include "fixtures.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <map>
+#include <utility>
+
+#include "ops.h"
+#include "quad_collapse.h"
+
+namespace qlod {
+
+void make_store(QuadStore& out, const std::vector<Vec3f>& positions, const std::vector<std::array<uint32_t, 4>>& quads) {
+    out = QuadStore();
+    out.init();
+    for (Vec3f p : positions) out.add_vertex(p);
+    for (const auto& q : quads) out.add_quad(q[0], q[1], q[2], q[3]);
+    std::map<std::pair<uint32_t, uint32_t>, uint32_t> directed;
+    for (uint32_t h = 0; h < out.num_halfedges(); ++h) {
+        const bool fresh = directed.emplace(std::make_pair(out.he_vert[h], out.head(h)), h).second;
+        assert(fresh && "fixture uses an edge twice in one direction");
+        (void)fresh;
+    }
+    for (uint32_t h = 0; h < out.num_halfedges(); ++h) {
+        auto it = directed.find({out.head(h), out.he_vert[h]});
+        if (it != directed.end()) out.he_twin[h] = it->second;
+    }
+    out.rebuild_vertex_links();
+}
+
+void make_grid(QuadStore& out, uint32_t n, uint32_t m) {
+    std::vector<Vec3f> pos;
+    std::vector<std::array<uint32_t, 4>> quads;
+    auto v = [&](uint32_t i, uint32_t j) { return j * (n + 1) + i; };
+    for (uint32_t j = 0; j <= m; ++j)
+        for (uint32_t i = 0; i <= n; ++i) pos.push_back({float(i), float(j), 0.0f});
+    for (uint32_t j = 0; j < m; ++j)
+        for (uint32_t i = 0; i < n; ++i) quads.push_back({v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1)});
+    make_store(out, pos, quads);
+}
+
+void make_torus(QuadStore& out, uint32_t n, uint32_t m, float R, float r) {
+    std::vector<Vec3f> pos;
+    std::vector<std::array<uint32_t, 4>> quads;
+    auto v = [&](uint32_t i, uint32_t j) { return (j % m) * n + (i % n); };
+    const double pi = 3.14159265358979323846;
+    for (uint32_t j = 0; j < m; ++j)
+        for (uint32_t i = 0; i < n; ++i) {
+            const double u = 2 * pi * i / n, w = 2 * pi * j / m;
+            pos.push_back(to_f(Vec3d{(R + r * std::cos(w)) * std::cos(u), (R + r * std::cos(w)) * std::sin(u), r * std::sin(w)}));
+        }
+    for (uint32_t j = 0; j < m; ++j)
+        for (uint32_t i = 0; i < n; ++i) quads.push_back({v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1)});
+    make_store(out, pos, quads);
+}
+
+void make_cylinder(QuadStore& out, uint32_t n, uint32_t m) {
+    std::vector<Vec3f> pos;
+    std::vector<std::array<uint32_t, 4>> quads;
+    auto v = [&](uint32_t i, uint32_t j) { return j * n + (i % n); };
+    const double pi = 3.14159265358979323846;
+    for (uint32_t j = 0; j <= m; ++j)
+        for (uint32_t i = 0; i < n; ++i) {
+            const double u = 2 * pi * i / n;
+            pos.push_back(to_f(Vec3d{std::cos(u), std::sin(u), double(j)}));
+        }
+    for (uint32_t j = 0; j < m; ++j)
+        for (uint32_t i = 0; i < n; ++i) quads.push_back({v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1)});
+    make_store(out, pos, quads);
+}
+
+void make_cube(QuadStore& out) {
+    std::vector<Vec3f> pos;
+    for (uint32_t v = 0; v < 8; ++v) pos.push_back({float(v & 1), float((v >> 1) & 1), float((v >> 2) & 1)});
+    make_store(out, pos, {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}});
+}
+
+namespace {
+
+// Tutte relaxation: every interior vertex moves to the mean of its edge neighbours (Gauss-Seidel).
+void relax_interior(QuadStore& s, int iterations) {
+    for (int it = 0; it < iterations; ++it)
+        for (uint32_t v = 0; v < s.num_vertices(); ++v) {
+            if (s.vertex_dead(v) || s.is_boundary_vertex(v)) continue;
+            Vec3d sum{0, 0, 0};
+            uint32_t n = 0;
+            s.for_each_outgoing(v, [&](uint32_t h) {
+                sum += to_d(s.v_pos[s.head(h)]);
+                ++n;
+            });
+            s.v_pos[v] = to_f(sum * (1.0 / n));
+        }
+}
+
+Vec3f midpoint(const QuadStore& s, uint32_t a, uint32_t b) {
+    return to_f((to_d(s.v_pos[a]) + to_d(s.v_pos[b])) * 0.5);
+}
+
+void collapse_quad_at_midpoint(QuadStore& s, uint32_t f) {
+    OpScratch sc;
+    Touched t;
+    const QuadCorners q = quad_collapse_corners(s, f, 0);
+    [[maybe_unused]] const Reject r = check_quad_collapse(s, f, 0, midpoint(s, q.a, q.c), sc);
+    assert(r == Reject::none);
+    apply_quad_collapse(s, f, 0, midpoint(s, q.a, q.c), t, sc);
+}
+
+}  // namespace
+
+void make_valence35(QuadStore& out) {
+    const uint32_t n = 6, m = 6;
+    std::vector<Vec3f> pos;
+    std::vector<std::array<uint32_t, 4>> quads;
+    auto v = [&](uint32_t i, uint32_t j) { return j * (n + 1) + i; };
+    for (uint32_t j = 0; j <= m; ++j)
+        for (uint32_t i = 0; i <= n; ++i) pos.push_back({float(i), float(j), 0.0f});
+    for (uint32_t j = 0; j < m; ++j)
+        for (uint32_t i = 0; i < n; ++i) quads.push_back({v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1)});
+    // Rotate the edge p-q = v(3,3)-v(4,3) inside the hexagon q, a1, a2, p, b1, b2 of quads 21 and 15.
+    const uint32_t p = v(3, 3), q = v(4, 3), a1 = v(4, 4), a2 = v(3, 4), b1 = v(3, 2), b2 = v(4, 2);
+    quads[21] = {a1, a2, p, b1};
+    quads[15] = {b1, b2, q, a1};
+    make_store(out, pos, quads);
+    relax_interior(out, 2000);
+}
+
+void make_doublet_cascade(QuadStore& out) {
+    make_store(out, {{0.7f, 0.7f, 0}, {0.4f, 0.4f, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 0}},
+               {{0, 1, 2, 3}, {0, 3, 4, 1}, {1, 4, 5, 2}});
+}
+
+void make_self_adjacent_torus(QuadStore& out) {
+    make_torus(out, 6, 6);
+    collapse_quad_at_midpoint(out, 1 * 6 + 1);
+}
+
+void make_self_intersecting_torus(QuadStore& out) {
+    make_torus(out, 6, 6);
+    collapse_quad_at_midpoint(out, 1 * 6 + 1);
+    collapse_quad_at_midpoint(out, 4 * 6 + 4);
+    collapse_quad_at_midpoint(out, 4 * 6 + 1);
+}
+
+Topology topology(const QuadStore& s) {
+    Topology t;
+    t.vertices = s.live_vertices;
+    t.faces = s.live_faces;
+    int64_t boundary_he = 0, interior_he = 0;
+    const uint32_t nh = s.num_halfedges(), nv = s.num_vertices();
+    for (uint32_t h = 0; h < nh; ++h) {
+        if (s.he_vert[h] == kInvalid) continue;
+        if (s.he_twin[h] == kInvalid)
+            ++boundary_he;
+        else
+            ++interior_he;
+    }
+    t.edges = boundary_he + interior_he / 2;
+
+    // Boundary loops: from a boundary half-edge u -> w the loop continues with w's boundary v_out.
+    std::vector<uint8_t> seen(nh, 0);
+    for (uint32_t h = 0; h < nh; ++h) {
+        if (s.he_vert[h] == kInvalid || s.he_twin[h] != kInvalid || seen[h]) continue;
+        ++t.boundary_loops;
+        for (uint32_t g = h; !seen[g]; g = s.v_out[s.head(g)]) seen[g] = 1;
+    }
+
+    // Components: union-find over the vertices of every quad.
+    std::vector<uint32_t> parent(nv);
+    for (uint32_t v = 0; v < nv; ++v) parent[v] = v;
+    auto find = [&](uint32_t v) {
+        while (parent[v] != v) v = parent[v] = parent[parent[v]];
+        return v;
+    };
+    for (uint32_t f = 0; f < s.num_faces(); ++f) {
+        if (s.face_dead(f)) continue;
+        for (uint32_t k = 1; k < 4; ++k) {
+            const uint32_t a = find(s.he_vert[4 * f]), b = find(s.he_vert[4 * f + k]);
+            if (a != b) parent[std::max(a, b)] = std::min(a, b);
+        }
+    }
+    for (uint32_t v = 0; v < nv; ++v)
+        if (!s.vertex_dead(v) && find(v) == v) ++t.components;
+    return t;
+}
+
+}  // namespace qlod

@@ -1,0 +1,187 @@
+// SPDX-License-Identifier: MIT
+// Quadrilateral collapse on meshes drawn in code: exact valences, twins and positions; refused cases.
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "doublet_collapse.h"
+#include "fixtures.h"
+#include "quad_collapse.h"
+#include "validate.h"
+
+using namespace qlod;
+
+namespace {
+
+void collapse(QuadStore& s, uint32_t f, uint32_t diag, Vec3f target, OpScratch& sc, Touched& t) {
+    const Topology before = topology(s);
+    REQUIRE(check_quad_collapse(s, f, diag, target, sc) == Reject::none);
+    apply_quad_collapse(s, f, diag, target, t, sc);
+    REQUIRE(validate(s));
+    REQUIRE(validate_local(s, t.vertices.data(), uint32_t(t.vertices.size())));
+    const Topology after = topology(s);
+    CHECK(after.euler() == before.euler());
+    CHECK(after.boundary_loops == before.boundary_loops);
+    CHECK(after.components == before.components);
+}
+
+}  // namespace
+
+TEST_CASE("quad collapse: interior quad of a grid", "[quad_collapse]") {
+    QuadStore s;
+    make_grid(s, 4, 4);
+    OpScratch sc;
+    Touched t;
+    // Quad 5 = (v(1,1), v(2,1), v(2,2), v(1,2)) = (6, 7, 12, 11); corners 0-2 merge.
+    const QuadCorners q = quad_collapse_corners(s, 5, 0);
+    CHECK(q.a == 6);
+    CHECK(q.b == 7);
+    CHECK(q.c == 12);
+    CHECK(q.d == 11);
+    collapse(s, 5, 0, {1.5f, 1.5f, 0}, sc, t);
+    CHECK(s.face_dead(5));
+    CHECK(s.vertex_dead(12));
+    CHECK(s.live_faces == 15);
+    CHECK(s.live_vertices == 24);
+    CHECK(s.valence(6) == 6);  // 4 + 4 - 2
+    CHECK(s.valence(7) == 3);
+    CHECK(s.valence(11) == 3);
+    CHECK(s.v_pos[6].x == 1.5f);
+    CHECK(s.v_pos[6].y == 1.5f);
+    // ab and cb became one edge: quad 1's top edge (7 -> 6) and quad 6's left edge (12 -> 7, now 6 -> 7).
+    CHECK(s.he_twin[4 * 1 + 2] == 4 * 6 + 3);
+    CHECK(s.he_twin[4 * 6 + 3] == 4 * 1 + 2);
+    CHECK(s.he_vert[4 * 6 + 3] == 6);
+    // ad and cd likewise: quad 4's right edge (6 -> 11) and quad 9's bottom edge (11 -> 6).
+    CHECK(s.he_twin[4 * 4 + 1] == 4 * 9 + 0);
+    CHECK(t.vertices == std::vector<uint32_t>{6, 7, 11});
+    CHECK(t.quads.size() == 6);
+    CHECK(t.removed_quads == 1);
+    CHECK(t.removed_vertices == 1);
+}
+
+TEST_CASE("quad collapse: the other diagonal", "[quad_collapse]") {
+    QuadStore s;
+    make_grid(s, 4, 4);
+    OpScratch sc;
+    Touched t;
+    const QuadCorners q = quad_collapse_corners(s, 5, 1);  // (7, 12, 11, 6): 7 and 11 merge
+    CHECK(q.a == 7);
+    CHECK(q.c == 11);
+    collapse(s, 5, 1, {1.5f, 1.5f, 0}, sc, t);
+    CHECK(s.vertex_dead(11));
+    CHECK(s.valence(7) == 6);
+    CHECK(s.valence(12) == 3);
+    CHECK(s.valence(6) == 3);
+}
+
+TEST_CASE("quad collapse: corner quad of a grid, boundary merged vertex", "[quad_collapse]") {
+    QuadStore s;
+    make_grid(s, 4, 4);
+    OpScratch sc;
+    Touched t;
+    // Quad 0 = (0, 1, 6, 5): the corner 0 merges with the interior vertex 6.
+    collapse(s, 0, 0, {0.5f, 0.5f, 0}, sc, t);
+    CHECK(s.is_boundary_vertex(0));
+    CHECK(s.valence(0) == 4);  // 2 + 4 - 2
+    CHECK(s.valence(1) == 2);  // boundary vertices of valence 3 left with one quad each
+    CHECK(s.valence(5) == 2);
+    CHECK(topology(s).boundary_loops == 1);
+}
+
+TEST_CASE("quad collapse: doublets it leaves are removed", "[quad_collapse]") {
+    QuadStore s;
+    make_grid(s, 4, 4);
+    OpScratch sc;
+    Touched t;
+    collapse(s, 5, 0, {1.5f, 1.5f, 0}, sc, t);  // 7 = v(2,1) now has valence 3
+    // Quad 6 is now (7, 8, 13, 6); merging 8 with 6 leaves 7 at valence 2.
+    t.clear();
+    collapse(s, 6, 1, {2.25f, 1.25f, 0}, sc, t);  // midpoint of 8 and 6
+    CHECK(s.valence(7) == 2);
+    CHECK(is_doublet(s, 7));
+    const uint32_t removed = collapse_doublets(s, t.vertices.data(), uint32_t(t.vertices.size()), t, sc);
+    CHECK(removed == 1);
+    CHECK(s.vertex_dead(7));
+    REQUIRE(validate(s));
+    CHECK(s.live_faces == 16 - 3);
+    for (uint32_t v = 0; v < s.num_vertices(); ++v) CHECK_FALSE(is_doublet(s, v));
+}
+
+TEST_CASE("quad collapse: refused cases", "[quad_collapse]") {
+    QuadStore s;
+    OpScratch sc;
+    SECTION("both diagonal corners on the boundary") {
+        make_grid(s, 4, 4);
+        CHECK(check_quad_collapse(s, 0, 1, {0.5f, 0.5f, 0}, sc) == Reject::boundary);  // 1 and 5
+    }
+    SECTION("a cube: the cascade would end in two quads glued on all edges") {
+        make_cube(s);
+        CHECK(check_quad_collapse(s, 0, 0, {0.5f, 0.5f, 0}, sc) == Reject::link_condition);
+        CHECK(check_quad_collapse(s, 3, 1, {0.5f, 1, 0.5f}, sc) == Reject::link_condition);
+    }
+    SECTION("a and c in another common quad") {
+        make_doublet_cascade(s);
+        // Quad 0 = (v, x, w, y); x and y are also corners of quad 1 = (v, y, z, x).
+        CHECK(check_quad_collapse(s, 0, 1, {0.7f, 0.7f, 0}, sc) == Reject::link_condition);
+    }
+    SECTION("fold") {
+        make_grid(s, 4, 4);
+        CHECK(check_quad_collapse(s, 5, 0, {1.5f, 1.5f, 0}, sc) == Reject::none);
+        CHECK(check_quad_collapse(s, 5, 0, {3.5f, 3.5f, 0}, sc) == Reject::normal_flip);
+        CHECK(check_quad_collapse(s, 5, 0, {1.5f, 1.5f, 0.2f}, sc) == Reject::none);
+    }
+    SECTION("locks and features") {
+        make_grid(s, 4, 4);
+        s.v_flags[12] |= kVLocked;
+        CHECK(check_quad_collapse(s, 5, 0, {1.5f, 1.5f, 0}, sc) == Reject::locked);
+        s.v_flags[12] = kVCorner;
+        CHECK(check_quad_collapse(s, 5, 0, {1.5f, 1.5f, 0}, sc) == Reject::feature);
+        s.v_flags[12] = kVFeature;
+        CHECK(check_quad_collapse(s, 5, 0, {1.5f, 1.5f, 0}, sc) == Reject::none);
+        s.v_flags[6] = kVFeature;
+        CHECK(check_quad_collapse(s, 5, 0, {1.5f, 1.5f, 0}, sc) == Reject::feature);
+    }
+    SECTION("stale") {
+        make_grid(s, 4, 4);
+        Touched t;
+        apply_quad_collapse(s, 5, 0, {1.5f, 1.5f, 0}, t, sc);
+        CHECK(check_quad_collapse(s, 5, 0, {1.5f, 1.5f, 0}, sc) == Reject::stale);
+        CHECK(check_quad_collapse(s, 99, 0, {1.5f, 1.5f, 0}, sc) == Reject::stale);
+    }
+}
+
+TEST_CASE("quad collapse: UVs of the two merged corners are blended", "[quad_collapse]") {
+    QuadStore s;
+    make_grid(s, 3, 3);
+    // One UV per vertex (no seam): uv index = vertex index, uv = position / 2.
+    for (uint32_t v = 0; v < s.num_vertices(); ++v) s.uv.push_back({s.v_pos[v].x / 2, s.v_pos[v].y / 2});
+    s.he_uv.resize(s.num_halfedges());
+    for (uint32_t h = 0; h < s.num_halfedges(); ++h) s.he_uv[h] = s.he_vert[h];
+    OpScratch sc;
+    Touched t;
+    collapse(s, 4, 0, {1.5f, 1.5f, 0}, sc, t);  // vertex 5 (uv 0.5, 0.5) and 10 (uv 1, 1)
+    REQUIRE(s.uv.size() == 17);
+    CHECK(s.uv[16].x == 0.75f);
+    CHECK(s.uv[16].y == 0.75f);
+    uint32_t corners = 0;
+    for (uint32_t h = 0; h < s.num_halfedges(); ++h)
+        if (s.he_vert[h] == 5) {
+            CHECK(s.he_uv[h] == 16);
+            ++corners;
+        }
+    CHECK(corners == 6);
+    SECTION("a seam through one of them: corners keep their UVs") {
+        make_grid(s, 3, 3);
+        s.uv.clear();
+        for (uint32_t v = 0; v < s.num_vertices(); ++v) s.uv.push_back({s.v_pos[v].x / 2, s.v_pos[v].y / 2});
+        s.uv.push_back({9, 9});
+        s.he_uv.resize(s.num_halfedges());
+        for (uint32_t h = 0; h < s.num_halfedges(); ++h) s.he_uv[h] = s.he_vert[h];
+        s.he_uv[4 * 0 + 2] = 16;  // vertex 5's corner in quad 0 has another UV: a seam through 5
+        collapse(s, 4, 0, {1.5f, 1.5f, 0}, sc, t);
+        CHECK(s.uv.size() == 17);
+        CHECK(s.he_uv[4 * 0 + 2] == 16);
+        CHECK(s.he_uv[4 * 8 + 0] == 10);  // vertex 10's corner in quad 8, now vertex 5's
+    }
+}

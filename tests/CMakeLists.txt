@@ -12,6 +12,8 @@ add_executable(qlod_tests
   test_priority.cpp
   test_store.cpp
   test_catmull_clark.cpp
+  test_metrics.cpp
+  test_hausdorff.cpp
   test_gltf_read.cpp
 )
 target_link_libraries(qlod_tests PRIVATE qlod qlod_warnings Catch2::Catch2 nlohmann_json::nlohmann_json)

@@ -1,0 +1,325 @@
+// SPDX-License-Identifier: MIT
+// hausdorff(): symmetric sampled Hausdorff distance (hausdorff.h).
+// References: Cignoni, Rocchini, Scopigno 1998, "Metro: measuring error on simplified surfaces"
+// (sampling one surface, nearest point on the other); Ericson 2005, "Real-Time Collision Detection",
+// 5.1.5 (closest point on a triangle); Wald 2007 / Pharr et al., PBRT 4.3 (median-split BVH).
+//
+// Method: 1. triangulate both soups (fans) into flat triangle arrays. 2. Build a binary BVH per mesh:
+// split the centroids at the median of the widest axis (nth_element) down to leaves of 4; the node
+// count of every subtree is a function of its size, so both halves of the top levels build in
+// parallel into their final slots and the layout does not depend on the thread count. 3. Samples:
+// every referenced vertex plus face_samples points spread over the triangles by area (systematic:
+// triangle t gets round(N C_t+1 / A) - round(N C_t / A), C the area prefix), placed inside a triangle
+// by the R2 low-discrepancy sequence. 4. Each sample's exact distance to the other mesh by a
+// nearest-first BVH walk, seeded with the previous sample's triangle; TBB deterministic reductions
+// give max and mean.
+#include "hausdorff.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
+#include <tbb/parallel_reduce.h>
+
+#include "vec.h"
+
+namespace qlod {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr uint32_t kLeafSize = 4;
+
+struct Tri {
+    Vec3f p[3];
+};
+
+std::vector<Tri> triangulate(const PolygonSoup& m) {
+    std::vector<uint64_t> first(m.num_faces() + 1, 0);
+    for (size_t f = 0; f < m.num_faces(); ++f) first[f + 1] = first[f] + (m.face_size(f) >= 3 ? m.face_size(f) - 2 : 0);
+    std::vector<Tri> tris(first.back());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, m.num_faces(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t f = r.begin(); f < r.end(); ++f) {
+            const uint32_t* v = m.face(f);
+            for (uint64_t t = first[f], k = 1; t < first[f + 1]; ++t, ++k)
+                tris[t] = {{m.positions[v[0]], m.positions[v[k]], m.positions[v[k + 1]]}};
+        }
+    });
+    return tris;
+}
+
+// BVH node: bounds; count > 0: a leaf over tris[first, first + count); count == 0: an inner node whose
+// children are this + 1 and first.
+struct Node {
+    float lo[3], hi[3];
+    uint32_t first, count;
+};
+
+struct Bvh {
+    std::vector<Tri> tris;  // reordered so that every leaf is a contiguous range
+    std::vector<Node> nodes;
+};
+
+// Nodes of a subtree over n triangles (median split, leaves of kLeafSize); memoised, since the sizes
+// met at one depth take at most two values.
+uint64_t subtree_nodes(uint64_t n, std::map<uint64_t, uint64_t>& memo) {
+    if (n <= kLeafSize) return 1;
+    auto it = memo.find(n);
+    if (it != memo.end()) return it->second;
+    uint64_t c = 1 + subtree_nodes(n / 2, memo) + subtree_nodes(n - n / 2, memo);
+    memo.emplace(n, c);
+    return c;
+}
+
+struct Item {
+    float c[3];   // centroid
+    uint32_t tri;
+};
+
+struct BvhBuilder {
+    std::vector<Item>& items;
+    std::vector<Node>& nodes;
+    const std::vector<Tri>& tris;
+
+    void build(uint32_t node, uint32_t begin, uint32_t end) {
+        Node& nd = nodes[node];
+        for (int k = 0; k < 3; ++k) { nd.lo[k] = std::numeric_limits<float>::max(); nd.hi[k] = -nd.lo[k]; }
+        float clo[3] = {nd.lo[0], nd.lo[1], nd.lo[2]}, chi[3] = {nd.hi[0], nd.hi[1], nd.hi[2]};
+        for (uint32_t i = begin; i < end; ++i) {
+            const Tri& t = tris[items[i].tri];
+            for (const Vec3f& p : t.p) {
+                const float q[3] = {p.x, p.y, p.z};
+                for (int k = 0; k < 3; ++k) { nd.lo[k] = std::min(nd.lo[k], q[k]); nd.hi[k] = std::max(nd.hi[k], q[k]); }
+            }
+            for (int k = 0; k < 3; ++k) { clo[k] = std::min(clo[k], items[i].c[k]); chi[k] = std::max(chi[k], items[i].c[k]); }
+        }
+        const uint32_t n = end - begin;
+        if (n <= kLeafSize) {
+            nd.first = begin;
+            nd.count = n;
+            return;
+        }
+        int axis = 0;
+        for (int k = 1; k < 3; ++k)
+            if (chi[k] - clo[k] > chi[axis] - clo[axis]) axis = k;
+        const uint32_t mid = begin + n / 2;
+        std::nth_element(items.begin() + begin, items.begin() + mid, items.begin() + end,
+                         [axis](const Item& a, const Item& b) {
+                             return a.c[axis] < b.c[axis] || (a.c[axis] == b.c[axis] && a.tri < b.tri);
+                         });
+        std::map<uint64_t, uint64_t> memo;
+        const uint32_t left = node + 1, right = left + uint32_t(subtree_nodes(mid - begin, memo));
+        nd.first = right;
+        nd.count = 0;
+        if (n > 65536) tbb::parallel_invoke([&] { build(left, begin, mid); }, [&] { build(right, mid, end); });
+        else { build(left, begin, mid); build(right, mid, end); }
+    }
+};
+
+Bvh build_bvh(const std::vector<Tri>& tris) {
+    Bvh bvh;
+    std::vector<Item> items(tris.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, tris.size(), 8192), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t i = r.begin(); i < r.end(); ++i) {
+            const Tri& t = tris[i];
+            items[i] = {{(t.p[0].x + t.p[1].x + t.p[2].x) / 3, (t.p[0].y + t.p[1].y + t.p[2].y) / 3,
+                         (t.p[0].z + t.p[1].z + t.p[2].z) / 3}, uint32_t(i)};
+        }
+    });
+    if (tris.empty()) return bvh;
+    std::map<uint64_t, uint64_t> memo;
+    bvh.nodes.resize(subtree_nodes(tris.size(), memo));
+    BvhBuilder{items, bvh.nodes, tris}.build(0, 0, uint32_t(tris.size()));
+    bvh.tris.resize(tris.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, tris.size(), 8192), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t i = r.begin(); i < r.end(); ++i) bvh.tris[i] = tris[items[i].tri];
+    });
+    return bvh;
+}
+
+// Squared distance from p to the closest point of triangle (a, b, c) (Ericson 5.1.5, by Voronoi regions).
+double point_triangle_d2(Vec3d p, Vec3d a, Vec3d b, Vec3d c) {
+    const Vec3d ab = b - a, ac = c - a, ap = p - a;
+    const double d1 = dot(ab, ap), d2 = dot(ac, ap);
+    if (d1 <= 0 && d2 <= 0) return dot(ap, ap);
+    const Vec3d bp = p - b;
+    const double d3 = dot(ab, bp), d4 = dot(ac, bp);
+    if (d3 >= 0 && d4 <= d3) return dot(bp, bp);
+    const double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+        const Vec3d q = a + ab * (d1 / (d1 - d3)) - p;
+        return dot(q, q);
+    }
+    const Vec3d cp = p - c;
+    const double d5 = dot(ab, cp), d6 = dot(ac, cp);
+    if (d6 >= 0 && d5 <= d6) return dot(cp, cp);
+    const double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+        const Vec3d q = a + ac * (d2 / (d2 - d6)) - p;
+        return dot(q, q);
+    }
+    const double va = d3 * d6 - d5 * d4;
+    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+        const Vec3d q = b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))) - p;
+        return dot(q, q);
+    }
+    const double sum = va + vb + vc;
+    if (!(sum > 0)) {  // degenerate (zero-area) triangle: nearest of its three sides
+        auto seg = [&](Vec3d s, Vec3d t) {
+            const Vec3d st = t - s;
+            const double l = dot(st, st);
+            const double u = l > 0 ? std::max(0.0, std::min(1.0, dot(p - s, st) / l)) : 0;
+            const Vec3d q = s + st * u - p;
+            return dot(q, q);
+        };
+        return std::min(seg(a, b), std::min(seg(b, c), seg(c, a)));
+    }
+    const double v = vb / sum, w = vc / sum;
+    const Vec3d q = a + ab * v + ac * w - p;
+    return dot(q, q);
+}
+
+double tri_d2(const Tri& t, Vec3d p) { return point_triangle_d2(p, to_d(t.p[0]), to_d(t.p[1]), to_d(t.p[2])); }
+
+double box_d2(const Node& n, Vec3d p) {
+    const double q[3] = {p.x, p.y, p.z};
+    double d2 = 0;
+    for (int k = 0; k < 3; ++k) {
+        const double d = q[k] < n.lo[k] ? n.lo[k] - q[k] : (q[k] > n.hi[k] ? q[k] - n.hi[k] : 0);
+        d2 += d * d;
+    }
+    return d2;
+}
+
+// Squared distance from p to the nearest triangle, starting from an upper bound `best` reached by
+// triangle `hint` (kInvalid: none); `hint` becomes the nearest triangle.
+double nearest_d2(const Bvh& bvh, Vec3d p, uint32_t& hint) {
+    if (bvh.nodes.empty()) return kInf;
+    double best = hint != kInvalid ? tri_d2(bvh.tris[hint], p) : kInf;
+    uint32_t stack[64];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+        const Node& n = bvh.nodes[stack[--top]];
+        if (box_d2(n, p) >= best) continue;
+        if (n.count > 0) {
+            for (uint32_t t = n.first; t < n.first + n.count; ++t) {
+                const double d2 = tri_d2(bvh.tris[t], p);
+                if (d2 < best) { best = d2; hint = t; }
+            }
+            continue;
+        }
+        const uint32_t l = uint32_t(&n - bvh.nodes.data()) + 1, r = n.first;
+        const double dl = box_d2(bvh.nodes[l], p), dr = box_d2(bvh.nodes[r], p);
+        if (dl <= dr) {  // push the farther child first so the nearer one is visited first
+            if (dr < best) stack[top++] = r;
+            if (dl < best) stack[top++] = l;
+        } else {
+            if (dl < best) stack[top++] = l;
+            if (dr < best) stack[top++] = r;
+        }
+    }
+    return best;
+}
+
+struct OneSided {
+    double max = 0, sum = 0;
+    uint64_t count = 0;
+    void add(double d) { max = std::max(max, d); sum += d; ++count; }
+    static OneSided join(OneSided a, const OneSided& b) {
+        a.max = std::max(a.max, b.max);
+        a.sum += b.sum;
+        a.count += b.count;
+        return a;
+    }
+};
+
+// Distances from the samples of mesh `from` (its vertices `verts`, its triangles `src`) to `to`.
+OneSided one_sided(const PolygonSoup& from, const std::vector<Tri>& src, const Bvh& to, const HausdorffSettings& s) {
+    OneSided total;
+    if (s.vertex_samples) {
+        std::vector<uint8_t> used(from.num_vertices(), 0);
+        for (size_t c = 0; c < from.num_corners(); ++c) used[from.corner_vert[c]] = 1;
+        total = OneSided::join(total, tbb::parallel_deterministic_reduce(
+            tbb::blocked_range<size_t>(0, from.num_vertices(), 1024), OneSided{},
+            [&](const tbb::blocked_range<size_t>& r, OneSided acc) {
+                uint32_t hint = kInvalid;
+                for (size_t v = r.begin(); v < r.end(); ++v)
+                    if (used[v]) acc.add(std::sqrt(nearest_d2(to, to_d(from.positions[v]), hint)));
+                return acc;
+            },
+            OneSided::join));
+    }
+    if (s.face_samples == 0 || src.empty()) return total;
+    // Area prefix, then systematic sampling: sample j of N falls where the prefix passes (j + 0.5) A / N.
+    std::vector<double> prefix(src.size() + 1, 0);
+    for (size_t t = 0; t < src.size(); ++t) {
+        const Tri& tr = src[t];
+        prefix[t + 1] = prefix[t] + 0.5 * norm(cross(to_d(tr.p[1]) - to_d(tr.p[0]), to_d(tr.p[2]) - to_d(tr.p[0])));
+    }
+    const double area = prefix.back();
+    if (!(area > 0)) return total;
+    const double n = double(s.face_samples);
+    auto samples_before = [&](size_t t) { return uint64_t(std::floor(prefix[t] / area * n + 0.5)); };
+    const double g = 1.32471795724474602596;  // plastic number: R2 sequence steps 1/g, 1/g^2
+    const double a1 = 1 / g, a2 = 1 / (g * g);
+    total = OneSided::join(total, tbb::parallel_deterministic_reduce(
+        tbb::blocked_range<size_t>(0, src.size(), 512), OneSided{},
+        [&](const tbb::blocked_range<size_t>& r, OneSided acc) {
+            uint32_t hint = kInvalid;
+            for (size_t t = r.begin(); t < r.end(); ++t) {
+                const uint64_t k0 = samples_before(t), k1 = std::min<uint64_t>(samples_before(t + 1), s.face_samples);
+                if (k1 <= k0) continue;
+                const Vec3d a = to_d(src[t].p[0]), ab = to_d(src[t].p[1]) - a, ac = to_d(src[t].p[2]) - a;
+                for (uint64_t j = 0; j < k1 - k0; ++j) {
+                    double u = std::fmod(0.5 + a1 * double(j), 1.0), v = std::fmod(0.5 + a2 * double(j), 1.0);
+                    if (u + v > 1) { u = 1 - u; v = 1 - v; }
+                    acc.add(std::sqrt(nearest_d2(to, a + ab * u + ac * v, hint)));
+                }
+            }
+            return acc;
+        },
+        OneSided::join));
+    return total;
+}
+
+double bbox_diagonal(const PolygonSoup& m) {
+    Vec3d lo{kInf, kInf, kInf}, hi{-kInf, -kInf, -kInf};
+    for (size_t c = 0; c < m.num_corners(); ++c) {
+        const Vec3d p = to_d(m.positions[m.corner_vert[c]]);
+        lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+        hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+    }
+    return m.num_corners() ? norm(hi - lo) : 0;
+}
+
+}  // namespace
+
+HausdorffResult hausdorff(const PolygonSoup& a, const PolygonSoup& b, const HausdorffSettings& settings) {
+    HausdorffResult r;
+    Bvh ba, bb;
+    tbb::parallel_invoke([&] { ba = build_bvh(triangulate(a)); }, [&] { bb = build_bvh(triangulate(b)); });
+
+    // Face samples are taken on the BVH's triangle order: deterministic, and neighbouring samples
+    // are near each other, which keeps the nearest-triangle hint good.
+    const OneSided ab = one_sided(a, ba.tris, bb, settings);
+    const OneSided bab = one_sided(b, bb.tris, ba, settings);
+    r.a_samples = ab.count;
+    r.b_samples = bab.count;
+    r.a_to_b_max = ab.max;
+    r.a_to_b_mean = ab.count ? ab.sum / double(ab.count) : 0;
+    r.b_to_a_max = bab.max;
+    r.b_to_a_mean = bab.count ? bab.sum / double(bab.count) : 0;
+    r.max = std::max(r.a_to_b_max, r.b_to_a_max);
+    r.mean = 0.5 * (r.a_to_b_mean + r.b_to_a_mean);
+    r.diagonal = bbox_diagonal(a);
+    const double inv = r.diagonal > 0 ? 1 / r.diagonal : std::numeric_limits<double>::quiet_NaN();
+    r.max_rel = r.max * inv;
+    r.mean_rel = r.mean * inv;
+    return r;
+}
+
+}  // namespace qlod

@@ -1,0 +1,37 @@
+// SPDX-License-Identifier: MIT
+// hausdorff(): symmetric sampled Hausdorff distance between two polygon soups (the Metro approach,
+// Cignoni et al. 1998): points sampled on each surface, exact nearest-point distance to the other
+// surface's triangles through a bounding-volume hierarchy.
+#pragma once
+
+#include <cstdint>
+
+#include "soup.h"
+
+namespace qlod {
+
+struct HausdorffSettings {
+    // Area-weighted points sampled on the faces of each mesh (per direction), on top of every referenced
+    // vertex. Quads are split into two triangles, larger polygons fanned from their first corner.
+    uint64_t face_samples = 1000000;
+    bool vertex_samples = true;  // also measure from every referenced vertex
+};
+
+// Distances in the meshes' units; *_rel divides by the FIRST mesh's bounding-box diagonal (referenced
+// vertices). a_to_b is the one-sided distance from samples on a to the surface of b.
+struct HausdorffResult {
+    double max = 0;       // max(a_to_b_max, b_to_a_max): the symmetric Hausdorff distance
+    double mean = 0;      // (a_to_b_mean + b_to_a_mean) / 2
+    double max_rel = 0;
+    double mean_rel = 0;
+    double a_to_b_max = 0, a_to_b_mean = 0;
+    double b_to_a_max = 0, b_to_a_mean = 0;
+    uint64_t a_samples = 0, b_samples = 0;  // points measured from each side
+    double diagonal = 0;                     // the first mesh's bounding-box diagonal
+};
+
+// Deterministic for given inputs and settings, whatever the thread count. A mesh without faces has no
+// surface: every distance is then infinite (or 0 when both are empty).
+HausdorffResult hausdorff(const PolygonSoup& a, const PolygonSoup& b, const HausdorffSettings& settings = {});
+
+}  // namespace qlod

@@ -12,6 +12,7 @@ add_executable(qlod_tests
   test_priority.cpp
   test_store.cpp
   test_catmull_clark.cpp
+  test_demo.cpp
   test_metrics.cpp
   test_hausdorff.cpp
   test_gltf_read.cpp

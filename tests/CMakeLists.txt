@@ -4,6 +4,8 @@ include(Catch)
 add_executable(qlod_tests
   main.cpp
   test_column.cpp
+  test_ops_corpus.cpp
+  test_link_condition.cpp
   test_polychord.cpp
   test_quad_collapse.cpp
   test_doublet.cpp

@@ -5,9 +5,10 @@
 // 5.1.5 (closest point on a triangle); Wald 2007 / Pharr et al., PBRT 4.3 (median-split BVH).
 //
 // Method: 1. triangulate both soups (fans) into flat triangle arrays. 2. Build a binary BVH per mesh:
-// split the centroids at the median of the widest axis (nth_element) down to leaves of 4; the node
-// count of every subtree is a function of its size, so both halves of the top levels build in
-// parallel into their final slots and the layout does not depend on the thread count. 3. Samples:
+// split the centroids at the median of the widest axis (nth_element) down to leaves of 4; each node
+// holds both children's bounds in one cache line. The node count of every subtree is a function of
+// its size, so both halves of the top levels build in parallel into their final slots and the layout
+// does not depend on the thread count. 3. Samples:
 // every referenced vertex plus face_samples points spread over the triangles by area (systematic:
 // triangle t gets round(N C_t+1 / A) - round(N C_t / A), C the area prefix), placed inside a triangle
 // by the R2 low-discrepancy sequence. 4. Each sample's exact distance to the other mesh by a
@@ -51,31 +52,46 @@ std::vector<Tri> triangulate(const PolygonSoup& m) {
     return tris;
 }
 
-// BVH node: bounds; count > 0: a leaf over tris[first, first + count); count == 0: an inner node whose
-// children are this + 1 and first.
-struct Node {
-    float lo[3], hi[3];
-    uint32_t first, count;
+// Axis-aligned bounds, in float like the positions.
+struct Box {
+    float lo[3] = {std::numeric_limits<float>::max(), std::numeric_limits<float>::max(), std::numeric_limits<float>::max()};
+    float hi[3] = {-std::numeric_limits<float>::max(), -std::numeric_limits<float>::max(), -std::numeric_limits<float>::max()};
+    void add(const float q[3]) {
+        for (int k = 0; k < 3; ++k) { lo[k] = std::min(lo[k], q[k]); hi[k] = std::max(hi[k], q[k]); }
+    }
+    int widest_axis() const {
+        int axis = 0;
+        for (int k = 1; k < 3; ++k)
+            if (hi[k] - lo[k] > hi[axis] - lo[axis]) axis = k;
+        return axis;
+    }
+};
+
+// Inner node: the bounds of both children in one cache line (one load tests both). Child s is an inner
+// node (count[s] == 0, index first[s]) or a leaf over tris[first[s], first[s] + count[s]).
+struct alignas(64) Node {
+    float lo[2][3], hi[2][3];
+    uint32_t first[2], count[2];
 };
 
 struct Bvh {
-    std::vector<Tri> tris;  // reordered so that every leaf is a contiguous range
-    std::vector<Node> nodes;
+    std::vector<Tri> tris;   // reordered so that every leaf is a contiguous range
+    std::vector<Node> nodes; // empty when there are at most kLeafSize triangles (then: test them all)
 };
 
-// Nodes of a subtree over n triangles (median split, leaves of kLeafSize); memoised, since the sizes
-// met at one depth take at most two values.
-uint64_t subtree_nodes(uint64_t n, std::map<uint64_t, uint64_t>& memo) {
-    if (n <= kLeafSize) return 1;
+// Inner nodes of a subtree over n triangles (median split, leaves of at most kLeafSize); memoised,
+// since the sizes met at one depth take at most two values.
+uint64_t inner_nodes(uint64_t n, std::map<uint64_t, uint64_t>& memo) {
+    if (n <= kLeafSize) return 0;
     auto it = memo.find(n);
     if (it != memo.end()) return it->second;
-    uint64_t c = 1 + subtree_nodes(n / 2, memo) + subtree_nodes(n - n / 2, memo);
+    const uint64_t c = 1 + inner_nodes(n / 2, memo) + inner_nodes(n - n / 2, memo);
     memo.emplace(n, c);
     return c;
 }
 
 struct Item {
-    float c[3];   // centroid
+    float c[3];  // centroid
     uint32_t tri;
 };
 
@@ -84,38 +100,39 @@ struct BvhBuilder {
     std::vector<Node>& nodes;
     const std::vector<Tri>& tris;
 
-    void build(uint32_t node, uint32_t begin, uint32_t end) {
-        Node& nd = nodes[node];
-        for (int k = 0; k < 3; ++k) { nd.lo[k] = std::numeric_limits<float>::max(); nd.hi[k] = -nd.lo[k]; }
-        float clo[3] = {nd.lo[0], nd.lo[1], nd.lo[2]}, chi[3] = {nd.hi[0], nd.hi[1], nd.hi[2]};
-        for (uint32_t i = begin; i < end; ++i) {
-            const Tri& t = tris[items[i].tri];
-            for (const Vec3f& p : t.p) {
-                const float q[3] = {p.x, p.y, p.z};
-                for (int k = 0; k < 3; ++k) { nd.lo[k] = std::min(nd.lo[k], q[k]); nd.hi[k] = std::max(nd.hi[k], q[k]); }
-            }
-            for (int k = 0; k < 3; ++k) { clo[k] = std::min(clo[k], items[i].c[k]); chi[k] = std::max(chi[k], items[i].c[k]); }
-        }
-        const uint32_t n = end - begin;
-        if (n <= kLeafSize) {
-            nd.first = begin;
-            nd.count = n;
-            return;
-        }
-        int axis = 0;
-        for (int k = 1; k < 3; ++k)
-            if (chi[k] - clo[k] > chi[axis] - clo[axis]) axis = k;
-        const uint32_t mid = begin + n / 2;
+    // Splits items [begin, end) (more than kLeafSize, centroid bounds cbox) into inner node `node`;
+    // its inner children take node + 1 and node + 1 + inner_nodes(left size).
+    void build(uint32_t node, uint32_t begin, uint32_t end, const Box& cbox) {
+        const int axis = cbox.widest_axis();
+        const uint32_t mid = begin + (end - begin) / 2;
         std::nth_element(items.begin() + begin, items.begin() + mid, items.begin() + end,
                          [axis](const Item& a, const Item& b) {
                              return a.c[axis] < b.c[axis] || (a.c[axis] == b.c[axis] && a.tri < b.tri);
                          });
+        const uint32_t range[2][2] = {{begin, mid}, {mid, end}};
+        Box cb[2];
+        Node& nd = nodes[node];
         std::map<uint64_t, uint64_t> memo;
-        const uint32_t left = node + 1, right = left + uint32_t(subtree_nodes(mid - begin, memo));
-        nd.first = right;
-        nd.count = 0;
-        if (n > 65536) tbb::parallel_invoke([&] { build(left, begin, mid); }, [&] { build(right, mid, end); });
-        else { build(left, begin, mid); build(right, mid, end); }
+        for (int s = 0; s < 2; ++s) {
+            Box tb;
+            for (uint32_t i = range[s][0]; i < range[s][1]; ++i) {
+                for (const Vec3f& p : tris[items[i].tri].p) {
+                    const float q[3] = {p.x, p.y, p.z};
+                    tb.add(q);
+                }
+                cb[s].add(items[i].c);
+            }
+            for (int k = 0; k < 3; ++k) { nd.lo[s][k] = tb.lo[k]; nd.hi[s][k] = tb.hi[k]; }
+            const uint32_t n = range[s][1] - range[s][0];
+            const bool leaf = n <= kLeafSize;
+            nd.count[s] = leaf ? n : 0;
+            nd.first[s] = leaf ? range[s][0] : s == 0 ? node + 1 : node + 1 + uint32_t(inner_nodes(mid - begin, memo));
+        }
+        auto child = [&](int s) {
+            if (nd.count[s] == 0) build(nd.first[s], range[s][0], range[s][1], cb[s]);
+        };
+        if (end - begin > 65536) tbb::parallel_invoke([&] { child(0); }, [&] { child(1); });
+        else { child(0); child(1); }
     }
 };
 
@@ -129,10 +146,13 @@ Bvh build_bvh(const std::vector<Tri>& tris) {
                          (t.p[0].z + t.p[1].z + t.p[2].z) / 3}, uint32_t(i)};
         }
     });
-    if (tris.empty()) return bvh;
-    std::map<uint64_t, uint64_t> memo;
-    bvh.nodes.resize(subtree_nodes(tris.size(), memo));
-    BvhBuilder{items, bvh.nodes, tris}.build(0, 0, uint32_t(tris.size()));
+    if (tris.size() > kLeafSize) {
+        std::map<uint64_t, uint64_t> memo;
+        bvh.nodes.resize(inner_nodes(tris.size(), memo));
+        Box cbox;
+        for (const Item& it : items) cbox.add(it.c);
+        BvhBuilder{items, bvh.nodes, tris}.build(0, 0, uint32_t(tris.size()), cbox);
+    }
     bvh.tris.resize(tris.size());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, tris.size(), 8192), [&](const tbb::blocked_range<size_t>& r) {
         for (size_t i = r.begin(); i < r.end(); ++i) bvh.tris[i] = tris[items[i].tri];
@@ -143,6 +163,17 @@ Bvh build_bvh(const std::vector<Tri>& tris) {
 // Squared distance from p to the closest point of triangle (a, b, c) (Ericson 5.1.5, by Voronoi regions).
 double point_triangle_d2(Vec3d p, Vec3d a, Vec3d b, Vec3d c) {
     const Vec3d ab = b - a, ac = c - a, ap = p - a;
+    const Vec3d nrm = cross(ab, ac);
+    if (dot(nrm, nrm) == 0) {  // zero area (also any zero-length side): the nearest of its three sides
+        auto seg = [&](Vec3d s, Vec3d t) {
+            const Vec3d st = t - s;
+            const double l = dot(st, st);
+            const double u = l > 0 ? std::max(0.0, std::min(1.0, dot(p - s, st) / l)) : 0;
+            const Vec3d q = s + st * u - p;
+            return dot(q, q);
+        };
+        return std::min(seg(a, b), std::min(seg(b, c), seg(c, a)));
+    }
     const double d1 = dot(ab, ap), d2 = dot(ac, ap);
     if (d1 <= 0 && d2 <= 0) return dot(ap, ap);
     const Vec3d bp = p - b;
@@ -166,61 +197,58 @@ double point_triangle_d2(Vec3d p, Vec3d a, Vec3d b, Vec3d c) {
         const Vec3d q = b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))) - p;
         return dot(q, q);
     }
-    const double sum = va + vb + vc;
-    if (!(sum > 0)) {  // degenerate (zero-area) triangle: nearest of its three sides
-        auto seg = [&](Vec3d s, Vec3d t) {
-            const Vec3d st = t - s;
-            const double l = dot(st, st);
-            const double u = l > 0 ? std::max(0.0, std::min(1.0, dot(p - s, st) / l)) : 0;
-            const Vec3d q = s + st * u - p;
-            return dot(q, q);
-        };
-        return std::min(seg(a, b), std::min(seg(b, c), seg(c, a)));
-    }
-    const double v = vb / sum, w = vc / sum;
+    const double sum = va + vb + vc;  // > 0 up to rounding: the area is not zero
+    const double v = sum != 0 ? vb / sum : 0, w = sum != 0 ? vc / sum : 0;
     const Vec3d q = a + ab * v + ac * w - p;
     return dot(q, q);
 }
 
 double tri_d2(const Tri& t, Vec3d p) { return point_triangle_d2(p, to_d(t.p[0]), to_d(t.p[1]), to_d(t.p[2])); }
 
-double box_d2(const Node& n, Vec3d p) {
-    const double q[3] = {p.x, p.y, p.z};
+// Squared distance from p to child s's box (0 inside); branch-free.
+double box_d2(const Node& n, int s, const double q[3]) {
     double d2 = 0;
     for (int k = 0; k < 3; ++k) {
-        const double d = q[k] < n.lo[k] ? n.lo[k] - q[k] : (q[k] > n.hi[k] ? q[k] - n.hi[k] : 0);
+        const double d = std::max(std::max(double(n.lo[s][k]) - q[k], q[k] - double(n.hi[s][k])), 0.0);
         d2 += d * d;
     }
     return d2;
 }
 
-// Squared distance from p to the nearest triangle, starting from an upper bound `best` reached by
-// triangle `hint` (kInvalid: none); `hint` becomes the nearest triangle.
+// Squared distance from p to the nearest triangle. `hint` is a triangle to start from (kInvalid: none)
+// whose distance bounds the search; it becomes the nearest triangle.
 double nearest_d2(const Bvh& bvh, Vec3d p, uint32_t& hint) {
-    if (bvh.nodes.empty()) return kInf;
+    if (bvh.tris.empty()) return kInf;
     double best = hint != kInvalid ? tri_d2(bvh.tris[hint], p) : kInf;
-    uint32_t stack[64];
+    auto leaf = [&](uint32_t first, uint32_t count) {
+        for (uint32_t t = first; t < first + count; ++t) {
+            const double d2 = tri_d2(bvh.tris[t], p);
+            if (d2 < best) { best = d2; hint = t; }
+        }
+    };
+    if (bvh.nodes.empty()) {
+        leaf(0, uint32_t(bvh.tris.size()));
+        return best;
+    }
+    const double q[3] = {p.x, p.y, p.z};
+    struct Entry {
+        uint32_t node;
+        double d2;
+    };
+    Entry stack[64];
     int top = 0;
-    stack[top++] = 0;
+    stack[top++] = {0, 0.0};
     while (top > 0) {
-        const Node& n = bvh.nodes[stack[--top]];
-        if (box_d2(n, p) >= best) continue;
-        if (n.count > 0) {
-            for (uint32_t t = n.first; t < n.first + n.count; ++t) {
-                const double d2 = tri_d2(bvh.tris[t], p);
-                if (d2 < best) { best = d2; hint = t; }
-            }
-            continue;
-        }
-        const uint32_t l = uint32_t(&n - bvh.nodes.data()) + 1, r = n.first;
-        const double dl = box_d2(bvh.nodes[l], p), dr = box_d2(bvh.nodes[r], p);
-        if (dl <= dr) {  // push the farther child first so the nearer one is visited first
-            if (dr < best) stack[top++] = r;
-            if (dl < best) stack[top++] = l;
-        } else {
-            if (dl < best) stack[top++] = l;
-            if (dr < best) stack[top++] = r;
-        }
+        const Entry e = stack[--top];
+        if (e.d2 >= best) continue;
+        const Node& n = bvh.nodes[e.node];
+        const double d[2] = {box_d2(n, 0, q), box_d2(n, 1, q)};
+        const int near = d[1] < d[0] ? 1 : 0, far = 1 - near;
+        // Leaves now, nearer first; inner children onto the stack, the nearer one on top.
+        if (n.count[near] && d[near] < best) leaf(n.first[near], n.count[near]);
+        if (n.count[far] && d[far] < best) leaf(n.first[far], n.count[far]);
+        if (!n.count[far] && d[far] < best) stack[top++] = {n.first[far], d[far]};
+        if (!n.count[near] && d[near] < best) stack[top++] = {n.first[near], d[near]};
     }
     return best;
 }

@@ -50,6 +50,9 @@ add_library(qlod
   src/catmull_clark.cpp
   src/demo_model.cpp
   formats/gltf.cpp
+  formats/gltf_level_mesh.cpp
+  formats/gltf_materials.cpp
+  formats/gltf_write.cpp
   formats/line_reader.cpp
   formats/atomic_file.cpp
   formats/mesh_io.cpp

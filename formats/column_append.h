@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 // Appender<T>: fast appends to a Column<T> for the readers, written through data(); finish() trims
 // the column to the elements appended. Internal to formats/.
-// Method: the column's size runs ahead of the appended count by at most kStep elements (its
-// capacity grows geometrically inside Column), so only pages about to be written are touched
-// (Column zero-fills what resize() adds).
+// Method: the column's size runs ahead of the appended count by at most kStep elements (by as many
+// as it holds while smaller; its capacity grows geometrically inside Column), so only pages about
+// to be written are touched (Column zero-fills what resize() adds).
 #pragma once
 
 #include <cstddef>
@@ -30,7 +30,10 @@ public:
 
 private:
     static constexpr size_t kStep = size_t(1) << 16;
-    void grow(size_t need) { c_.resize(need > n_ + kStep ? need : n_ + kStep); }
+    void grow(size_t need) {
+        const size_t step = n_ < 1024 ? 1024 : n_ < kStep ? n_ : kStep;  // small files stay small
+        c_.resize(need > n_ + step ? need : n_ + step);
+    }
     Column<T>& c_;
     size_t n_;
 };

@@ -208,6 +208,7 @@ public:
     }
 
     Status read(PolygonSoup& out);
+    Status read_materials(GltfMaterialSource& out);
 
 private:
     Status fail(const std::string& where, const std::string& what) const {
@@ -968,7 +969,57 @@ Status GltfReader::read(PolygonSoup& out) {
     return finish_materials();
 }
 
+Status GltfReader::read_materials(GltfMaterialSource& out) {
+    out = GltfMaterialSource();
+    if (Status s = load_document(); !s) return s;
+    buffers_.resize(array_size("buffers"));
+    out.dir = dir_;
+    for (const char* key : {"materials", "textures", "samplers", "images"}) {
+        auto it = doc_.find(key);
+        const std::string k = key;
+        json& dst = k == "materials" ? out.materials : k == "textures" ? out.textures : k == "samplers" ? out.samplers : out.images;
+        if (it != doc_.end() && it->is_array()) dst = *it;
+    }
+    for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
+        auto it = doc_.find(key);
+        if (it == doc_.end() || !it->is_array()) continue;
+        for (const json& e : *it)
+            if (e.is_string())
+                (std::string(key) == "extensionsUsed" ? out.extensions_used : out.extensions_required)
+                    .push_back(e.get<std::string>());
+    }
+    out.image_bytes.resize(out.images.is_array() ? out.images.size() : 0);
+    for (size_t i = 0; i < out.image_bytes.size(); ++i) {
+        const json& im = out.images[i];
+        const std::string iw = "images[" + std::to_string(i) + "]";
+        if (!im.is_object()) return fail(iw, "not an object");
+        if (auto bv = im.find("bufferView"); bv != im.end()) {
+            const uint8_t* data = nullptr;
+            uint64_t size = 0, stride = 0;
+            if (Status s = view_bytes(*bv, iw, data, size, stride); !s) return s;
+            out.image_bytes[i].assign(data, data + size);
+        } else if (auto uri = im.find("uri"); uri != im.end() && uri->is_string() &&
+                                               uri->get<std::string>().compare(0, 5, "data:") == 0) {
+            const std::string u = uri->get<std::string>();
+            const size_t comma = u.find(',');
+            if (comma == std::string::npos || comma < 12 || u.compare(comma - 7, 7, ";base64") != 0 ||
+                !decode_base64(u.data() + comma + 1, u.size() - comma - 1, out.image_bytes[i]))
+                return fail(iw, "data URI is not valid base64");
+        }
+    }
+    return Status::ok();
+}
+
 }  // namespace
+
+Status read_gltf_materials(const std::string& path, GltfMaterialSource& out) {
+    GltfReader reader(path, GltfReadSettings());
+    try {
+        return reader.read_materials(out);
+    } catch (const json::exception& e) {
+        return Status::bad_input(path + ": malformed glTF: " + e.what());
+    }
+}
 
 Status read_gltf(const std::string& path, PolygonSoup& out, const GltfReadSettings& settings) {
     GltfReader reader(path, settings);

@@ -27,7 +27,11 @@
 // Status::io when the file cannot be read.
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "soup.h"
 #include "status.h"
@@ -43,5 +47,14 @@ struct GltfReadSettings {
 
 Status read_gltf(const std::string& path, PolygonSoup& out, const GltfReadSettings& settings);
 Status read_gltf(const std::string& path, PolygonSoup& out);
+
+// The material definitions of a glTF/GLB file, for writers that copy them (gltf_materials.h).
+struct GltfMaterialSource {
+    nlohmann::json materials, textures, samplers, images;  // the file's arrays (null when absent)
+    std::vector<std::vector<uint8_t>> image_bytes;  // per image: its bytes when in a buffer view or data URI, else empty
+    std::vector<std::string> extensions_used, extensions_required;
+    std::string dir;  // the file's directory, "" or ending in '/', for relative image URIs
+};
+Status read_gltf_materials(const std::string& path, GltfMaterialSource& out);
 
 }  // namespace qlod

@@ -4,6 +4,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <utility>
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -16,12 +17,14 @@ LineReader::~LineReader() {
 
 Status LineReader::open(const std::string& path) {
     path_ = path;
-    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    // O_NONBLOCK so that a FIFO does not block the open; it is refused just below.
+    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
     if (fd_ < 0) return Status::io(path + ": cannot open: " + std::strerror(errno));
     struct stat st {};
     if (::fstat(fd_, &st) != 0) return Status::io(path + ": cannot stat: " + std::strerror(errno));
     if (S_ISDIR(st.st_mode)) return Status::io(path + ": is a directory, not a mesh file");
     if (!S_ISREG(st.st_mode)) return Status::io(path + ": not a regular file");
+    ::fcntl(fd_, F_SETFL, ::fcntl(fd_, F_GETFL) & ~O_NONBLOCK);
     size_ = uint64_t(st.st_size);
     if (size_ == 0) return Status::bad_input(path + ": byte 0: file is empty");
     ::posix_fadvise(fd_, 0, 0, POSIX_FADV_SEQUENTIAL);
@@ -42,7 +45,10 @@ bool LineReader::fill(size_t need) {
                                         std::to_string(kMaxLineBytes >> 20) + " MiB (binary data in a text file?)");
             return false;
         }
-        buf_.reserve(need);
+        ScratchBuffer<char> grown;
+        grown.reserve(need);
+        std::memcpy(grown.data(), buf_.data(), end_);
+        buf_ = std::move(grown);
     }
     while (!eof_ && end_ < buf_.capacity()) {
         ssize_t got = ::read(fd_, buf_.data() + end_, buf_.capacity() - end_);

@@ -172,20 +172,29 @@ private:
 
     bool check_forward(const ForwardRef& fwd, size_t count, const char* kind) {
         if (fwd.index <= count) return true;
+        const std::string what = std::string(kind) == "vertex" ? (count == 1 ? "vertex" : "vertices")
+                                                               : std::string(kind) + (count == 1 ? "" : "s");
         return fail(std::string(kind) + " index " + std::to_string(fwd.index) + " is out of range (the file has " +
-                        std::to_string(count) + " " + kind + (count == 1 ? "" : "s") + ")",
+                        std::to_string(count) + " " + what + ")",
                     fwd.line);
     }
 
-    // One corner "v", "v/vt", "v//vn" or "v/vt/vn" at p; vt, vn are 0 when absent.
-    bool corner(const char*& p, const char* e, int64_t& v, int64_t& vt, int64_t& vn, const char* what) {
+    // One corner "v", "v/vt", "v//vn" or "v/vt/vn" at p; has_vt, has_vn say which were there.
+    bool corner(const char*& p, const char* e, int64_t& v, int64_t& vt, int64_t& vn, bool& has_vt, bool& has_vn,
+                const char* what) {
         const char* s = p;
         const char* q = scan::parse_int(p, e, v);
-        vt = vn = 0;
+        has_vt = has_vn = false;
         if (q && q < e && *q == '/') {
             ++q;
-            if (q < e && *q != '/') q = scan::parse_int(q, e, vt);
-            if (q && q < e && *q == '/') q = scan::parse_int(q + 1, e, vn);
+            if (q < e && *q != '/') {
+                q = scan::parse_int(q, e, vt);
+                has_vt = true;
+            }
+            if (q && q < e && *q == '/') {
+                q = scan::parse_int(q + 1, e, vn);
+                has_vn = true;
+            }
         }
         if (!q || !scan::token_ends(q, e)) return fail(std::string(what) + ": malformed vertex reference " + describe(s, e));
         p = q;
@@ -198,18 +207,19 @@ private:
         for (p = skip_space(p, e); p < e; p = skip_space(p, e)) {
             if (*p == '#') break;
             int64_t v = 0, vt = 0, vn = 0;
+            bool has_vt, has_vn;
             uint32_t iv, it = kInvalid, in = kInvalid;
-            if (!corner(p, e, v, vt, vn, "face")) return false;
+            if (!corner(p, e, v, vt, vn, has_vt, has_vn, "face")) return false;
             if (!resolve(v, pos_.size(), fwd_v_, "vertex", iv)) return false;
-            if (vt && !resolve(vt, uv_.size(), fwd_vt_, "texture", it)) return false;
-            if (vn && !resolve(vn, nrm_.size(), fwd_vn_, "normal", in)) return false;
+            if (has_vt && !resolve(vt, uv_.size(), fwd_vt_, "texture", it)) return false;
+            if (has_vn && !resolve(vn, nrm_.size(), fwd_vn_, "normal", in)) return false;
             cvert_.push(iv);
-            if (vt && !use_uv_) {
+            if (has_vt && !use_uv_) {
                 while (cuv_.size() + 1 < cvert_.size()) cuv_.push(kInvalid);
                 use_uv_ = true;
             }
             if (use_uv_) cuv_.push(it);
-            if (vn && !use_nrm_) {
+            if (has_vn && !use_nrm_) {
                 while (cnrm_.size() + 1 < cvert_.size()) cnrm_.push(kInvalid);
                 use_nrm_ = true;
             }
@@ -217,7 +227,7 @@ private:
             ++n;
         }
         if (n < 3)
-            return fail("face has " + std::to_string(n) + " vertex" + (n == 1 ? "" : "es") + "; at least 3 are needed");
+            return fail("face has " + std::to_string(n) + (n == 1 ? " vertex" : " vertices") + "; at least 3 are needed");
         if (cvert_.size() >= kInvalid) return fail("more than 4294967294 face corners");
         fstart_.push(uint32_t(cvert_.size()));
         if (use_mat_) fmat_.push(material_);
@@ -229,14 +239,16 @@ private:
         for (p = skip_space(p, e); p < e; p = skip_space(p, e)) {
             if (*p == '#') break;
             int64_t v = 0, vt = 0, vn = 0;
+            bool has_vt, has_vn;
             uint32_t iv;
-            if (!corner(p, e, v, vt, vn, "line")) return false;
-            if (vn) return fail("line: normal index in a line statement");
+            if (!corner(p, e, v, vt, vn, has_vt, has_vn, "line")) return false;
+            if (has_vn) return fail("line: normal index in a line statement");
             if (!resolve(v, pos_.size(), fwd_v_, "vertex", iv)) return false;
             line_verts_.push_back(iv);
         }
         if (line_verts_.size() < 2)
-            return fail("line has " + std::to_string(line_verts_.size()) + " vertex; at least 2 are needed");
+            return fail("line has " + std::to_string(line_verts_.size()) + (line_verts_.size() == 1 ? " vertex" : " vertices") +
+                        "; at least 2 are needed");
         for (size_t i = 0; i + 1 < line_verts_.size(); ++i) {
             out_.feature_edges.push_back(line_verts_[i]);
             out_.feature_edges.push_back(line_verts_[i + 1]);

@@ -78,7 +78,7 @@ private:
     bool keyword(const char*& p, const char* e) {
         const char* t = skip_token(p, e);
         std::string_view k(p, size_t(t - p));
-        if (!k.empty() && (k[0] >= '0' && k[0] <= '9')) return true;  // no keyword: counts follow
+        if (!k.empty() && k.find_first_not_of("0123456789") == std::string_view::npos) return true;  // counts, no keyword
         const std::string_view full = k;
         if (k.substr(0, 2) == "ST") h_.st = true, k.remove_prefix(2);
         if (k.substr(0, 1) == "C") h_.color = true, k.remove_prefix(1);

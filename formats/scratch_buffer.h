@@ -2,8 +2,8 @@
 // ScratchBuffer<T>: a growable array of plain data for the readers' own buffers (the LineReader
 // chunk, per-part face lists). Internal to formats/.
 //
-// Method: anonymous mmap in whole 2 MiB units, 2 MiB aligned and advised MADV_HUGEPAGE; growing
-// maps a larger one and copies (rare: buffers are reused). First
+// Method: anonymous mmap; from 1 MiB up in whole 2 MiB units, 2 MiB aligned and advised
+// MADV_HUGEPAGE. Growing maps a larger one and copies size() elements (rare: buffers are reused). First
 // touches of fresh 4 KiB pages cost a page fault each, which on virtual machines is slower than
 // parsing the bytes; transparent huge pages (when the kernel offers them) take 512 times fewer.
 #pragma once
@@ -61,17 +61,24 @@ public:
     void reserve(size_t n) {
         if (n <= cap_) return;
         size_t want = cap_ * 2 > n ? cap_ * 2 : n;
-        const size_t bytes = (want * sizeof(T) + kHuge - 1) / kHuge * kHuge;
-        // A fresh 2 MiB aligned mapping (over-allocate, trim both ends); the old one is copied.
-        const size_t raw = bytes + kHuge;
+        // Small buffers: plain pages (a huge page would be zeroed whole for a few bytes).
+        const bool huge = want * sizeof(T) >= kHuge / 2;
+        const size_t unit = huge ? kHuge : 4096;
+        const size_t bytes = (want * sizeof(T) + unit - 1) / unit * unit;
+        // Large ones: a fresh 2 MiB aligned mapping (over-allocate, trim both ends).
+        const size_t raw = huge ? bytes + kHuge : bytes;
         void* m = ::mmap(nullptr, raw, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
         if (m == MAP_FAILED) column_out_of_memory();
-        const uintptr_t a = (reinterpret_cast<uintptr_t>(m) + kHuge - 1) & ~uintptr_t(kHuge - 1);
-        const size_t head = a - reinterpret_cast<uintptr_t>(m);
-        if (head) ::munmap(m, head);
-        if (raw - head > bytes) ::munmap(reinterpret_cast<char*>(a) + bytes, raw - head - bytes);
-        void* p = reinterpret_cast<void*>(a);
-        ::madvise(p, bytes, MADV_HUGEPAGE);
+        void* p = m;
+        if (huge) {
+            const uintptr_t a = (reinterpret_cast<uintptr_t>(m) + kHuge - 1) & ~uintptr_t(kHuge - 1);
+            const size_t head = a - reinterpret_cast<uintptr_t>(m);
+            if (head) ::munmap(m, head);
+            if (raw - head > bytes) ::munmap(reinterpret_cast<char*>(a) + bytes, raw - head - bytes);
+            p = reinterpret_cast<void*>(a);
+            ::madvise(p, bytes, MADV_HUGEPAGE);
+        }
+        // The old contents (size() elements) move over.
         if (base_) {
             std::memcpy(p, base_, size_ * sizeof(T));
             ::munmap(base_, mapped_);

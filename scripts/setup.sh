@@ -8,10 +8,19 @@ missing=""
 for p in $PKGS; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
 done
-[ -z "$missing" ] && exit 0
-SUDO=""
-[ "$(id -u)" -eq 0 ] || SUDO="sudo"
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-# shellcheck disable=SC2086
-$SUDO apt-get install -y -qq --no-install-recommends $missing
+# Node.js runs the glTF validator in the tests; any installed node/npm will do (Debian's by default).
+command -v npm >/dev/null 2>&1 || missing="$missing nodejs npm"
+if [ -n "$missing" ]; then
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  # shellcheck disable=SC2086
+  $SUDO apt-get install -y -qq --no-install-recommends $missing
+fi
+# npm tools the tests call (tests/validate_gltf.mjs), pinned in package-lock.json, into the checkout's
+# node_modules; skipped when the pinned version is already there.
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+if ! node -e "const r='$ROOT/';process.exit(require(r+'node_modules/gltf-validator/package.json').version===require(r+'package-lock.json').packages['node_modules/gltf-validator'].version?0:1)" 2>/dev/null; then
+  npm ci --prefix "$ROOT" --no-audit --no-fund
+fi

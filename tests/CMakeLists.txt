@@ -4,6 +4,11 @@ include(Catch)
 add_executable(qlod_tests
   main.cpp
   test_column.cpp
+  test_obj.cpp
+  test_ply.cpp
+  test_off.cpp
+  test_bad_input.cpp
+  test_roundtrip.cpp
   test_ops_corpus.cpp
   test_link_condition.cpp
   test_polychord.cpp

@@ -1,0 +1,568 @@
+// SPDX-License-Identifier: MIT
+// write_gltf_lods(): the progressive glTF LOD writer (gltf_write.h says what is written).
+//
+// References: glTF 2.0 (GLB layout, accessors), KHR_draco_mesh_compression, MSFT_lod,
+// FB_ngon_encoding; GLTF-DRACO-NOTES.md for what clients and the validator expect.
+//
+// Stages: (1) every level becomes glTF primitives (gltf_level_mesh.h); (2) one quantization box
+// for positions and one for UVs over all levels; (3) every primitive is encoded, with Draco (and
+// decoded again: the accessors take their counts from the encoder, checked against the decoder,
+// and POSITION's min/max from the decoded values) or as plain accessors; (4) the JSON is assembled
+// with each level's buffer views contiguous, coarsest level first; (5) the files are written
+// through AtomicFile and committed only when every one of them was written.
+#include "gltf_write.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <memory>
+
+#include <draco/compression/decode.h>
+#include <draco/compression/expert_encode.h>
+#include <draco/mesh/mesh.h>
+#include <spdlog/spdlog.h>
+
+#include "atomic_file.h"
+#include "build_store.h"
+#include "gltf_level_mesh.h"
+#include "gltf_materials.h"
+
+namespace qlod {
+
+namespace {
+
+using json = nlohmann::json;
+
+constexpr int kFloat = 5126, kUShort = 5123, kUInt = 5125;
+constexpr int kArrayBuffer = 34962, kElementArrayBuffer = 34963;
+
+struct Box {
+    float lo[3] = {0, 0, 0};
+    float range = 1;  // edge of the cube Draco quantizes in
+};
+
+struct ViewOut {
+    std::vector<uint8_t> bytes;
+    int target = 0;  // 0: none (Draco data)
+};
+
+struct AccessorOut {
+    int view = -1;  // local view index; -1 for Draco-decoded data
+    int ctype = kFloat;
+    size_t count = 0;
+    const char* type = "SCALAR";
+    json min, max;  // POSITION only
+};
+
+struct PrimOut {
+    json attributes = json::object();  // semantic -> local accessor
+    int indices = -1;                  // local accessor
+    int draco_view = -1;               // local view of the Draco blob
+    json draco_attributes = json::object();
+    int material = -1;                 // global material index
+};
+
+struct LevelOut {
+    std::vector<ViewOut> views;
+    std::vector<AccessorOut> accessors;
+    std::vector<PrimOut> prims;
+    uint64_t quads = 0, polygons = 0, triangles = 0, vertices = 0, bytes = 0;
+};
+
+template <class T>
+void append_pod(std::vector<uint8_t>& out, const T* data, size_t n) {
+    const uint8_t* p = reinterpret_cast<const uint8_t*>(data);
+    out.insert(out.end(), p, p + n * sizeof(T));
+}
+
+void pad4(std::vector<uint8_t>& v, uint8_t fill = 0) {
+    while (v.size() % 4) v.push_back(fill);
+}
+
+Status internal(const std::string& what) { return Status::error(ErrorKind::internal, what); }
+
+// Indices as uint16 when every index fits below the restart value 65535, else uint32.
+int index_type(size_t num_vertices) { return num_vertices <= 65535 ? kUShort : kUInt; }
+
+void bounds(const std::vector<Vec3f>& p, json& min, json& max) {
+    float lo[3] = {p[0].x, p[0].y, p[0].z}, hi[3] = {p[0].x, p[0].y, p[0].z};
+    for (const Vec3f& q : p) {
+        const float c[3] = {q.x, q.y, q.z};
+        for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], c[k]), hi[k] = std::max(hi[k], c[k]);
+    }
+    min = {lo[0], lo[1], lo[2]};
+    max = {hi[0], hi[1], hi[2]};
+}
+
+// Stage 3, plain accessors.
+void encode_plain(const GltfPrimitiveMesh& p, LevelOut& L, PrimOut& po) {
+    auto add_view = [&](std::vector<uint8_t>&& bytes, int target) {
+        L.views.push_back({std::move(bytes), target});
+        return int(L.views.size() - 1);
+    };
+    auto add_accessor = [&](AccessorOut a) {
+        L.accessors.push_back(std::move(a));
+        return int(L.accessors.size() - 1);
+    };
+    const size_t nv = p.positions.size();
+    std::vector<uint8_t> b;
+    append_pod(b, p.positions.data(), nv);
+    AccessorOut pos{add_view(std::move(b), kArrayBuffer), kFloat, nv, "VEC3", {}, {}};
+    bounds(p.positions, pos.min, pos.max);
+    po.attributes["POSITION"] = add_accessor(pos);
+    b.clear();
+    append_pod(b, p.normals.data(), nv);
+    po.attributes["NORMAL"] = add_accessor({add_view(std::move(b), kArrayBuffer), kFloat, nv, "VEC3", {}, {}});
+    if (!p.uvs.empty()) {
+        b.clear();
+        append_pod(b, p.uvs.data(), nv);
+        po.attributes["TEXCOORD_0"] = add_accessor({add_view(std::move(b), kArrayBuffer), kFloat, nv, "VEC2", {}, {}});
+    }
+    b.clear();
+    const int it = index_type(nv);
+    if (it == kUShort) {
+        std::vector<uint16_t> s(p.indices.begin(), p.indices.end());
+        append_pod(b, s.data(), s.size());
+    } else {
+        append_pod(b, p.indices.data(), p.indices.size());
+    }
+    po.indices = add_accessor({add_view(std::move(b), kElementArrayBuffer), it, p.indices.size(), "SCALAR", {}, {}});
+    L.vertices += nv;
+    L.triangles += p.indices.size() / 3;
+}
+
+// Stage 3, Draco: encode, decode again, take counts and bounds.
+Status encode_draco(const GltfPrimitiveMesh& p, const Box& pbox, const Box& tbox, const GltfWriteSettings& s,
+                    LevelOut& L, PrimOut& po) {
+    const uint32_t nv = uint32_t(p.positions.size());
+    draco::Mesh mesh;
+    mesh.set_num_points(nv);
+    auto add = [&](draco::GeometryAttribute::Type type, int comps, const float* data) {
+        draco::GeometryAttribute ga;
+        ga.Init(type, nullptr, uint8_t(comps), draco::DT_FLOAT32, false, int64_t(sizeof(float)) * comps, 0);
+        const int id = mesh.AddAttribute(ga, true, nv);
+        draco::PointAttribute* att = mesh.attribute(id);
+        for (uint32_t i = 0; i < nv; ++i) att->SetAttributeValue(draco::AttributeValueIndex(i), data + size_t(i) * comps);
+        return id;
+    };
+    const int pid = add(draco::GeometryAttribute::POSITION, 3, &p.positions[0].x);
+    const int nid = add(draco::GeometryAttribute::NORMAL, 3, &p.normals[0].x);
+    const int tid = p.uvs.empty() ? -1 : add(draco::GeometryAttribute::TEX_COORD, 2, &p.uvs[0].x);
+    const size_t nt = p.indices.size() / 3;
+    mesh.SetNumFaces(nt);
+    for (size_t t = 0; t < nt; ++t)
+        mesh.SetFace(draco::FaceIndex(uint32_t(t)), {draco::PointIndex(p.indices[3 * t]), draco::PointIndex(p.indices[3 * t + 1]),
+                                                     draco::PointIndex(p.indices[3 * t + 2])});
+
+    draco::ExpertEncoder enc(mesh);
+    enc.SetAttributeExplicitQuantization(pid, s.qp, 3, pbox.lo, pbox.range);
+    enc.SetAttributeQuantization(nid, s.qn);
+    if (tid >= 0) enc.SetAttributeExplicitQuantization(tid, s.qt, 2, tbox.lo, tbox.range);
+    enc.SetSpeedOptions(s.encode_speed, s.decode_speed);
+    enc.SetEncodingMethod(s.keep_quads ? draco::MESH_SEQUENTIAL_ENCODING : draco::MESH_EDGEBREAKER_ENCODING);
+    enc.SetTrackEncodedProperties(true);
+    draco::EncoderBuffer buffer;
+    const draco::Status st = enc.EncodeToBuffer(&buffer);
+    if (!st.ok()) return internal("Draco encoder: " + st.error_msg_string());
+    const size_t points = enc.num_encoded_points(), faces = enc.num_encoded_faces();
+
+    draco::DecoderBuffer in;
+    in.Init(buffer.data(), buffer.size());
+    draco::Decoder dec;
+    auto decoded = dec.DecodeMeshFromBuffer(&in);
+    if (!decoded.ok()) return internal("Draco cannot decode its own output: " + decoded.status().error_msg_string());
+    const draco::Mesh& dm = *decoded.value();
+    if (dm.num_points() != points || dm.num_faces() != faces)
+        return internal("Draco encoder reports " + std::to_string(points) + " points and " + std::to_string(faces) +
+                        " faces, the decoder finds " + std::to_string(dm.num_points()) + " and " +
+                        std::to_string(dm.num_faces()));
+    const draco::PointAttribute* dpos = dm.GetAttributeByUniqueId(mesh.attribute(pid)->unique_id());
+    if (!dpos || points == 0) return internal("Draco output has no positions");
+    std::vector<Vec3f> decoded_pos(points);
+    for (uint32_t i = 0; i < points; ++i)
+        dpos->ConvertValue<float>(dpos->mapped_index(draco::PointIndex(i)), 3, &decoded_pos[i].x);
+
+    std::vector<uint8_t> blob(buffer.data(), buffer.data() + buffer.size());
+    L.views.push_back({std::move(blob), 0});
+    po.draco_view = int(L.views.size() - 1);
+    auto add_accessor = [&](AccessorOut a) {
+        L.accessors.push_back(std::move(a));
+        return int(L.accessors.size() - 1);
+    };
+    AccessorOut pos{-1, kFloat, points, "VEC3", {}, {}};
+    bounds(decoded_pos, pos.min, pos.max);
+    po.attributes["POSITION"] = add_accessor(pos);
+    po.attributes["NORMAL"] = add_accessor({-1, kFloat, points, "VEC3", {}, {}});
+    po.draco_attributes["POSITION"] = mesh.attribute(pid)->unique_id();
+    po.draco_attributes["NORMAL"] = mesh.attribute(nid)->unique_id();
+    if (tid >= 0) {
+        po.attributes["TEXCOORD_0"] = add_accessor({-1, kFloat, points, "VEC2", {}, {}});
+        po.draco_attributes["TEXCOORD_0"] = mesh.attribute(tid)->unique_id();
+    }
+    po.indices = add_accessor({-1, index_type(points), faces * 3, "SCALAR", {}, {}});
+    L.vertices += points;
+    L.triangles += faces;
+    return Status::ok();
+}
+
+// A cube around all given points (Draco quantizes in a cube of edge `range` from `lo`).
+template <class P, int N>
+Box make_box(const std::vector<const std::vector<P>*>& sets) {
+    Box b;
+    float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (const auto* s : sets)
+        for (const P& p : *s) {
+            const float* c = &p.x;
+            for (int k = 0; k < N; ++k) lo[k] = std::min(lo[k], c[k]), hi[k] = std::max(hi[k], c[k]);
+        }
+    float range = 0;
+    for (int k = 0; k < N; ++k) {
+        if (!(lo[k] <= hi[k])) lo[k] = hi[k] = 0;
+        b.lo[k] = lo[k];
+        range = std::max(range, hi[k] - lo[k]);
+    }
+    b.range = range > 0 ? range : 1.0f;
+    return b;
+}
+
+struct FileOut {
+    std::string path;
+    std::vector<uint8_t> bytes;
+};
+
+std::string stem_of(const std::string& path) {
+    const size_t dot = path.find_last_of('.');
+    const size_t slash = path.find_last_of('/');
+    return dot == std::string::npos || (slash != std::string::npos && dot < slash) ? path : path.substr(0, dot);
+}
+
+std::string base_name(const std::string& path) {
+    const size_t slash = path.find_last_of('/');
+    return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+std::string lower_ext(const std::string& path) {
+    const std::string stem = stem_of(path);
+    std::string e = path.substr(stem.size());
+    for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return e;
+}
+
+std::string image_file_ext(const std::string& mime) {
+    if (mime == "image/png") return ".png";
+    if (mime == "image/jpeg") return ".jpg";
+    if (mime == "image/webp") return ".webp";
+    if (mime == "image/ktx2") return ".ktx2";
+    return ".bin";
+}
+
+// What one asset file holds: which levels (finest first, by their global numbers) and whether
+// they form an MSFT_lod chain.
+struct AssetPlan {
+    std::string path;
+    std::string image_stem;  // images of a .gltf are written as <image_stem>_image<k>.<ext>, shared by all files
+    bool glb = true;
+    std::vector<int> levels;
+    bool lod = true;
+};
+
+// Stage 4: JSON and binary files of one asset.
+Status assemble(const AssetPlan& plan, const std::vector<LevelOut>& out, const std::vector<LodLevelOut>& in,
+                const std::vector<double>& coverage, const GltfMaterialDefs& mats, const json& asset_extras,
+                const GltfWriteSettings& s, std::vector<FileOut>& files) {
+    const size_t n = plan.levels.size();
+    const std::string stem = stem_of(plan.path);
+    json doc;
+    doc["asset"] = {{"version", "2.0"}, {"generator", s.generator}, {"extras", {{"qlod", asset_extras}}}};
+    json buffers = json::array(), views = json::array(), accessors = json::array(), meshes = json::array(),
+         nodes = json::array();
+
+    // Buffers and views: GLB one buffer with the levels coarsest first; .gltf one buffer per level.
+    std::vector<std::vector<int>> view_index(n);
+    std::vector<std::pair<uint64_t, uint64_t>> ranges(n);
+    std::vector<uint8_t> bin;
+    std::vector<std::vector<uint8_t>> level_bins(plan.glb ? 0 : n);
+    for (size_t r = n; r-- > 0;) {
+        const LevelOut& L = out[size_t(plan.levels[r])];
+        std::vector<uint8_t>& dst = plan.glb ? bin : level_bins[r];
+        const int buffer = plan.glb ? 0 : int(r);
+        pad4(dst);
+        const uint64_t begin = dst.size();
+        for (const ViewOut& v : L.views) {
+            pad4(dst);
+            json jv = {{"buffer", buffer}, {"byteOffset", dst.size()}, {"byteLength", v.bytes.size()}};
+            if (v.target) jv["target"] = v.target;
+            dst.insert(dst.end(), v.bytes.begin(), v.bytes.end());
+            views.push_back(jv);
+            view_index[r].push_back(int(views.size() - 1));
+        }
+        ranges[r] = {begin, dst.size() - begin};
+    }
+
+    // Images: after the levels in the BIN chunk of a GLB; own files next to a .gltf.
+    json images = mats.images;
+    for (json& im : images) {
+        if (!im.contains("qlod_bytes")) continue;
+        const size_t k = im["qlod_bytes"].get<size_t>();
+        im.erase("qlod_bytes");
+        const std::vector<uint8_t>& bytes = mats.image_bytes[k];
+        if (plan.glb) {
+            pad4(bin);
+            views.push_back({{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", bytes.size()}});
+            bin.insert(bin.end(), bytes.begin(), bytes.end());
+            im["bufferView"] = views.size() - 1;
+        } else {
+            const std::string name = plan.image_stem + "_image" + std::to_string(k) + image_file_ext(im.value("mimeType", ""));
+            if (std::none_of(files.begin(), files.end(), [&](const FileOut& f) { return f.path == name; }))
+                files.push_back({name, bytes});
+            im["uri"] = base_name(name);
+            im.erase("mimeType");
+        }
+    }
+    if (plan.glb) {
+        pad4(bin);
+        buffers.push_back({{"byteLength", bin.size()}});
+    } else {
+        for (size_t r = 0; r < n; ++r) {
+            pad4(level_bins[r]);
+            const std::string name = stem + "_lod" + std::to_string(plan.levels[r]) + ".bin";
+            buffers.push_back({{"byteLength", level_bins[r].size()}, {"uri", base_name(name)}});
+            files.push_back({name, std::move(level_bins[r])});
+        }
+    }
+
+    // Accessors, meshes and nodes, finest first.
+    for (size_t r = 0; r < n; ++r) {
+        const int level = plan.levels[r];
+        const LevelOut& L = out[size_t(level)];
+        const size_t acc_base = accessors.size();
+        for (const AccessorOut& a : L.accessors) {
+            json ja = {{"componentType", a.ctype}, {"count", a.count}, {"type", a.type}};
+            if (a.view >= 0) ja["bufferView"] = view_index[r][size_t(a.view)];
+            if (!a.min.is_null()) ja["min"] = a.min, ja["max"] = a.max;
+            accessors.push_back(ja);
+        }
+        json prims = json::array();
+        for (const PrimOut& p : L.prims) {
+            json jp;
+            json attrs = json::object();
+            for (auto it = p.attributes.begin(); it != p.attributes.end(); ++it)
+                attrs[it.key()] = acc_base + it.value().get<size_t>();
+            jp["attributes"] = attrs;
+            jp["indices"] = acc_base + size_t(p.indices);
+            if (p.material >= 0) jp["material"] = p.material;
+            json ext = json::object();
+            if (p.draco_view >= 0)
+                ext["KHR_draco_mesh_compression"] = {{"bufferView", view_index[r][size_t(p.draco_view)]},
+                                                     {"attributes", p.draco_attributes}};
+            if (s.keep_quads) ext["FB_ngon_encoding"] = json::object();
+            if (!ext.empty()) jp["extensions"] = ext;
+            prims.push_back(jp);
+        }
+        const std::string name = "LOD" + std::to_string(level);
+        meshes.push_back({{"name", name}, {"primitives", prims}});
+        json info = {{"level", level},
+                     {"error_abs", in[size_t(level)].error_abs},
+                     {"error_rel", in[size_t(level)].error_rel},
+                     {"quads", L.quads},
+                     {"polygons", L.polygons},
+                     {"triangles", L.triangles},
+                     {"vertices", L.vertices},
+                     {"bytes", L.bytes}};
+        if (plan.glb) info["bin_range"] = {ranges[r].first, ranges[r].second};
+        if (!in[size_t(level)].stats.is_null()) info["stats"] = in[size_t(level)].stats;
+        json node = {{"name", name}, {"mesh", r}, {"extras", {{"qlod", info}}}};
+        nodes.push_back(node);
+    }
+    if (plan.lod && n > 1) {
+        json ids = json::array();
+        for (size_t r = 1; r < n; ++r) ids.push_back(r);
+        nodes[0]["extensions"] = {{"MSFT_lod", {{"ids", ids}}}};
+        nodes[0]["extras"]["MSFT_screencoverage"] = coverage;
+    }
+
+    std::vector<std::string> used = mats.extensions_used, required = mats.extensions_required;
+    if (s.draco) used.push_back("KHR_draco_mesh_compression"), required.push_back("KHR_draco_mesh_compression");
+    if (plan.lod && n > 1) used.push_back("MSFT_lod");
+    if (s.keep_quads) used.push_back("FB_ngon_encoding");
+    std::sort(used.begin(), used.end());
+    used.erase(std::unique(used.begin(), used.end()), used.end());
+    std::sort(required.begin(), required.end());
+    required.erase(std::unique(required.begin(), required.end()), required.end());
+    if (!used.empty()) doc["extensionsUsed"] = used;
+    if (!required.empty()) doc["extensionsRequired"] = required;
+    doc["scene"] = 0;
+    doc["scenes"] = json::array({{{"nodes", {0}}}});
+    doc["nodes"] = nodes;
+    doc["meshes"] = meshes;
+    if (!mats.materials.empty()) doc["materials"] = mats.materials;
+    if (!mats.textures.empty()) doc["textures"] = mats.textures;
+    if (!mats.samplers.empty()) doc["samplers"] = mats.samplers;
+    if (!images.empty()) doc["images"] = images;
+    doc["accessors"] = accessors;
+    doc["bufferViews"] = views;
+    doc["buffers"] = buffers;
+
+    std::string text = doc.dump();
+    if (!plan.glb) {
+        text += '\n';
+        files.push_back({plan.path, std::vector<uint8_t>(text.begin(), text.end())});
+        return Status::ok();
+    }
+    while (text.size() % 4) text += ' ';
+    const uint64_t total = 12 + 8 + text.size() + 8 + bin.size();
+    if (total > 0xffffffffu) return Status::error(ErrorKind::usage, plan.path + ": a GLB cannot exceed 4 GiB; write .gltf");
+    std::vector<uint8_t> glb;
+    glb.reserve(size_t(total));
+    auto u32 = [&](uint32_t v) { append_pod(glb, &v, 1); };
+    u32(0x46546C67), u32(2), u32(uint32_t(total));
+    u32(uint32_t(text.size())), u32(0x4E4F534A);
+    glb.insert(glb.end(), text.begin(), text.end());
+    u32(uint32_t(bin.size())), u32(0x004E4942);
+    glb.insert(glb.end(), bin.begin(), bin.end());
+    files.push_back({plan.path, std::move(glb)});
+    return Status::ok();
+}
+
+// Stage 5: all files to temporaries, then renamed into place (the main file last).
+Status write_files(const std::vector<FileOut>& files) {
+    std::vector<std::unique_ptr<AtomicFile>> open;
+    for (const FileOut& f : files) {
+        open.push_back(std::make_unique<AtomicFile>());
+        if (Status st = open.back()->open(f.path); !st) return st;
+        open.back()->write(f.bytes.data(), f.bytes.size());
+    }
+    for (auto& f : open)
+        if (Status st = f->commit(); !st) return st;
+    return Status::ok();
+}
+
+}  // namespace
+
+std::vector<double> screen_coverage(const std::vector<double>& e, double pixel_error, double screen_pixels) {
+    std::vector<double> v(e.size(), 0.0);
+    for (size_t i = 0; i + 1 < e.size(); ++i) {
+        const double next = e[i + 1] * screen_pixels;
+        v[i] = next > 0 ? std::min(1.0, pixel_error / next) : 1.0;
+        if (i > 0) v[i] = std::min(v[i], v[i - 1]);
+    }
+    return v;
+}
+
+Status write_gltf_lods(const std::string& path, const std::vector<LodLevelOut>& levels, const GltfWriteSettings& s) {
+    auto usage = [&](const std::string& what) { return Status::error(ErrorKind::usage, path + ": " + what); };
+    const std::string ext = lower_ext(path);
+    if (ext != ".glb" && ext != ".gltf") return usage("the output must end in .glb or .gltf");
+    if (levels.empty()) return usage("no levels to write");
+    for (int q : {s.qp, s.qn, s.qt})
+        if (q < 1 || q > 30) return usage("quantization bits must be 1..30, not " + std::to_string(q));
+    if (s.encode_speed < 0 || s.encode_speed > 10 || s.decode_speed < 0 || s.decode_speed > 10)
+        return usage("Draco speeds must be 0..10");
+    if (!(s.pixel_error > 0) || !(s.screen_pixels > 0)) return usage("pixel_error and screen_pixels must be positive");
+
+    // Stage 1: primitives per level; material names merged over the levels.
+    std::vector<std::vector<GltfPrimitiveMesh>> prims(levels.size());
+    std::vector<std::string> names;
+    std::vector<std::vector<int>> material_map(levels.size());
+    bool any_unnamed = false;
+    std::string material_library;
+    std::vector<uint64_t> quads(levels.size(), 0), polygons(levels.size(), 0);
+    for (size_t l = 0; l < levels.size(); ++l) {
+        const LodLevelOut& lv = levels[l];
+        if ((lv.soup == nullptr) == (lv.store == nullptr))
+            return usage("level " + std::to_string(l) + " must have exactly one of soup and store");
+        PolygonSoup converted;
+        if (lv.store) store_to_soup(*lv.store, converted);
+        const PolygonSoup& soup = lv.store ? converted : *lv.soup;
+        if (l == 0) material_library = soup.material_library;
+        if (soup.num_faces() == 0) return usage("level " + std::to_string(l) + " has no faces");
+        LevelMeshSettings ms;
+        ms.keep_quads = s.keep_quads;
+        if (Status st = build_level_mesh(soup, ms, prims[l]); !st) return usage("level " + std::to_string(l) + ": " + st.message());
+        for (const std::string& m : soup.materials) {
+            auto it = std::find(names.begin(), names.end(), m);
+            material_map[l].push_back(int(it - names.begin()));
+            if (it == names.end()) names.push_back(m);
+        }
+        for (const GltfPrimitiveMesh& p : prims[l]) {
+            any_unnamed |= p.material < 0;
+            quads[l] += p.quads;
+            polygons[l] += p.polygons;
+        }
+    }
+    // Primitives without a material get a plain default one (see gltf_materials.h).
+    int default_material = -1;
+    if (any_unnamed) {
+        std::string d = "default";
+        while (std::find(names.begin(), names.end(), d) != names.end()) d += "_";
+        default_material = int(names.size());
+        names.push_back(d);
+    }
+    GltfMaterialDefs mats;
+    if (Status st = gltf_material_definitions(names, s.material_source, material_library, path, mats); !st) return st;
+
+    // Stage 2: shared quantization boxes.
+    std::vector<const std::vector<Vec3f>*> pos_sets;
+    std::vector<const std::vector<Vec2f>*> uv_sets;
+    for (const auto& lp : prims)
+        for (const GltfPrimitiveMesh& p : lp) {
+            pos_sets.push_back(&p.positions);
+            if (!p.uvs.empty()) uv_sets.push_back(&p.uvs);
+        }
+    const Box pbox = make_box<Vec3f, 3>(pos_sets), tbox = make_box<Vec2f, 2>(uv_sets);
+
+    // Stage 3: encode.
+    std::vector<LevelOut> out(levels.size());
+    for (size_t l = 0; l < levels.size(); ++l) {
+        LevelOut& L = out[l];
+        L.quads = quads[l];
+        L.polygons = polygons[l];
+        for (const GltfPrimitiveMesh& p : prims[l]) {
+            if (p.indices.empty()) continue;
+            PrimOut po;
+            po.material = p.material < 0 ? default_material : material_map[l][size_t(p.material)];
+            if (s.draco) {
+                if (Status st = encode_draco(p, pbox, tbox, s, L, po); !st)
+                    return Status::error(st.kind(), path + ": level " + std::to_string(l) + ": " + st.message());
+            } else {
+                encode_plain(p, L, po);
+            }
+            L.prims.push_back(std::move(po));
+        }
+        if (L.prims.empty()) return usage("level " + std::to_string(l) + " has no triangles");
+        for (const ViewOut& v : L.views) L.bytes += v.bytes.size();
+        prims[l].clear();
+        prims[l].shrink_to_fit();
+    }
+
+    std::vector<double> errors;
+    for (const LodLevelOut& lv : levels) errors.push_back(lv.error_rel);
+    const std::vector<double> coverage = screen_coverage(errors, s.pixel_error, s.screen_pixels);
+    json asset_extras = {{"levels", levels.size()},
+                         {"screencoverage", {{"pixel_error", s.pixel_error}, {"screen_pixels", s.screen_pixels},
+                                             {"rule", "value_i = min(1, pixel_error / (error_rel_{i+1} * screen_pixels)), "
+                                                      "non-increasing, last 0; coverage = bounding-box diagonal / screen height"}}}};
+    if (s.draco)
+        asset_extras["quantization"] = {{"qp", s.qp}, {"qn", s.qn}, {"qt", s.qt},
+                                        {"position_origin", {pbox.lo[0], pbox.lo[1], pbox.lo[2]}},
+                                        {"position_range", pbox.range},
+                                        {"position_step", pbox.range / float((1u << s.qp) - 1)}};
+
+    // Stage 4 and 5.
+    std::vector<FileOut> files;
+    AssetPlan main_plan{path, stem_of(path), ext == ".glb", {}, true};
+    for (size_t l = 0; l < levels.size(); ++l) main_plan.levels.push_back(int(l));
+    if (Status st = assemble(main_plan, out, levels, coverage, mats, asset_extras, s, files); !st) return st;
+    if (s.split)
+        for (size_t l = 0; l < levels.size(); ++l) {
+            AssetPlan one{stem_of(path) + "_lod" + std::to_string(l) + ext, stem_of(path), ext == ".glb", {int(l)}, false};
+            if (Status st = assemble(one, out, levels, coverage, mats, asset_extras, s, files); !st) return st;
+        }
+    // The main file last: a reader never sees it before the files it refers to.
+    std::stable_partition(files.begin(), files.end(), [&](const FileOut& f) { return f.path != path; });
+    if (Status st = write_files(files); !st) return st;
+    spdlog::debug("{}: wrote {} levels in {} files", path, levels.size(), files.size());
+    return Status::ok();
+}
+
+}  // namespace qlod

@@ -1,0 +1,72 @@
+// SPDX-License-Identifier: MIT
+// write_gltf_lods(): a whole LOD chain as one glTF 2.0 asset (.glb or .gltf), progressive.
+//
+// Layout (GLTF-DRACO-NOTES.md): one mesh and one node per level; the finest node carries
+// MSFT_lod {ids: the coarser nodes, finest to coarsest} and is the only node in the scene; MSFT_lod
+// is in extensionsUsed only. Node extras: "MSFT_screencoverage" (finest node, one value per level,
+// see screen_coverage()) and "qlod" {level, error_abs, error_rel, quads, polygons, triangles,
+// vertices, bytes, stats}. Every primitive is KHR_draco_mesh_compression (Draco ExpertEncoder; one
+// explicit quantization box for positions and one for UVs shared by all levels, so levels never
+// crack against each other; accessor counts from the encoder, min/max from decoding the blob
+// again) unless draco is off, then plain accessors. In a .glb each level's bytes are contiguous in
+// the BIN chunk, coarsest level first (a range request for the first bytes gets the coarsest
+// level); a .gltf gets one .bin per level, <stem>_lod<k>.bin. split also writes <stem>_lod<k>.<ext>,
+// one standalone asset per level. Attributes: POSITION, NORMAL (per level, sharp at feature edges),
+// TEXCOORD_0 when the level has UVs; one primitive per material; see gltf_level_mesh.h.
+//
+// keep_quads: triangles in FB_ngon_encoding order (declared in extensionsUsed and on every
+// primitive) and Draco's sequential encoding, which keeps that order (Edgebreaker does not). A
+// reader rebuilds the polygons from the runs of consecutive triangles that share their first index:
+// (a,b,c), (a,c,d) is the quad (a,b,c,d); read_gltf() (gltf.h) does so, welding the vertices that
+// glTF split at normal and UV seams by their identical positions.
+//
+// Every file is written atomically (temporary in the same directory, then renamed): an error leaves
+// no partial output and keeps an existing file.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "soup.h"
+#include "status.h"
+#include "store.h"
+
+namespace qlod {
+
+struct GltfWriteSettings {
+    int qp = 14, qn = 10, qt = 12;  // Draco quantization bits: positions, normals, texture coordinates (1..30)
+    bool draco = true;              // KHR_draco_mesh_compression; false: plain accessors
+    bool keep_quads = false;        // FB_ngon_encoding order + Draco sequential encoding (see above)
+    bool split = false;             // also write one standalone file per level, <stem>_lod<k>.<ext>
+    int encode_speed = 5;           // Draco speed options, 0 (smallest) .. 10 (fastest), as gltf-transform's defaults
+    int decode_speed = 5;
+    double pixel_error = 1.0;       // MSFT_screencoverage: on-screen error allowed, in pixels ...
+    double screen_pixels = 1080.0;  // ... on a screen this many pixels high
+    std::string material_source;    // input file whose material definitions are copied (.gltf, .glb, .obj + mtllib)
+    std::string generator = "qlod"; // asset.generator
+};
+
+// One level, finest first. Exactly one of soup and store is set (store: its live quads).
+struct LodLevelOut {
+    const PolygonSoup* soup = nullptr;
+    const QuadStore* store = nullptr;
+    double error_abs = 0;   // measured error in object units (e.g. Hausdorff distance to the input)
+    double error_rel = 0;   // the same relative to the input's bounding-box diagonal
+    nlohmann::json stats;   // written as extras.qlod.stats (e.g. the qlod stats JSON of the level)
+};
+
+// Status: usage for bad settings or levels; io when a file cannot be written; internal when Draco
+// fails or its output disagrees with what was encoded.
+Status write_gltf_lods(const std::string& path, const std::vector<LodLevelOut>& levels, const GltfWriteSettings& settings);
+
+// MSFT_screencoverage from the levels' relative errors e_i (finest first). Coverage c is the
+// fraction of the screen height the bounding-box diagonal covers; level i shows an error of about
+// e_i * c * screen_pixels pixels, so it is good enough while c <= pixel_error / (e_i * screen_pixels).
+// The value for level i is the coverage below which level i+1 is good enough:
+// value_i = min(1, pixel_error / (e_{i+1} * screen_pixels)), made non-increasing, and the last value
+// is 0 (the coarsest level never culls). A single level gives {0}.
+std::vector<double> screen_coverage(const std::vector<double>& error_rel, double pixel_error, double screen_pixels);
+
+}  // namespace qlod

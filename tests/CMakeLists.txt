@@ -22,6 +22,7 @@ add_executable(qlod_tests
   test_demo.cpp
   test_metrics.cpp
   test_hausdorff.cpp
+  test_stats_cli.cpp
   test_gltf_read.cpp
 )
 target_link_libraries(qlod_tests PRIVATE qlod qlod_warnings Catch2::Catch2 nlohmann_json::nlohmann_json)

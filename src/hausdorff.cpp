@@ -20,6 +20,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <utility>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -136,7 +137,8 @@ struct BvhBuilder {
     }
 };
 
-Bvh build_bvh(const std::vector<Tri>& tris) {
+// Builds the BVH over `tris`, which it takes over and reorders in place into bvh.tris.
+Bvh build_bvh(std::vector<Tri> tris) {
     Bvh bvh;
     std::vector<Item> items(tris.size());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, tris.size(), 8192), [&](const tbb::blocked_range<size_t>& r) {
@@ -153,10 +155,22 @@ Bvh build_bvh(const std::vector<Tri>& tris) {
         for (const Item& it : items) cbox.add(it.c);
         BvhBuilder{items, bvh.nodes, tris}.build(0, 0, uint32_t(tris.size()), cbox);
     }
-    bvh.tris.resize(tris.size());
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, tris.size(), 8192), [&](const tbb::blocked_range<size_t>& r) {
-        for (size_t i = r.begin(); i < r.end(); ++i) bvh.tris[i] = tris[items[i].tri];
-    });
+    // Permute in place, cycle by cycle: slot i takes tris[items[i].tri]; a finished slot is marked
+    // by kInvalid in items, so no second triangle array is needed.
+    for (uint32_t i = 0; i < tris.size(); ++i) {
+        if (items[i].tri == kInvalid) continue;
+        const Tri first = tris[i];
+        uint32_t j = i;
+        while (items[j].tri != i) {
+            const uint32_t src = items[j].tri;
+            tris[j] = tris[src];
+            items[j].tri = kInvalid;
+            j = src;
+        }
+        tris[j] = first;
+        items[j].tri = kInvalid;
+    }
+    bvh.tris = std::move(tris);
     return bvh;
 }
 

@@ -31,7 +31,9 @@ struct HausdorffResult {
 };
 
 // Deterministic for given inputs and settings, whatever the thread count. A mesh without faces has no
-// surface: every distance is then infinite (or 0 when both are empty).
+// surface: every distance is then infinite (or 0 when both are empty). Working memory: about 80 B per
+// triangle of each mesh (triangle copy 36, BVH nodes ~21, build scratch 16, area prefix 8).
+// Speed: see bench/bench_hausdorff.cpp.
 HausdorffResult hausdorff(const PolygonSoup& a, const PolygonSoup& b, const HausdorffSettings& settings = {});
 
 }  // namespace qlod

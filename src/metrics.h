@@ -86,8 +86,9 @@ struct MeshStats {
     double bbox_diagonal = 0;
 };
 
-// Computes every figure above. Memory while running: about 24 B per corner plus 16 B per vertex and
-// 16 B per edge, freed on return.
+// Computes every figure above. Working memory, freed on return: 21 B per corner (sorted side keys 8,
+// corner-to-face 4, two union-finds 8, a flag 1), 18 B per vertex, 25 B per quad (17 per other face).
+// Faces must refer to existing vertices (the readers check it).
 MeshStats compute_stats(const PolygonSoup& mesh, const StatsSettings& settings = {});
 
 // Scaled Jacobian of one quad (the rule above); exposed for tests and for the QMS quality checks.

@@ -42,6 +42,8 @@ add_library(qlod
   src/indexed_heap.cpp
   src/quadric.cpp
   src/priority.cpp
+  src/simplify.cpp
+  src/lod.cpp
   src/metrics.cpp
   src/hausdorff.cpp
   src/stats_json.cpp
@@ -72,6 +74,7 @@ add_executable(qlod_cli
   tools/main.cpp
   tools/cmd_stats.cpp
   tools/cmd_demo.cpp
+  tools/cmd_build.cpp
 )
 set_target_properties(qlod_cli PROPERTIES OUTPUT_NAME qlod)
 target_compile_definitions(qlod_cli PRIVATE QLOD_VERSION="${PROJECT_VERSION}")

@@ -1,12 +1,10 @@
 // SPDX-License-Identifier: MIT
 // Quad quadrics: four centroid triangles per quad, area-weighted planes per vertex, boundary planes,
-// and the truncated-eigen minimiser. See quadric.h for the method.
+// and the regularised minimiser. See quadric.h for the method.
 #include "quadric.h"
 
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/Dense>
 
 namespace qlod {
 
@@ -127,26 +125,25 @@ void compute_vertex_quadrics(QuadStore& store, const QuadricFrame& frame, const 
 
 bool minimize(const QuadricD& q, Vec3d c, double radius, const QuadricSettings& settings, Vec3d& out) {
     out = c;
-    Eigen::Matrix3d a;
-    a << q.a00, q.a01, q.a02, q.a01, q.a11, q.a12, q.a02, q.a12, q.a22;
-    // Residual of the normal equations A p = -b at the centroid: solve A x = r for the offset x.
-    const Eigen::Vector3d cc(c.x, c.y, c.z);
-    const Eigen::Vector3d r = -(a * cc + Eigen::Vector3d(q.b0, q.b1, q.b2));
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-    es.computeDirect(a);
-    const Eigen::Vector3d lambda = es.eigenvalues();  // ascending
-    const double lmax = lambda[2];
-    if (!(lmax > 0)) return true;  // empty quadric: the centroid
-    Eigen::Vector3d x = Eigen::Vector3d::Zero();
-    for (int i = 0; i < 3; ++i) {
-        if (lambda[i] <= settings.eigen_cutoff * lmax) continue;
-        const Eigen::Vector3d u = es.eigenvectors().col(i);
-        x += (u.dot(r) / lambda[i]) * u;
-    }
-    if (!x.allFinite()) return false;
-    const double limit = settings.max_offset * radius;
-    if (x.norm() > limit && radius > 0) return false;
-    out = {c.x + x[0], c.y + x[1], c.z + x[2]};
+    const double tr = weight(q);
+    if (!(tr > 0)) return true;  // empty quadric: the centroid
+    // Offset x from the centroid: (A + eps I) x = r with r = -(A c + b), the residual of A p = -b at c.
+    const double eps = settings.regularization * tr;
+    const double a00 = q.a00 + eps, a11 = q.a11 + eps, a22 = q.a22 + eps, a01 = q.a01, a02 = q.a02, a12 = q.a12;
+    const double r0 = -(q.a00 * c.x + q.a01 * c.y + q.a02 * c.z + q.b0);
+    const double r1 = -(q.a01 * c.x + q.a11 * c.y + q.a12 * c.z + q.b1);
+    const double r2 = -(q.a02 * c.x + q.a12 * c.y + q.a22 * c.z + q.b2);
+    // Cramer's rule on the symmetric 3x3 (positive definite once regularised).
+    const double c00 = a11 * a22 - a12 * a12, c01 = a02 * a12 - a01 * a22, c02 = a01 * a12 - a02 * a11;
+    const double det = a00 * c00 + a01 * c01 + a02 * c02;
+    if (!(std::fabs(det) > 1e-30 * tr * tr * tr)) return false;
+    const double c11 = a00 * a22 - a02 * a02, c12 = a01 * a02 - a00 * a12, c22 = a00 * a11 - a01 * a01;
+    const double inv = 1.0 / det;
+    const Vec3d x{(c00 * r0 + c01 * r1 + c02 * r2) * inv, (c01 * r0 + c11 * r1 + c12 * r2) * inv,
+                  (c02 * r0 + c12 * r1 + c22 * r2) * inv};
+    if (!std::isfinite(x.x) || !std::isfinite(x.y) || !std::isfinite(x.z)) return false;
+    if (radius > 0 && norm(x) > settings.max_offset * radius) return false;
+    out = c + x;
     return true;
 }
 

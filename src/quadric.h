@@ -11,10 +11,11 @@
 // boundary_weight * edge length^2, so boundaries do not shrink. Because every plane normal is a unit
 // vector, trace(A) of a quadric is its total weight: Q(p) / trace(A) is the area-weighted mean squared
 // distance to the planes, in units of the diagonal squared, with no extra column.
-// A merge of a vertex group is placed at the quadric's minimiser, solved with the eigen-decomposition
-// of the 3x3 A around the group's centroid, small eigenvalues truncated (Lindstrom 2000: the optimum
-// closest to the centroid on a plane or a crease); if the result leaves the group's neighbourhood the
-// best of the centroid and the group's own vertices is used instead.
+// A merge of a vertex group is placed at the quadric's minimiser, found relative to the group's centroid
+// with a small Tikhonov term (A + eps I, eps = regularization * trace A; solved by Cramer's rule): where A
+// is rank-deficient (a plane, a crease) this picks the optimum closest to the centroid, like the
+// truncated SVD of Lindstrom (2000), without an eigen-decomposition. If the result leaves the group's
+// neighbourhood the best of the centroid and the group's own vertices is used instead.
 #pragma once
 
 #include <cstdint>
@@ -55,7 +56,7 @@ double weight(const QuadricD& q);  // trace(A): the summed plane weights
 
 struct QuadricSettings {
     double boundary_weight = 1.0;   // boundary planes: this * edge length^2 (local units)
-    double eigen_cutoff = 1e-3;     // eigenvalues below this * the largest are treated as zero
+    double regularization = 1e-3;   // pull towards the centroid, relative to trace(A)
     double max_offset = 2.0;        // a minimiser farther than this * group radius from the centroid is refused
 };
 

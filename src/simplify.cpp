@@ -10,6 +10,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <type_traits>
+
+#include <spdlog/spdlog.h>
 
 #include "doublet_collapse.h"
 #include "indexed_heap.h"
@@ -86,7 +89,8 @@ public:
 
 private:
     // Valence and boundary flag of a vertex.
-    int valence(uint32_t v) const { return int(s_.valence(v)); }
+    int valence(uint32_t v) const { return int(val_[v]); }
+    void refresh_valence(uint32_t v) { val_[v] = uint8_t(std::min(255u, s_.valence(v))); }
     bool boundary(uint32_t v) const { return s_.is_boundary_vertex(v); }
     uint32_t live() const { return s_.live_faces; }
     uint32_t budget() const {
@@ -95,10 +99,24 @@ private:
         return std::min(room, std::max(share, 1u));
     }
 
+    // Heap keys: error tier first, then E (clamped into the tier's span).
+    static constexpr float kTierSpan = 4.0f;
+    uint32_t tier(double eq) const {
+        if (!(gate_ > 0) || eq <= gate_) return 0;
+        if (!(tier_log_ > 0)) return 1;
+        return 1 + std::min(60u, uint32_t(std::log(eq / gate_) / tier_log_));
+    }
+    float make_key(double eq, double e) const {
+        return float(tier(eq)) * kTierSpan + float(std::max(-2.9, std::min(e, 0.999)));
+    }
+    static uint32_t key_tier(float key) { return uint32_t(std::max(0.0f, std::floor((key + 3.0f) / kTierSpan))); }
+    uint32_t best_quad_tier();
+
     // Quad candidates.
     QuadEval eval_quad(uint32_t f, uint32_t diag, const int val[4], const bool bnd[4]) const;
     void corner_valences(uint32_t f, int val[4], bool bnd[4]) const;
     void rekey_quad(uint32_t f);
+    void build_quad_heap();
     bool try_quad();
     void apply_quad(uint32_t f, uint32_t diag, const QuadEval& e);
 
@@ -130,11 +148,15 @@ private:
     SimplifyResult& res_;
     PriorityWeights w_;
     QuadricFrame frame_;
+    double tier_log_ = 0;  // log(error_tier_base), 0 when tiers are off
+    double gate_ = 0;      // E_q below which a collapse is in tier 0 (this level)
+    double area_ = 0;      // surface area in the quadric frame (diagonal 1)
     uint32_t target_ = 0;
     bool allow_overshoot_ = false;
 
     IndexedHeap qheap_;
     Column<uint8_t> fstate_;
+    Column<uint8_t> val_;  // valence of every vertex (edges, capped at 255), refreshed around each operation
     std::vector<PcEntry> pheap_;
     size_t pheap_compacted_ = 0;
     std::vector<uint32_t> deferred_;
@@ -174,7 +196,7 @@ QuadEval Driver::eval_quad(uint32_t f, uint32_t diag, const int val[4], const bo
         return e;
     }
     const double ed = norm(to_d(s_.v_pos[g[0]]) - to_d(s_.v_pos[g[1]])) * frame_.inv_scale;
-    e.key = float(combine(w_, {e.eq, ed, ev}));
+    e.key = make_key(e.eq, combine(w_, {e.eq, ed, ev}));
     e.target = m.position;
     e.ok = true;
     return e;
@@ -266,6 +288,29 @@ void Driver::apply_quad(uint32_t f, uint32_t diag, const QuadEval& e) {
     check_ = after_op(OpKind::quad);
 }
 
+// Keys every live quad afresh (the gate changes per level) and heapifies in O(n).
+void Driver::build_quad_heap() {
+    const uint32_t nf = s_.num_faces();
+    qheap_.reset(nf);
+    deferred_.clear();
+    for (uint32_t f = 0; f < nf; ++f) {
+        fstate_[f] &= uint8_t(~(kDiag | kOtherTried | kDeferred));
+        if (s_.face_dead(f)) continue;
+        int val[4];
+        bool bnd[4];
+        corner_valences(f, val, bnd);
+        const QuadEval e0 = eval_quad(f, 0, val, bnd), e1 = eval_quad(f, 1, val, bnd);
+        if (!e0.ok && !e1.ok) {
+            ++rejects_.over_max_error;
+            continue;
+        }
+        const bool use1 = !e0.ok || (e1.ok && e1.key < e0.key);
+        if (use1) fstate_[f] |= kDiag;
+        qheap_.append_unordered(f, use1 ? e1.key : e0.key);
+    }
+    qheap_.build();
+}
+
 // ---------------------------------------------------------------- poly-chords
 
 // Walks the chord through h with the simple pair model (each crossed edge merges its two endpoints),
@@ -334,7 +379,7 @@ bool Driver::eval_polychord(float& key, double& eq) {
     if (eq > cfg_.polychord_max_error) return false;
     const double e = combine(w_, {eq, ed, ev});
     if (e > cfg_.polychord_max_priority) return false;
-    key = float(e);
+    key = make_key(eq, e);
     return true;
 }
 
@@ -403,8 +448,15 @@ void Driver::compact_pc_heap() {
     pheap_compacted_ = pheap_.size();
 }
 
+uint32_t Driver::best_quad_tier() {
+    while (!qheap_.empty() && s_.face_dead(qheap_.top().id)) qheap_.pop();
+    return qheap_.empty() || !cfg_.quad_collapses ? ~0u : key_tier(qheap_.top().key);
+}
+
 bool Driver::try_polychord() {
+    const uint32_t max_tier = best_quad_tier();
     while (!pheap_.empty()) {
+        if (key_tier(pheap_.front().key) > max_tier) return false;
         std::pop_heap(pheap_.begin(), pheap_.end(), PcAfter{});
         const PcEntry top = pheap_.back();
         pheap_.pop_back();
@@ -423,9 +475,11 @@ bool Driver::try_polychord() {
             ++rejects_.polychord_ineligible;
             continue;
         }
-        if (!pheap_.empty() && key > pheap_.front().key) {  // got worse since it was queued: requeue
+        const bool behind = key_tier(key) > max_tier;
+        if (behind || (!pheap_.empty() && key > pheap_.front().key)) {  // got worse since it was queued
             pheap_.push_back({key, top.he});
             std::push_heap(pheap_.begin(), pheap_.end(), PcAfter{});
+            if (behind) return false;
             continue;
         }
         const Reject r = check_polychord_collapse(s_, pc_, scratch_, group_pos_.data());
@@ -470,6 +524,10 @@ Status Driver::after_op(OpKind kind) {
     touched2_.clear();
     ops_.doublet += collapse_doublets(s_, touched_.vertices.data(), uint32_t(touched_.vertices.size()), touched2_,
                                       scratch_, doublet_rejects_);
+    for (uint32_t v : touched_.vertices)
+        if (!s_.vertex_dead(v)) refresh_valence(v);
+    for (uint32_t v : touched2_.vertices)
+        if (!s_.vertex_dead(v)) refresh_valence(v);
     // Quads whose key may have changed: every quad around a touched vertex.
     quads_tmp_.clear();
     auto around = [&](const std::vector<uint32_t>& verts) {
@@ -516,6 +574,16 @@ Status Driver::after_op(OpKind kind) {
         for (uint32_t v : touched2_.vertices) quads_tmp_.push_back(v);
         Status st = validate_local(s_, quads_tmp_.data(), uint32_t(quads_tmp_.size()));
         if (!st) return Status::error(ErrorKind::internal, "after a collapse: " + st.message());
+        // The valence cache around the operation (neighbours included) matches the store.
+        for (uint32_t v : quads_tmp_) {
+            if (s_.vertex_dead(v)) continue;
+            bool ok = valence(v) == int(s_.valence(v));
+            s_.for_each_outgoing(v, [&](uint32_t h) {
+                const uint32_t w = s_.head(h);
+                ok = ok && valence(w) == int(s_.valence(w));
+            });
+            if (!ok) return Status::error(ErrorKind::internal, "valence cache stale near vertex " + std::to_string(v));
+        }
     }
     return Status::ok();
 }
@@ -540,9 +608,37 @@ StopReason Driver::run_level() {
     return why;
 }
 
+// Renumbers the vertices in order of first use by the quads, so that the corners of nearby quads sit
+// near each other in memory (inputs like a Catmull-Clark split list vertices, edge points and face
+// points in three far-apart runs: every corner access would be a cache miss). O(V + F).
+void reorder_vertices(QuadStore& s) {
+    const uint32_t nv = s.num_vertices(), nh = s.num_halfedges();
+    std::vector<uint32_t> map(nv, kInvalid);
+    uint32_t next = 0;
+    for (uint32_t h = 0; h < nh; ++h) {
+        const uint32_t v = s.he_vert[h];
+        if (v != kInvalid && map[v] == kInvalid) map[v] = next++;
+    }
+    for (uint32_t v = 0; v < nv; ++v)
+        if (map[v] == kInvalid) map[v] = next++;  // dead or unused vertices go last
+    auto permute = [&](auto& col) {
+        if (col.empty()) return;
+        using T = std::decay_t<decltype(col[0])>;
+        std::vector<T> tmp(col.begin(), col.end());
+        for (uint32_t v = 0; v < nv; ++v) col[map[v]] = tmp[v];
+    };
+    permute(s.v_pos);
+    permute(s.v_out);
+    permute(s.v_flags);
+    permute(s.v_quadric);
+    for (uint32_t h = 0; h < nh; ++h)
+        if (s.he_vert[h] != kInvalid) s.he_vert[h] = map[s.he_vert[h]];
+}
+
 Status Driver::run(const LevelSink& sink) {
     const Clock::time_point t0 = Clock::now();
     w_ = cfg_.weights;
+    tier_log_ = cfg_.error_tier_base > 1 ? std::log(cfg_.error_tier_base) : 0;
     if (!w_.normalize()) return Status::error(ErrorKind::usage, "simplify: the alphas must not be negative");
     if (cfg_.smoothing) return Status::error(ErrorKind::usage, "simplify: smoothing is not implemented yet");
     if (cfg_.target_quads.empty() && !(cfg_.target_ratio > 0 && cfg_.target_ratio < 1))
@@ -550,35 +646,32 @@ Status Driver::run(const LevelSink& sink) {
 
     res_ = SimplifyResult{};
     res_.input_quads = live();
+    reorder_vertices(s_);
     frame_ = compute_quadric_frame(s_);
     compute_vertex_quadrics(s_, frame_, cfg_.quadric);
+    area_ = 0;
+    for (uint32_t f = 0; f < s_.num_faces(); ++f) {
+        if (s_.face_dead(f)) continue;
+        const uint32_t* q = &s_.he_vert[4 * f];
+        const Vec3d d1 = to_d(s_.v_pos[q[2]]) - to_d(s_.v_pos[q[0]]), d2 = to_d(s_.v_pos[q[3]]) - to_d(s_.v_pos[q[1]]);
+        area_ += 0.5 * norm(cross(d1, d2));
+    }
+    area_ *= frame_.inv_scale * frame_.inv_scale;
 
-    const uint32_t nf = s_.num_faces();
+    const uint32_t nf = s_.num_faces(), nv = s_.num_vertices();
     fstate_.assign(nf, 0);
     qheap_.reset(nf);
-    if (cfg_.quad_collapses) {
-        for (uint32_t f = 0; f < nf; ++f) {
-            if (s_.face_dead(f)) continue;
-            int val[4];
-            bool bnd[4];
-            corner_valences(f, val, bnd);
-            const QuadEval e0 = eval_quad(f, 0, val, bnd), e1 = eval_quad(f, 1, val, bnd);
-            if (!e0.ok && !e1.ok) {
-                ++rejects_.over_max_error;
-                continue;
-            }
-            const bool use1 = !e0.ok || (e1.ok && e1.key < e0.key);
-            if (use1) fstate_[f] |= kDiag;
-            qheap_.append_unordered(f, use1 ? e1.key : e0.key);
-        }
-        qheap_.build();
-    }
+    val_.resize(nv);
+    for (uint32_t v = 0; v < nv; ++v)
+        if (!s_.vertex_dead(v)) refresh_valence(v);
 
     const std::vector<uint32_t> targets = level_targets(cfg_, live());
     Clock::time_point level_start = Clock::now();
     check_ = Status::ok();
     for (size_t i = 0; i < targets.size(); ++i) {
         target_ = targets[i];
+        gate_ = cfg_.error_gate > 0 ? cfg_.error_gate * std::sqrt(area_ / std::max(1u, target_)) : 0;
+        if (cfg_.quad_collapses && live() > target_) build_quad_heap();
         if (cfg_.polychords && live() > target_) rescan_polychords();
         const StopReason why = run_level();
         if (!check_) return check_;
@@ -600,6 +693,12 @@ Status Driver::run(const LevelSink& sink) {
             Status st = validate(s_);
             if (!st) return Status::error(ErrorKind::internal, "level " + std::to_string(i + 1) + ": " + st.message());
         }
+        spdlog::debug("level {}: {} quads (target {}), {:.3f} s, {} poly-chords ({} quads), {} quad, {} doublet "
+                      "collapses so far; quad rejections: link {} flip {} boundary {}; poly-chords ineligible {}",
+                      info.index, info.quads, info.target, info.seconds, ops_.polychord, ops_.polychord_quads,
+                      ops_.quad, ops_.doublet, rejects_.quad[size_t(Reject::link_condition)],
+                      rejects_.quad[size_t(Reject::normal_flip)], rejects_.quad[size_t(Reject::boundary)],
+                      rejects_.polychord_ineligible);
         res_.levels.push_back(info);
         if (sink) sink(s_, info);
         level_start = Clock::now();

@@ -44,7 +44,15 @@ struct SimplifySettings {
     double polychord_max_worst = 1.0;        // the worst per-vertex valence charge of the chord at most this
     double polychord_max_priority = 0.95;    // E(p) at most this
     double polychord_max_error = std::numeric_limits<double>::infinity();  // E_q(p) at most this
-    double polychord_max_share = 0.25;       // one poly-chord removes at most this share of the live quads
+    double polychord_max_share = 1.0;        // one poly-chord removes at most this share of the live quads
+    // Error gate (not in the paper): within a level, collapses whose E_q stays below error_gate times the
+    // mean edge length the level's target will have (sqrt(area / target quads), as a fraction of the bbox
+    // diagonal) are taken by E alone; costlier ones wait in tiers a factor error_tier_base apart, and a
+    // poly-chord goes first (Fig. 5) only when its tier is not above the best quad collapse's. Keeps the
+    // valence-driven order from taking collapses that cost far more shape than the resolution allows.
+    // error_gate <= 0: off (the paper's pure E order).
+    double error_gate = 0;
+    double error_tier_base = 4.0;
     // Geometry.
     Placement placement = Placement::quadric;  // where merged vertices go
     QuadricSettings quadric;                 // boundary plane weight, minimiser cut-off and fallback radius

@@ -17,6 +17,8 @@ add_executable(qlod_tests
   test_heap.cpp
   test_quadric.cpp
   test_priority.cpp
+  test_simplify.cpp
+  test_build_cli.cpp
   test_store.cpp
   test_catmull_clark.cpp
   test_demo.cpp

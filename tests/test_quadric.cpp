@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Quad quadrics on a plane and on two planes (a fold): exact accumulated values in the local frame,
-// the truncated minimiser on a crease, mean squared distances, and the fallback.
+// the regularised minimiser on a crease, mean squared distances, and the fallback.
 #include <cmath>
 
 #include "build_store.h"
@@ -76,6 +76,7 @@ TEST_CASE("merge placement: crease minimiser, midpoint, mean squared distance", 
     QuadricFrame fr = compute_quadric_frame(s);
     QuadricSettings qs;
     qs.boundary_weight = 0;
+    qs.regularization = 1e-12;  // (the default 1e-3 pulls 0.1% of the way back to the centroid)
     compute_vertex_quadrics(s, fr, qs);
     const uint32_t g[2] = {0, 1};  // crease vertex + plane vertex
     MergeResult m = evaluate_merge(s, fr, g, 2, Placement::quadric, qs);
@@ -108,6 +109,7 @@ TEST_CASE("minimiser: full rank solve and refusal when far away", "[quadric]") {
     add(q, plane_quadric({0, 0, 1}, -3, 3));
     CHECK(weight(q) == 6.0);
     QuadricSettings qs;
+    qs.regularization = 1e-12;
     Vec3d p;
     REQUIRE(minimize(q, {1.1, 2.1, 2.9}, 1.0, qs, p));
     CHECK(p.x == Approx(1));

@@ -38,6 +38,8 @@ struct BuildOptions {
     bool no_polychords = false, no_quads = false, check = false;
     double pc_max_worst = SimplifySettings{}.polychord_max_worst;
     double pc_max_priority = SimplifySettings{}.polychord_max_priority;
+    double tier_base = SimplifySettings{}.error_tier_base;
+    double gate = SimplifySettings{}.error_gate;
     uint64_t samples = 200000;
 };
 
@@ -74,6 +76,8 @@ Status make_settings(const BuildOptions& o, SimplifySettings& s) {
     s.quad_collapses = !o.no_quads;
     s.polychord_max_worst = o.pc_max_worst;
     s.polychord_max_priority = o.pc_max_priority;
+    s.error_tier_base = o.tier_base;
+    s.error_gate = o.gate;
     s.check_levels = o.check;
     return Status::ok();
 }
@@ -239,6 +243,11 @@ void add_build_command(CLI::App& app, Runner& run) {
     cmd->add_option("--polychord-max-worst", o->pc_max_worst, "Poly-chord eligibility: worst valence charge")
         ->capture_default_str();
     cmd->add_option("--polychord-max-priority", o->pc_max_priority, "Poly-chord eligibility: largest E(p)")
+        ->capture_default_str();
+    cmd->add_option("--error-tier-base", o->tier_base, "Error tiers above the gate: factor of E_q per tier")
+        ->capture_default_str();
+    cmd->add_option("--error-gate", o->gate, "Collapses costing more than this share of the level's edge length "
+                                             "wait (0: off, the paper's pure E order)")
         ->capture_default_str();
     cmd->add_option("--hausdorff-samples", o->samples, "Face samples per direction for the report's Hausdorff")
         ->capture_default_str();

@@ -1,0 +1,195 @@
+// SPDX-License-Identifier: MIT
+// simplify(): the QMS driver on fixtures drawn in code and on small shared models. At every level:
+// validate(), quad-only, Euler characteristic and boundary loops as in the input; exact targets where
+// the connectivity allows them; a stop with its reason where it does not.
+#include <cmath>
+
+#include "build_store.h"
+#include "catmull_clark.h"
+#include "fixtures.h"
+#include "metrics.h"
+#include "lod.h"
+#include "mesh_io.h"
+#include "simplify.h"
+#include "support.h"
+#include "validate.h"
+
+using namespace qlod;
+
+namespace {
+
+// Runs simplify with checks on and asserts the invariants at every level; returns the levels.
+std::vector<LevelInfo> run_checked(QuadStore& s, SimplifySettings cfg, SimplifyResult& res) {
+    cfg.check_each_op = true;
+    cfg.check_levels = true;
+    const Topology before = topology(s);
+    std::vector<LevelInfo> levels;
+    auto sink = [&](const QuadStore& st, const LevelInfo& info) {
+        REQUIRE(validate(st));
+        const Topology t = topology(st);
+        CHECK(t.euler() == before.euler());
+        CHECK(t.boundary_loops == before.boundary_loops);
+        CHECK(t.components == before.components);
+        CHECK(t.faces == st.live_faces);
+        CHECK(info.quads == st.live_faces);
+        PolygonSoup soup;
+        store_to_soup(st, soup);
+        for (size_t f = 0; f < soup.num_faces(); ++f) REQUIRE(soup.face_size(f) == 4);
+        levels.push_back(info);
+    };
+    Status st = simplify(s, cfg, sink, res);
+    REQUIRE(st);
+    REQUIRE(res.levels.size() == levels.size());
+    return levels;
+}
+
+}  // namespace
+
+TEST_CASE("level targets from a ratio or explicit counts", "[simplify]") {
+    SimplifySettings s;
+    CHECK(level_targets(s, 1000) == std::vector<uint32_t>{250, 63, 16, 4});
+    s.levels = 2;
+    s.target_ratio = 0.5;
+    CHECK(level_targets(s, 9) == std::vector<uint32_t>{5, 2});
+    s.target_quads = {10, 40, 20, 20};
+    CHECK(level_targets(s, 100) == std::vector<uint32_t>{40, 20, 10});
+    SimplifySettings tiny;
+    tiny.levels = 6;
+    CHECK(level_targets(tiny, 8) == std::vector<uint32_t>{2, 1});
+}
+
+TEST_CASE("torus: exact targets", "[simplify]") {
+    QuadStore s;
+    make_torus(s, 8, 8);
+    SimplifySettings cfg;
+    cfg.target_quads = {48, 32, 16};
+    SimplifyResult res;
+    auto levels = run_checked(s, cfg, res);
+    REQUIRE(levels.size() == 3);
+    CHECK(levels[0].quads == 48);
+    CHECK(levels[1].quads == 32);
+    CHECK(levels[2].quads == 16);
+    CHECK(res.reason == StopReason::reached);
+}
+
+TEST_CASE("grid: exact targets", "[simplify]") {
+    QuadStore s;
+    make_grid(s, 8, 8);
+    SimplifySettings cfg;
+    cfg.target_quads = {40, 20, 10};
+    SimplifyResult res;
+    auto levels = run_checked(s, cfg, res);
+    REQUIRE(levels.size() == 3);
+    for (auto& l : levels) CHECK(l.quads == l.target);
+}
+
+TEST_CASE("cube: stuck at once, with the reason", "[simplify]") {
+    QuadStore s;
+    make_cube(s);
+    SimplifySettings cfg;
+    cfg.target_quads = {3};
+    SimplifyResult res;
+    auto levels = run_checked(s, cfg, res);
+    REQUIRE(levels.size() == 1);
+    CHECK(levels[0].quads == 6);
+    CHECK_FALSE(levels[0].reached);
+    CHECK(levels[0].reason == StopReason::stuck);
+    CHECK(res.reason == StopReason::stuck);
+}
+
+TEST_CASE("torus: stops where no collapse is legal", "[simplify]") {
+    QuadStore s;
+    make_torus(s, 6, 6);
+    SimplifySettings cfg;
+    cfg.target_quads = {16, 1};
+    SimplifyResult res;
+    auto levels = run_checked(s, cfg, res);
+    REQUIRE(levels.size() == 2);
+    CHECK(levels[0].quads == 16);
+    CHECK_FALSE(levels[1].reached);
+    CHECK(levels[1].reason == StopReason::stuck);
+    CHECK(levels[1].quads > 1);
+}
+
+namespace {
+
+uint64_t negative_sj(const PolygonSoup& soup) {
+    uint64_t n = 0;
+    for (size_t f = 0; f < soup.num_faces(); ++f) {
+        if (soup.face_size(f) != 4) continue;
+        const uint32_t* q = soup.face(f);
+        if (quad_scaled_jacobian(to_d(soup.positions[q[0]]), to_d(soup.positions[q[1]]), to_d(soup.positions[q[2]]),
+                                 to_d(soup.positions[q[3]])) < 0)
+            ++n;
+    }
+    return n;
+}
+
+}  // namespace
+
+TEST_CASE("shared models: checked after every operation and at every level", "[simplify][models]") {
+    const char* names[] = {"quad/spot_quadrangulated.obj", "quad/horse_quad.obj", "quad/fandisk_quads.off",
+                           "quad/bigguyhalf.off", "quad_dominant/suzanne.obj"};
+    for (const char* name : names) {
+        const std::string path = test::model(name);
+        if (path.empty()) continue;
+        INFO(name);
+        PolygonSoup in, quads;
+        REQUIRE(read_mesh(path, in));
+        bool all_quads = true;
+        for (size_t f = 0; f < in.num_faces(); ++f) all_quads = all_quads && in.face_size(f) == 4;
+        if (!all_quads) REQUIRE(catmull_clark_split(in, quads));
+        QuadStore s;
+        BuildReport br;
+        REQUIRE(build_store(all_quads ? in : quads, s, br));
+        SimplifySettings cfg;
+        cfg.levels = 3;
+        SimplifyResult res;
+        SimplifySettings checked = cfg;
+        checked.check_each_op = true;
+        checked.check_levels = true;
+        const Topology before = topology(s);
+        auto sink = [&](const QuadStore& st, const LevelInfo& info) {
+            const Topology t = topology(st);
+            CHECK(t.euler() == before.euler());
+            CHECK(t.boundary_loops == before.boundary_loops);
+            CHECK(t.components == before.components);
+        };
+        REQUIRE(simplify(s, checked, sink, res));
+        CHECK(res.levels.size() >= 1);
+    }
+}
+
+// The quality goal "no level has more quads with a negative scaled Jacobian than the input". Known to
+// fail on suzanne: a quad collapse whose doublet cascade (two or three doublets) leaves a non-convex quad
+// passes check_quad_collapse's look-ahead (reported to the operators' owner).
+TEST_CASE("shared models: no negative scaled Jacobian created", "[simplify][models][!mayfail]") {
+    const char* names[] = {"quad/spot_quadrangulated.obj", "quad/horse_quad.obj", "quad/fandisk_quads.off",
+                           "quad/bigguyhalf.off", "quad_dominant/suzanne.obj", "quad/blub_quadrangulated.obj"};
+    for (const char* name : names) {
+        const std::string path = test::model(name);
+        if (path.empty()) continue;
+        INFO(name);
+        PolygonSoup in, quads;
+        REQUIRE(read_mesh(path, in));
+        bool all_quads = true;
+        for (size_t f = 0; f < in.num_faces(); ++f) all_quads = all_quads && in.face_size(f) == 4;
+        if (!all_quads) REQUIRE(catmull_clark_split(in, quads));
+        QuadStore s;
+        BuildReport br;
+        REQUIRE(build_store(all_quads ? in : quads, s, br));
+        PolygonSoup input;
+        store_to_soup(s, input);
+        const uint64_t neg_in = negative_sj(input);
+        SimplifySettings cfg;
+        cfg.levels = 3;
+        SimplifyResult res;
+        auto sink = [&](const QuadStore& st, const LevelInfo& info) {
+            PolygonSoup soup;
+            store_to_soup(st, soup);
+            INFO("level " << info.index);
+            CHECK(negative_sj(soup) <= neg_in);
+        };
+        REQUIRE(simplify(s, cfg, sink, res));
+    }
+}

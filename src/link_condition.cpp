@@ -103,15 +103,12 @@ Reject link_condition_groups(const QuadStore& s, const PolyChord& chord, const C
         auto visit = [&](uint32_t h) {
             ++visited;
             const uint32_t q = he_face(h);
-            uint32_t mv[4], tf[4];
+            uint32_t mv[4];
             for (uint32_t k = 0; k < 4; ++k) {
                 mv[k] = merged(s.he_vert[4 * q + k]);
                 for (uint32_t j = 0; j < k; ++j)
                     if (mv[j] == mv[k]) r = Reject::link_condition;  // the quad would repeat a vertex
-                const uint32_t t = new_twin(4 * q + k);
-                tf[k] = t == kInvalid ? kInvalid : he_face(t);
             }
-            if (tf[0] != kInvalid && tf[0] == tf[1] && tf[0] == tf[2] && tf[0] == tf[3]) r = Reject::non_manifold;
             add_neighbour(s.head(h));
             sc.d.push_back(q);
         };
@@ -142,6 +139,17 @@ Reject link_condition_groups(const QuadStore& s, const PolyChord& chord, const C
         }
         if (r != Reject::none) return r;
         if (visited != expected) return Reject::link_condition;  // two fans: the collapse would pinch
+        // Two quads glued on all four edges (a "pillow") have only valence-2 vertices, so only a merged
+        // interior vertex with two quads needs the test.
+        if (visited == 2 && !boundary) {
+            const uint32_t q = he_face(start);
+            uint32_t tf[4];
+            for (uint32_t k = 0; k < 4; ++k) {
+                const uint32_t t = new_twin(4 * q + k);
+                tf[k] = t == kInvalid ? kInvalid : he_face(t);
+            }
+            if (tf[0] != kInvalid && tf[0] == tf[1] && tf[0] == tf[2] && tf[0] == tf[3]) return Reject::non_manifold;
+        }
     }
     return Reject::none;
 }

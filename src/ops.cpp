@@ -80,28 +80,33 @@ void relink_vertex(QuadStore& s, uint32_t v, uint32_t any_outgoing) {
 
 namespace {
 
-Vec3d sub(Vec3f a, Vec3f b) { return {double(a.x) - b.x, double(a.y) - b.y, double(a.z) - b.z}; }
+// Single precision is enough for signs of corners of one quad (its coordinates are close together).
+struct V3 {
+    float x, y, z;
+};
+inline V3 sub(Vec3f a, Vec3f b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+inline float dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 
-// Signs of the quad: returns the diagonal normal and whether every tested corner is convex.
-Vec3d quad_normal(const Vec3f p[4], uint32_t skip, bool& convex) {
-    const Vec3d n = cross(sub(p[2], p[0]), sub(p[3], p[1]));
-    convex = true;
+V3 diagonal_normal(const Vec3f p[4]) { return cross(sub(p[2], p[0]), sub(p[3], p[1])); }
+
+// Is every corner not in skip convex with respect to the quad normal n?
+bool convex(const Vec3f p[4], V3 n, uint32_t skip) {
     for (int k = 0; k < 4; ++k) {
         if (skip & (1u << k)) continue;
-        const Vec3d c = cross(sub(p[(k + 1) & 3], p[k]), sub(p[(k + 3) & 3], p[k]));
-        if (dot(c, n) < 0) convex = false;  // a straight corner (0) is allowed
+        const V3 c = cross(sub(p[(k + 1) & 3], p[k]), sub(p[(k + 3) & 3], p[k]));
+        if (dot(c, n) < 0) return false;  // a straight corner (0) is allowed
     }
-    return n;
+    return true;
 }
 
 }  // namespace
 
 bool quad_folds(const Vec3f p[4], const Vec3f q[4], uint32_t skip_corners) {
-    bool convex_before, convex_after;
-    const Vec3d n0 = quad_normal(p, skip_corners, convex_before);
-    const Vec3d n1 = quad_normal(q, skip_corners, convex_after);
+    const V3 n0 = diagonal_normal(p), n1 = diagonal_normal(q);
     if (dot(n0, n1) <= 0) return true;
-    return convex_before && !convex_after;
+    if (convex(q, n1, skip_corners)) return false;
+    return convex(p, n0, skip_corners);  // non-convex now: a fold unless it was already
 }
 
 namespace {

@@ -8,6 +8,10 @@
 //
 // Invariants every apply_* keeps (tests assert them after every single operation): validate()
 // passes, the mesh is quad-only, V - E + F and the number of boundary loops do not change.
+// Two quads may come to share two edges: if the edges are consecutive their middle vertex has valence
+// 2, a doublet, which is allowed (the driver removes it right after with collapse_doublets, as the
+// paper does); any other way the two quads share all four edges (a "pillow"), which is refused
+// (Reject::non_manifold). Doublets already in the input: run collapse_doublets over every vertex once.
 #pragma once
 
 #include <cstdint>
@@ -54,6 +58,7 @@ struct PolyChord {
     std::vector<uint32_t> group_vert; // vertices of all groups, group by group, groups in order of first
                                       // appearance along the chord, vertices in order of appearance
     std::vector<uint32_t> group_start;// group g is group_vert[group_start[g] .. group_start[g+1])
+    std::vector<uint32_t> vert_valence;         // valence of each group_vert entry before the collapse
     // Per group, for the paper's E_v and E_d (Sec. 3.2):
     std::vector<uint32_t> group_valence_after;  // valence of the merged vertex (edges at it after the collapse)
     std::vector<float> group_edge_length;       // summed length of the crossed edges inside the group

@@ -36,6 +36,7 @@ bool trace_polychord(const QuadStore& s, uint32_t h, PolyChord& out, OpScratch& 
     out.edges.clear();
     out.group_vert.clear();
     out.group_start.clear();
+    out.vert_valence.clear();
     out.group_valence_after.clear();
     out.group_edge_length.clear();
     out.group_boundary.clear();
@@ -131,9 +132,16 @@ bool trace_polychord(const QuadStore& s, uint32_t h, PolyChord& out, OpScratch& 
     for (uint32_t i = 0; i < n; ++i) ++out.group_start[group_of[i] + 1];
     for (uint32_t g = 0; g < ng; ++g) out.group_start[g + 1] += out.group_start[g];
     out.group_vert.resize(n);
+    out.vert_valence.resize(n);
     auto& cursor = sc.d;
     cursor.assign(out.group_start.begin(), out.group_start.end() - 1);
-    for (uint32_t i = 0; i < n; ++i) out.group_vert[cursor[group_of[i]]++] = verts[i];
+    auto& valence = parent;  // the union-find is done: reused for the valences
+    for (uint32_t i = 0; i < n; ++i) {
+        valence[i] = s.valence(verts[i]);
+        const uint32_t at = cursor[group_of[i]]++;
+        out.group_vert[at] = verts[i];
+        out.vert_valence[at] = valence[i];
+    }
 
     // 4. Per group: merged valence, crossed-edge length, boundary.
     auto& val = cursor;  // reused as signed accumulators
@@ -142,7 +150,7 @@ bool trace_polychord(const QuadStore& s, uint32_t h, PolyChord& out, OpScratch& 
     out.group_boundary.assign(ng, 0);
     for (uint32_t i = 0; i < n; ++i) {
         const uint32_t g = group_of[i];
-        val[g] += s.valence(verts[i]);
+        val[g] += valence[i];
         if (s.is_boundary_vertex(verts[i])) out.group_boundary[g] = 1;
     }
     auto group_of_vertex = [&](uint32_t v) { return group_of[sc.v_val[v]]; };

@@ -88,6 +88,7 @@ TEST_CASE("polychord: grid 4x4, row 1 collapses to a 4x3 grid", "[polychord]") {
     CHECK(group_of(c, 2) == std::vector<uint32_t>{7, 12});
     CHECK(group_of(c, 3) == std::vector<uint32_t>{6, 11});
     CHECK(group_of(c, 4) == std::vector<uint32_t>{10, 5});
+    CHECK(c.vert_valence == std::vector<uint32_t>{3, 3, 4, 4, 4, 4, 4, 4, 3, 3});
     CHECK(c.group_valence_after == std::vector<uint32_t>{3, 4, 4, 4, 3});
     CHECK(c.group_boundary == std::vector<uint8_t>{1, 0, 0, 0, 1});
     CHECK(c.max_edge_length == 1.0f);

@@ -24,6 +24,8 @@ public:
     void reserve_more(size_t k) {
         if (n_ + k > c_.size()) grow(n_ + k);
     }
+    // Counts k elements written directly through data() after reserve_more(k).
+    void advance(size_t k) { n_ += k; }
     size_t size() const { return n_; }
     T* data() { return c_.data(); }
     void finish() { c_.resize(n_); }

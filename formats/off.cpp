@@ -25,6 +25,13 @@ using scan::describe;
 using scan::skip_space;
 using scan::skip_token;
 
+// "vertex 12" / "face 3" for messages, built only when one is needed.
+struct Label {
+    const char* kind;
+    uint64_t index;
+    std::string str() const { return std::string(kind) + " " + std::to_string(index); }
+};
+
 struct OffHeader {
     bool st = false, color = false, normal = false, binary = false;
     uint64_t nv = 0, nf = 0;
@@ -151,15 +158,15 @@ private:
         return true;
     }
 
-    bool number(const char*& p, const char* e, float& v, const char* what) {
+    bool number(const char*& p, const char* e, float& v, const Label& what) {
         p = skip_space(p, e);
         const char* q = scan::parse_float(p, e, v);
         if (!q) {
-            fail(in_.line_number(), std::string(what) + ": expected a number, found " + describe(p, e));
+            fail(in_.line_number(), what.str() + ": expected a number, found " + describe(p, e));
             return false;
         }
         if (!std::isfinite(v)) {
-            fail(in_.line_number(), std::string(what) + ": value " + describe(p, e) + " is not a finite number");
+            fail(in_.line_number(), what.str() + ": value " + describe(p, e) + " is not a finite number");
             return false;
         }
         p = q;
@@ -167,11 +174,11 @@ private:
     }
 
     // Whatever follows the fields that are read must be numbers (colours, unused fields).
-    bool only_numbers(const char* p, const char* e, const std::string& what) {
+    bool only_numbers(const char* p, const char* e, const Label& what) {
         for (p = skip_space(p, e); p < e; p = skip_space(p, e)) {
             float ignored;
             if (!scan::parse_float(p, e, ignored)) {
-                fail(in_.line_number(), what + ": unexpected " + describe(p, e));
+                fail(in_.line_number(), what.str() + ": unexpected " + describe(p, e));
                 return false;
             }
             p = skip_token(p, e);
@@ -187,12 +194,12 @@ private:
                 else err_ = in_.status();
                 return false;
             }
-            const std::string what = "vertex " + std::to_string(i);
+            const Label what{"vertex", i};
             Vec3f& v = out_.positions[i];
-            if (!number(p, e, v.x, what.c_str()) || !number(p, e, v.y, what.c_str()) || !number(p, e, v.z, what.c_str())) return false;
+            if (!number(p, e, v.x, what) || !number(p, e, v.y, what) || !number(p, e, v.z, what)) return false;
             if (h_.normal) {
                 Vec3f& n = out_.normals[i];
-                if (!number(p, e, n.x, what.c_str()) || !number(p, e, n.y, what.c_str()) || !number(p, e, n.z, what.c_str())) return false;
+                if (!number(p, e, n.x, what) || !number(p, e, n.y, what) || !number(p, e, n.z, what)) return false;
             }
             if (!only_numbers(p, e, what)) return false;
             if (h_.st) {  // the last two values of the line (colours before them may have 3 or 4 parts)
@@ -202,12 +209,12 @@ private:
                     tokens[1] = q;
                 }
                 if (!tokens[0]) {
-                    fail(in_.line_number(), what + ": missing texture coordinates s t");
+                    fail(in_.line_number(), what.str() + ": missing texture coordinates s t");
                     return false;
                 }
                 const char* q = tokens[0];
                 Vec2f& t = out_.uvs[i];
-                if (!number(q, e, t.x, what.c_str()) || !number(q, e, t.y, what.c_str())) return false;
+                if (!number(q, e, t.x, what) || !number(q, e, t.y, what)) return false;
             }
         }
         return true;
@@ -222,15 +229,15 @@ private:
                 else err_ = in_.status();
                 return false;
             }
-            const std::string what = "face " + std::to_string(f);
+            const Label what{"face", f};
             uint64_t n;
             const char* q = scan::parse_uint_token(p, e, n);
             if (!q) {
-                fail(in_.line_number(), what + ": expected the number of vertices, found " + describe(p, e));
+                fail(in_.line_number(), what.str() + ": expected the number of vertices, found " + describe(p, e));
                 return false;
             }
             if (n < 3) {
-                fail(in_.line_number(), what + " has " + std::to_string(n) + " vertices; at least 3 are needed");
+                fail(in_.line_number(), what.str() + " has " + std::to_string(n) + " vertices; at least 3 are needed");
                 return false;
             }
             p = q;
@@ -239,12 +246,12 @@ private:
                 int64_t v;
                 q = scan::parse_int(p, e, v);
                 if (!q || !scan::token_ends(q, e)) {
-                    fail(in_.line_number(), p == e ? what + " lists " + std::to_string(n) + " vertices but the line holds " + std::to_string(k)
-                                                   : what + ": expected a vertex index, found " + describe(p, e));
+                    fail(in_.line_number(), p == e ? what.str() + " lists " + std::to_string(n) + " vertices but the line holds " + std::to_string(k)
+                                                   : what.str() + ": expected a vertex index, found " + describe(p, e));
                     return false;
                 }
                 if (v < 0 || uint64_t(v) >= h_.nv) {
-                    fail(in_.line_number(), what + ": vertex index " + std::to_string(v) + " is out of range (" + std::to_string(h_.nv) + " vertices)");
+                    fail(in_.line_number(), what.str() + ": vertex index " + std::to_string(v) + " is out of range (" + std::to_string(h_.nv) + " vertices)");
                     return false;
                 }
                 cvert.push(uint32_t(v));
@@ -299,25 +306,25 @@ private:
         Appender<uint32_t> cvert(out_.corner_vert);
         for (uint64_t f = 0; f < h_.nf; ++f) {
             const uint64_t fat = in_.offset();
-            const std::string what = "face " + std::to_string(f);
+            const Label what{"face", f};
             auto cut = [&] {
-                return in_.status() ? fail_at(fat, what + " of " + std::to_string(h_.nf) + " is cut off by the end of the file") : in_.status();
+                return in_.status() ? fail_at(fat, what.str() + " of " + std::to_string(h_.nf) + " is cut off by the end of the file") : in_.status();
             };
             const char* q = in_.take(4);
             if (!q) return cut();
             const int32_t n = int32_t(be32(q));
-            if (n < 3) return fail_at(fat, what + " has " + std::to_string(n) + " vertices; at least 3 are needed");
+            if (n < 3) return fail_at(fat, what.str() + " has " + std::to_string(n) + " vertices; at least 3 are needed");
             if (uint64_t(n) * 4 + 4 > in_.remaining()) return cut();
             q = in_.take(size_t(n) * 4 + 4);
             if (!q) return cut();
             for (int32_t k = 0; k < n; ++k) {
                 const int32_t v = int32_t(be32(q + 4 * k));
                 if (v < 0 || uint64_t(v) >= h_.nv)
-                    return fail_at(fat, what + ": vertex index " + std::to_string(v) + " is out of range (" + std::to_string(h_.nv) + " vertices)");
+                    return fail_at(fat, what.str() + ": vertex index " + std::to_string(v) + " is out of range (" + std::to_string(h_.nv) + " vertices)");
                 cvert.push(uint32_t(v));
             }
             const int32_t ncol = int32_t(be32(q + 4 * size_t(n)));
-            if (ncol < 0 || ncol > 4) return fail_at(fat, what + ": colour count " + std::to_string(ncol) + " (expected 0 to 4)");
+            if (ncol < 0 || ncol > 4) return fail_at(fat, what.str() + ": colour count " + std::to_string(ncol) + " (expected 0 to 4)");
             if (ncol > 0 && !in_.take(4 * size_t(ncol))) return cut();
             if (cvert.size() >= kInvalid) return fail_at(fat, "more than 4294967294 face corners");
             out_.face_start[f + 1] = uint32_t(cvert.size());

@@ -528,11 +528,21 @@ public:
         return true;
     }
     void append(const PartOut& p) {
-        size_t c = 0;
-        for (size_t f = 0; f < p.sizes.size(); ++f) {
-            const uint32_t n = p.sizes[f];
-            add(p.corners.data() + c, n, p.corner_uv.empty() ? nullptr : p.corner_uv.data() + c);
-            c += n;
+        if (!p.corner_uv.empty()) {
+            size_t c = 0;
+            for (size_t f = 0; f < p.sizes.size(); ++f) {
+                add(p.corners.data() + c, p.sizes[f], p.corner_uv.data() + c);
+                c += p.sizes[f];
+            }
+        } else if (!p.sizes.empty()) {  // the common case in bulk: corners copied, offsets summed
+            const size_t base = cvert_.size();
+            cvert_.reserve_more(p.corners.size());
+            std::memcpy(cvert_.data() + base, p.corners.data(), p.corners.size() * sizeof(uint32_t));
+            cvert_.advance(p.corners.size());
+            uint32_t* fs = out_.face_start.data() + face_ + 1;
+            uint32_t at = uint32_t(base);
+            for (size_t f = 0; f < p.sizes.size(); ++f) fs[f] = at += p.sizes[f];
+            face_ += p.sizes.size();
         }
         out_.feature_edges.insert(out_.feature_edges.end(), p.edges.data(), p.edges.data() + p.edges.size());
     }
@@ -580,6 +590,12 @@ Status read_ascii_body(LineReader& in, const Header& h, const Sink& sink, FaceSi
             parts[i].start = cur;
             parts[i].failed = false;
             parts[i].out.clear();
+            // Upper bounds (an index takes at least 2 bytes, a face line 8): no regrowth while parsing.
+            const size_t bytes_i = size_t(parts[i].e - parts[i].b);
+            if (h.nf > 0) {
+                parts[i].out.corners.reserve(bytes_i / 2 + 16);
+                parts[i].out.sizes.reserve(bytes_i / 8 + 16);
+            }
             uint64_t lines = scan::count_newlines(parts[i].b, parts[i].e);
             if (parts[i].e > parts[i].b && parts[i].e[-1] != '\n') ++lines;  // the file's last line
             advance(h, cur, lines);

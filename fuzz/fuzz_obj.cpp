@@ -1,0 +1,24 @@
+// SPDX-License-Identifier: MIT
+// libFuzzer target: the OBJ reader (formats/obj.h) on arbitrary bytes. The input is written to a file
+// (fuzz_file.h) and read; any Status is fine, a crash, hang, leak or sanitizer report is not. A soup
+// that reads must be consistent (check_soup), and a failure must leave it empty with a one-line
+// message naming the file.
+#include <cstdlib>
+
+#include "obj.h"
+#include "fuzz_file.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+    const std::string path = qlod::fuzz::FuzzDir::get().write("in.obj", data, size);
+    qlod::PolygonSoup soup;
+    qlod::ReadSettings settings;
+    settings.allow_no_faces = size > 0 && (data[0] & 1);
+    const qlod::Status st = qlod::read_obj(path, soup, settings);
+    if (st) {
+        if (!qlod::check_soup(soup, path)) std::abort();
+    } else {
+        if (soup.num_vertices() != 0 || soup.num_faces() != 0) std::abort();
+        if (st.message().rfind(path, 0) != 0 || st.message().find('\n') != std::string::npos) std::abort();
+    }
+    return 0;
+}

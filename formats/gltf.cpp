@@ -59,7 +59,8 @@ public:
     }
     // Returns an errno text on failure, "" on success.
     std::string open(const std::string& path) {
-        int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+        // O_NONBLOCK: opening a FIFO must not wait for a writer (fstat then refuses it).
+        int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
         if (fd < 0) return std::strerror(errno);
         struct stat st;
         if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
@@ -477,9 +478,12 @@ Status GltfReader::read_accessor(const json& index_value, const std::string& whe
     if (cnt > (uint64_t(1) << 32) - 2) return fail(aw, "count " + std::to_string(cnt) + " is too large");
     count = size_t(cnt);
     const uint64_t elem = uint64_t(csize) * uint64_t(comps);
-    out.assign(count * size_t(comps), T(0));
-
     auto bv = a.find("bufferView");
+    // Without a bufferView the elements are zeros (plus sparse values): bound them by the file size
+    // so that a declared count alone cannot make the reader allocate.
+    if (bv == a.end() && cnt > file_.size())
+        return fail(aw, "count " + std::to_string(cnt) + " without a bufferView exceeds the file's " +
+                            std::to_string(file_.size()) + " bytes");
     if (bv != a.end() && count > 0) {
         const uint8_t* data = nullptr;
         uint64_t size = 0, stride = 0;
@@ -490,10 +494,13 @@ Status GltfReader::read_accessor(const json& index_value, const std::string& whe
         if (offset > size || need > size)
             return fail(aw, "needs bytes up to " + std::to_string(need) + " but its bufferView has " +
                                 std::to_string(size));
+        out.assign(count * size_t(comps), T(0));  // only now: the view holds every element
         for (size_t i = 0; i < count; ++i) {
             const uint8_t* e = data + offset + i * stride;
             for (int c = 0; c < comps; ++c) out[i * size_t(comps) + size_t(c)] = T(load_component(e + c * csize, int(ctype), normalized));
         }
+    } else {
+        out.assign(count * size_t(comps), T(0));
     }
     auto sparse = a.find("sparse");
     if (sparse != a.end()) {

@@ -1,9 +1,11 @@
 #!/bin/sh
 # Installs qlod's build and test dependencies from Debian 12 packages. Idempotent: a second run
-# installs nothing. Needs root (or sudo). Nothing is downloaded during the build itself.
+# installs nothing. clang-14 with libFuzzer and the sanitizer runtimes builds the fuzz targets
+# (scripts/fuzz.sh). Needs root (or sudo). Nothing is downloaded during the build itself.
 set -eu
 PKGS="build-essential cmake pkg-config libdraco-dev draco libtinygltf-dev nlohmann-json3-dev libstb-dev \
-libtbb-dev libeigen3-dev libspdlog-dev catch2 libcli11-dev libfast-float-dev libmeshoptimizer-dev"
+libtbb-dev libeigen3-dev libspdlog-dev catch2 libcli11-dev libfast-float-dev libmeshoptimizer-dev \
+clang-14 libfuzzer-14-dev libclang-rt-14-dev"
 missing=""
 for p in $PKGS; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

@@ -26,6 +26,9 @@ add_executable(qlod_tests
   test_hausdorff.cpp
   test_stats_cli.cpp
   test_gltf_read.cpp
+  test_malformed.cpp
+  test_faults.cpp
+  test_determinism.cpp
 )
 target_link_libraries(qlod_tests PRIVATE qlod qlod_warnings Catch2::Catch2 nlohmann_json::nlohmann_json)
 target_link_libraries(qlod_tests PRIVATE draco::draco)  # test_gltf_*: Draco's encoder and decoder

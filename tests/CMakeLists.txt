@@ -20,6 +20,7 @@ add_executable(qlod_tests
   test_simplify.cpp
   test_build_cli.cpp
   test_store.cpp
+  test_corpus.cpp
   test_catmull_clark.cpp
   test_demo.cpp
   test_metrics.cpp

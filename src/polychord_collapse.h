@@ -46,7 +46,8 @@ Reject check_polychord_collapse(const QuadStore& store, const PolyChord& chord, 
 // removed quads); v_out and kVBoundary of the survivors are fixed; vertex flags are or-ed into the
 // survivor, half-edge flags along merged edges are or-ed; per-corner UVs / normals: when every member
 // of a group carries one index on all its corners, the group gets one new entry (their mean), else the
-// corners keep theirs. Touched gets the survivors and the quads around them.
+// corners keep theirs. v_quadric is not touched (the caller sums the members' quadrics into the
+// survivor). Touched gets the survivors and the quads around them.
 void apply_polychord_collapse(QuadStore& store, const PolyChord& chord, const Vec3f* group_positions,
                               Touched& touched, OpScratch& scratch);
 

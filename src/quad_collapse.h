@@ -37,7 +37,8 @@ Reject check_quad_collapse(const QuadStore& store, uint32_t f, uint32_t diag, Ve
 
 // Applies a legal collapse: c's corners move to a, a goes to target; twin(ab) <-> twin(cb) and
 // twin(ad) <-> twin(cd) (half-edge flags or-ed); f and c die; v_out/kVBoundary of a, b, d fixed; corner
-// attributes blended as in blend_corner_attributes. Touched: a, b, d and the quads around a.
+// attributes blended as in blend_corner_attributes; v_quadric is not touched (the caller adds c's into
+// a's). Touched: a, b, d and the quads around a.
 void apply_quad_collapse(QuadStore& store, uint32_t f, uint32_t diag, Vec3f target, Touched& touched,
                          OpScratch& scratch);
 

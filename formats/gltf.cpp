@@ -492,8 +492,8 @@ Status GltfReader::read_accessor(const json& index_value, const std::string& whe
         if (stride < elem) return fail(aw, "byteStride " + std::to_string(stride) + " is smaller than an element");
         const uint64_t need = offset + (cnt - 1) * stride + elem;
         if (offset > size || need > size)
-            return fail(aw, "needs bytes up to " + std::to_string(need) + " but its bufferView has " +
-                                std::to_string(size));
+            return fail(aw, "count " + std::to_string(cnt) + " needs bytes up to " + std::to_string(need) +
+                                " but its bufferView has " + std::to_string(size));
         out.assign(count * size_t(comps), T(0));  // only now: the view holds every element
         for (size_t i = 0; i < count; ++i) {
             const uint8_t* e = data + offset + i * stride;

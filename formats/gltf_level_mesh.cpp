@@ -6,8 +6,8 @@
 // by exactly two oppositely oriented faces that is not a feature edge the two corners at either end
 // are merged (union-find). A vertex then has one sector per smooth fan, and the sector normal is the
 // normalised sum of its faces' normals. (3) Per material, glTF vertices are the distinct (sector,
-// UV) pairs in order of first use, found with one open-addressing table of 64-bit keys. (4) Faces
-// are triangulated as gltf_level_mesh.h says.
+// UV) pairs in order of first use: each sector keeps its first glTF vertex, further UVs of the
+// same sector (seams) are chained from it. (4) Faces are triangulated as gltf_level_mesh.h says.
 #include "gltf_level_mesh.h"
 
 #include <algorithm>
@@ -48,8 +48,8 @@ Vec3d newell_normal(const PolygonSoup& soup, size_t f) {
     return s;
 }
 
-// Smooth-sector root of every corner (stage 2).
-std::vector<uint32_t> smooth_sectors(const PolygonSoup& soup) {
+// Smooth-sector id of every corner (stage 2), dense in [0, num_sectors).
+std::vector<uint32_t> smooth_sectors(const PolygonSoup& soup, uint32_t& num_sectors) {
     const size_t nc = soup.num_corners();
     std::vector<uint32_t> parent(nc);
     for (size_t c = 0; c < nc; ++c) parent[c] = uint32_t(c);
@@ -84,37 +84,14 @@ std::vector<uint32_t> smooth_sectors(const PolygonSoup& soup) {
         }
         i = j;
     }
+    // Dense sector ids in order of first corner: every corner points at its root (the smallest
+    // corner of its set), then roots are numbered in order and the others copy their root's id.
     for (size_t c = 0; c < nc; ++c) parent[c] = find_root(parent, uint32_t(c));
+    uint32_t sectors = 0;
+    for (size_t c = 0; c < nc; ++c) parent[c] = parent[c] == c ? sectors++ : parent[parent[c]];
+    num_sectors = sectors;
     return parent;
 }
-
-// Open-addressing map from 64-bit keys (never ~0) to dense ids.
-class KeyTable {
-public:
-    explicit KeyTable(size_t expected) {
-        size_t cap = 16;
-        while (cap < 2 * expected) cap <<= 1;
-        keys_.assign(cap, ~uint64_t(0));
-        vals_.resize(cap);
-    }
-    // Returns the id of key, inserting it with next_id when new (then *inserted is true).
-    uint32_t get(uint64_t key, uint32_t next_id, bool* inserted) {
-        size_t mask = keys_.size() - 1;
-        size_t i = size_t((key * 0x9E3779B97F4A7C15ull) >> 20) & mask;
-        while (keys_[i] != ~uint64_t(0)) {
-            if (keys_[i] == key) { *inserted = false; return vals_[i]; }
-            i = (i + 1) & mask;
-        }
-        keys_[i] = key;
-        vals_[i] = next_id;
-        *inserted = true;
-        return next_id;
-    }
-
-private:
-    std::vector<uint64_t> keys_;
-    std::vector<uint32_t> vals_;
-};
 
 float dist2(Vec3f a, Vec3f b) {
     const float x = a.x - b.x, y = a.y - b.y, z = a.z - b.z;
@@ -141,12 +118,16 @@ Status build_level_mesh(const PolygonSoup& soup, const LevelMeshSettings& settin
             return Status::error(ErrorKind::usage, "level mesh: face " + std::to_string(f) + " has no material");
 
     // Stages 1-2: sector normals.
-    std::vector<uint32_t> root = smooth_sectors(soup);
-    std::vector<Vec3d> face_n(nf), sector_n(nc, Vec3d{0, 0, 0});
+    uint32_t num_sectors = 0;
+    const std::vector<uint32_t> sector = smooth_sectors(soup, num_sectors);
+    std::vector<Vec3d> sector_n(num_sectors, Vec3d{0, 0, 0});
     for (size_t f = 0; f < nf; ++f) {
-        face_n[f] = newell_normal(soup, f);
-        for (uint32_t c = soup.face_start[f]; c < soup.face_start[f + 1]; ++c) sector_n[root[c]] += face_n[f];
+        const Vec3d n = newell_normal(soup, f);
+        for (uint32_t c = soup.face_start[f]; c < soup.face_start[f + 1]; ++c) sector_n[sector[c]] += n;
     }
+    // glTF vertices of a sector: the first in sector_vertex (tagged with its primitive), further
+    // ones (other UVs) chained through vertex_next.
+    std::vector<uint32_t> sector_vertex(num_sectors, kInvalid), sector_prim(num_sectors, kInvalid);
 
     // Faces by material (counting sort keeps the soup order within a material).
     const size_t buckets = std::max<size_t>(num_materials, 1);
@@ -164,9 +145,18 @@ Status build_level_mesh(const PolygonSoup& soup, const LevelMeshSettings& settin
         if (start[b] == start[b + 1]) continue;
         GltfPrimitiveMesh prim;
         prim.material = num_materials == 0 ? -1 : int(b);
-        size_t corners = 0;
-        for (uint32_t i = start[b]; i < start[b + 1]; ++i) corners += soup.face_size(order[i]);
-        KeyTable table(corners);
+        size_t corners = 0, triangles = 0;
+        for (uint32_t i = start[b]; i < start[b + 1]; ++i) {
+            const uint32_t n = soup.face_size(order[i]);
+            corners += n;
+            triangles += n >= 3 ? n - 2 : 0;
+        }
+        prim.indices.reserve(3 * triangles);
+        prim.positions.reserve(corners / 4 + 16), prim.normals.reserve(corners / 4 + 16);
+        if (has_uv) prim.uvs.reserve(corners / 4 + 16);
+        std::vector<uint32_t> vertex_uv, vertex_next;
+        vertex_uv.reserve(corners / 4 + 16), vertex_next.reserve(corners / 4 + 16);
+        const uint32_t prim_tag = uint32_t(out.size());
         uint32_t prev_first = kInvalid;
         for (uint32_t i = start[b]; i < start[b + 1]; ++i) {
             const uint32_t f = order[i], s = soup.face_start[f], n = soup.face_size(f);
@@ -174,13 +164,18 @@ Status build_level_mesh(const PolygonSoup& soup, const LevelMeshSettings& settin
             gv.resize(n);
             for (uint32_t k = 0; k < n; ++k) {
                 const uint32_t c = s + k;
-                const uint32_t uv = has_uv ? soup.corner_uv[c] : kInvalid;
-                bool inserted;
-                const uint32_t id = table.get((uint64_t(root[c]) << 32) | uv, uint32_t(prim.positions.size()), &inserted);
-                if (inserted) {
+                const uint32_t uv = has_uv ? soup.corner_uv[c] : kInvalid, sc = sector[c];
+                uint32_t id = sector_prim[sc] == prim_tag ? sector_vertex[sc] : kInvalid, last = kInvalid;
+                while (id != kInvalid && vertex_uv[id] != uv) last = id, id = vertex_next[id];
+                if (id == kInvalid) {
+                    id = uint32_t(prim.positions.size());
+                    if (last == kInvalid) sector_vertex[sc] = id, sector_prim[sc] = prim_tag;
+                    else vertex_next[last] = id;
+                    vertex_uv.push_back(uv);
+                    vertex_next.push_back(kInvalid);
                     prim.positions.push_back(soup.positions[soup.corner_vert[c]]);
-                    Vec3d nrm = normalized(sector_n[root[c]]);
-                    if (nrm.x == 0 && nrm.y == 0 && nrm.z == 0) nrm = normalized(face_n[f]);
+                    Vec3d nrm = normalized(sector_n[sc]);
+                    if (nrm.x == 0 && nrm.y == 0 && nrm.z == 0) nrm = normalized(newell_normal(soup, f));
                     if (nrm.x == 0 && nrm.y == 0 && nrm.z == 0) nrm = {0, 0, 1};
                     prim.normals.push_back(to_f(nrm));
                     if (has_uv) {

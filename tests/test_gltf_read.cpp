@@ -501,7 +501,7 @@ TEST_CASE("gltf: bad input gives one line naming the problem", "[gltf][bad]") {
     SECTION("accessor past its buffer view") {
         Builder b = unit_quad();
         b.j["accessors"][0]["count"] = 5;
-        require_bad(read_text(dir, b.gltf_embedded(), soup), soup, "POSITION accessors[0]: needs bytes up to 60");
+        require_bad(read_text(dir, b.gltf_embedded(), soup), soup, "POSITION accessors[0]: count 5 needs bytes up to 60");
     }
     SECTION("buffer view past its buffer") {
         Builder b = unit_quad();

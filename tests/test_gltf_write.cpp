@@ -139,6 +139,46 @@ int check_draco_blobs(const Asset& a) {
     return blobs;
 }
 
+// Every decoded POSITION of mesh `mesh` lies within `step` (per coordinate) of a vertex of `level`.
+void check_positions_near(const Asset& a, size_t mesh, const PolygonSoup& level, double step) {
+    // Buckets of cell size 2 * step: a point within step of p lies in p's cell or a neighbour.
+    const double cell = 2 * step;
+    std::map<std::array<long, 3>, std::vector<qlod::Vec3f>> grid_cells;
+    for (const qlod::Vec3f& p : level.positions)
+        grid_cells[{long(std::floor(p.x / cell)), long(std::floor(p.y / cell)), long(std::floor(p.z / cell))}].push_back(p);
+    for (const json& prim : a.doc["meshes"][mesh]["primitives"]) {
+        const json& ext = prim["extensions"]["KHR_draco_mesh_compression"];
+        const json& view = a.doc["bufferViews"][ext["bufferView"].get<size_t>()];
+        const std::vector<uint8_t>& buf = a.buffers[view["buffer"].get<size_t>()];
+        draco::DecoderBuffer in;
+        in.Init(reinterpret_cast<const char*>(buf.data() + view.value("byteOffset", size_t(0))), view["byteLength"].get<size_t>());
+        draco::Decoder dec;
+        auto res = dec.DecodeMeshFromBuffer(&in);
+        REQUIRE(res.ok());
+        const draco::PointAttribute* att = res.value()->GetAttributeByUniqueId(ext["attributes"]["POSITION"].get<uint32_t>());
+        size_t far = 0;
+        for (uint32_t i = 0; i < res.value()->num_points(); ++i) {
+            float p[3];
+            att->ConvertValue<float>(att->mapped_index(draco::PointIndex(i)), 3, p);
+            const long cx = long(std::floor(p[0] / cell)), cy = long(std::floor(p[1] / cell)), cz = long(std::floor(p[2] / cell));
+            bool near = false;
+            for (long dx = -1; dx <= 1 && !near; ++dx)
+                for (long dy = -1; dy <= 1 && !near; ++dy)
+                    for (long dz = -1; dz <= 1 && !near; ++dz) {
+                        auto it = grid_cells.find({cx + dx, cy + dy, cz + dz});
+                        if (it == grid_cells.end()) continue;
+                        for (const qlod::Vec3f& q : it->second)
+                            if (std::fabs(q.x - p[0]) <= step && std::fabs(q.y - p[1]) <= step && std::fabs(q.z - p[2]) <= step) {
+                                near = true;
+                                break;
+                            }
+                    }
+            far += near ? 0 : 1;
+        }
+        CHECK(far == 0);
+    }
+}
+
 // Runs tests/validate_gltf.mjs; -1 (with a warning) when node or the validator is not installed.
 int run_validator(const std::vector<std::string>& files, std::string& output) {
     const fs::path root = fs::path(__FILE__).parent_path().parent_path();
@@ -589,6 +629,9 @@ TEST_CASE("gltf write: a chain from a shared model (spot) validates and reads ba
         REQUIRE(st);
         Asset a = load_asset(out);
         CHECK(check_draco_blobs(a) == 3);
+        // Decoded positions within the quantization error (half a step, plus float rounding) of the level's.
+        const double step = a.doc["asset"]["extras"]["qlod"]["quantization"]["position_step"];
+        for (size_t l = 0; l < 3; ++l) check_positions_near(a, l, *levels[l].soup, 0.5 * step * 1.01);
         require_valid({out});
         PolygonSoup back;
         REQUIRE(qlod::read_gltf(out, back));
@@ -624,4 +667,37 @@ TEST_CASE("gltf write: errors leave nothing behind and keep an existing file", "
     // Success replaces it.
     REQUIRE(qlod::write_gltf_lods(out, chain.levels, s));
     CHECK(read_all(out).size() > 100);
+}
+
+TEST_CASE("gltf write: plain output transcoded by draco_transcoder reads back", "[gltf_write][gltf]") {
+    // An independent Draco glTF writer (Debian's draco_transcoder) checks the reader's Draco path.
+    if (std::system("command -v draco_transcoder > /dev/null 2>&1") != 0) {
+        WARN("skipped: draco_transcoder not installed (Debian package draco)");
+        return;
+    }
+    qlod::test::TempDir dir("gltfw");
+    PolygonSoup s = grid(12, true);
+    LodLevelOut l;
+    l.soup = &s;
+    GltfWriteSettings st;
+    st.draco = false;
+    const std::string plain = dir.file("plain.glb"), drc = dir.file("drc.glb");
+    REQUIRE(qlod::write_gltf_lods(plain, {l}, st));
+    const std::string cmd = "draco_transcoder -i '" + plain + "' -o '" + drc + "' -qp 16 > /dev/null 2>&1";
+    REQUIRE(std::system(cmd.c_str()) == 0);
+    Asset a = load_asset(drc);
+    REQUIRE(a.doc["meshes"][0]["primitives"][0]["extensions"].contains("KHR_draco_mesh_compression"));
+    PolygonSoup back;
+    Status rs = qlod::read_gltf(drc, back);
+    INFO(rs.message());
+    REQUIRE(rs);
+    CHECK(back.num_faces() == 2 * 144);
+    CHECK(back.num_vertices() == 13 * 13);
+    REQUIRE(back.corner_uv.size() == back.num_corners());
+    for (size_t c = 0; c < back.num_corners(); ++c) {
+        const qlod::Vec3f p = back.positions[back.corner_vert[c]];
+        const qlod::Vec2f t = back.uvs[back.corner_uv[c]];
+        CHECK(t.x == Approx(p.x).margin(2e-3));
+        CHECK(t.y == Approx(p.y).margin(2e-3));
+    }
 }

@@ -352,7 +352,6 @@ private:
 }  // namespace
 
 Status read_obj(const std::string& path, PolygonSoup& out, const ReadSettings& settings) {
-    (void)settings;
     out = PolygonSoup();
     LineReader in;
     Status st = in.open(path);

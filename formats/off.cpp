@@ -359,7 +359,6 @@ private:
 }  // namespace
 
 Status read_off(const std::string& path, PolygonSoup& out, const ReadSettings& settings) {
-    (void)settings;
     out = PolygonSoup();
     LineReader in;
     Status st = in.open(path);

@@ -600,7 +600,8 @@ Status read_ascii_body(LineReader& in, const Header& h, const Sink& sink, FaceSi
             if (parts[i].e > parts[i].b && parts[i].e[-1] != '\n') ++lines;  // the file's last line
             advance(h, cur, lines);
         }
-        tbb::parallel_for(size_t(0), n, [&](size_t i) { body.parse(parts[i]); });
+        if (n == 1) body.parse(parts[0]);  // small input: no threads
+        else tbb::parallel_for(size_t(0), n, [&](size_t i) { body.parse(parts[i]); });
         for (size_t i = 0; i < n; ++i) {
             if (parts[i].failed) return Status::bad_input(in.path() + ":" + parts[i].error);
             faces.append(parts[i].out);
@@ -838,7 +839,6 @@ bool one_per_vertex(const PolygonSoup& s, const Column<uint32_t>& corner_attr, c
 }  // namespace
 
 Status read_ply(const std::string& path, PolygonSoup& out, const ReadSettings& settings) {
-    (void)settings;
     out = PolygonSoup();
     LineReader in;
     Status st = in.open(path);

@@ -2,6 +2,7 @@
 // IndexedHeap: sift-up/sift-down with a hole (one write per level), Floyd's O(n) heapify.
 #include "indexed_heap.h"
 
+#include <algorithm>
 #include <cassert>
 
 namespace qlod {
@@ -21,7 +22,7 @@ void IndexedHeap::grow_ids(uint32_t id_count) {
 void IndexedHeap::sift_up(uint32_t i) {
     const Entry e = heap_[i];
     while (i > 0) {
-        uint32_t parent = (i - 1) >> 1;
+        uint32_t parent = (i - 1) / kArity;
         if (!less(e, heap_[parent])) break;
         place(i, heap_[parent]);
         i = parent;
@@ -33,9 +34,12 @@ void IndexedHeap::sift_down(uint32_t i) {
     const uint32_t n = size();
     const Entry e = heap_[i];
     for (;;) {
-        uint32_t c = 2 * i + 1;
-        if (c >= n) break;
-        if (c + 1 < n && less(heap_[c + 1], heap_[c])) ++c;
+        const uint32_t first = kArity * i + 1;
+        if (first >= n) break;
+        const uint32_t last = std::min(n, first + kArity);
+        uint32_t c = first;
+        for (uint32_t k = first + 1; k < last; ++k)
+            if (less(heap_[k], heap_[c])) c = k;
         if (!less(heap_[c], e)) break;
         place(i, heap_[c]);
         i = c;
@@ -86,7 +90,7 @@ void IndexedHeap::remove(uint32_t id) {
     const Entry moved = heap_[last];
     heap_.resize(last);
     place(i, moved);
-    if (i > 0 && less(moved, heap_[(i - 1) >> 1])) sift_up(i);
+    if (i > 0 && less(moved, heap_[(i - 1) / kArity])) sift_up(i);
     else sift_down(i);
 }
 
@@ -98,7 +102,7 @@ void IndexedHeap::append_unordered(uint32_t id, float key) {
 
 void IndexedHeap::build() {
     const uint32_t n = size();
-    for (uint32_t i = n / 2; i-- > 0;) sift_down(i);
+    for (uint32_t i = n / kArity + 1; i-- > 0;) sift_down(i);
 }
 
 bool IndexedHeap::check() const {
@@ -106,7 +110,7 @@ bool IndexedHeap::check() const {
     for (uint32_t i = 0; i < n; ++i) {
         const Entry& e = heap_[i];
         if (e.id >= pos_.size() || pos_[e.id] != i) return false;
-        if (i > 0 && less(e, heap_[(i - 1) >> 1])) return false;
+        if (i > 0 && less(e, heap_[(i - 1) / kArity])) return false;
     }
     uint32_t queued = 0;
     for (uint32_t id = 0; id < pos_.size(); ++id) {

@@ -2,6 +2,7 @@
 // The QMS priority terms; see priority.h for the definitions and the normalisation.
 #include "priority.h"
 
+#include <array>
 #include <cmath>
 
 namespace qlod {
@@ -51,8 +52,25 @@ double PolychordValence::value() const {
     return worst_ + mean_sum_ / groups_;
 }
 
+namespace {
+
+// 1 - e^-x: a table for the integer values E_v of quad collapses takes, a short series for the small
+// geometric terms, exp otherwise (same values to ~1e-12; only speed differs).
+double one_minus_exp(double x) {
+    static const auto table = [] {
+        std::array<double, 41> t{};
+        for (int i = 0; i < 41; ++i) t[i] = 1 - std::exp(-double(i - 8));
+        return t;
+    }();
+    if (x >= -8 && x <= 32 && x == std::floor(x)) return table[size_t(int(x) + 8)];
+    if (x >= 0 && x < 1e-3) return x * (1 - x * (0.5 - x * (1.0 / 6 - x * (1.0 / 24))));
+    return -std::expm1(-x);
+}
+
+}  // namespace
+
 double combine(const PriorityWeights& w, const PriorityTerms& t) {
-    return w.alpha_q * (1 - std::exp(-t.eq)) + w.alpha_d * (1 - std::exp(-t.ed)) + w.alpha_v * (1 - std::exp(-t.ev));
+    return w.alpha_q * one_minus_exp(t.eq) + w.alpha_d * one_minus_exp(t.ed) + w.alpha_v * one_minus_exp(t.ev);
 }
 
 }  // namespace qlod

@@ -151,24 +151,33 @@ MergeResult evaluate_merge(const QuadStore& store, const QuadricFrame& frame, co
                            Placement placement, const QuadricSettings& settings) {
     MergeResult r;
     QuadricD q;
-    Vec3d c{0, 0, 0};
     const bool have_q = !store.v_quadric.empty();
+    // Local positions (kept for small groups, which are nearly all of them).
+    constexpr uint32_t kKeep = 8;
+    Vec3d local[kKeep];
+    auto pos = [&](uint32_t i) { return i < kKeep ? local[i] : frame.to_local(store.v_pos[verts[i]]); };
+    Vec3d c{0, 0, 0};
     for (uint32_t i = 0; i < n; ++i) {
         if (have_q) add(q, store.v_quadric[verts[i]]);
-        c += frame.to_local(store.v_pos[verts[i]]);
+        const Vec3d p = frame.to_local(store.v_pos[verts[i]]);
+        if (i < kKeep) local[i] = p;
+        c += p;
     }
     c = c * (1.0 / double(n ? n : 1));
-    double radius = 0;
-    for (uint32_t i = 0; i < n; ++i) radius = std::max(radius, norm(frame.to_local(store.v_pos[verts[i]]) - c));
+    double radius2 = 0;
+    for (uint32_t i = 0; i < n; ++i) {
+        const Vec3d d = pos(i) - c;
+        radius2 = std::max(radius2, dot(d, d));
+    }
 
     Vec3d p = c;
-    if (placement == Placement::quadric && have_q && !minimize(q, c, radius, settings, p)) {
+    if (placement == Placement::quadric && have_q && !minimize(q, c, std::sqrt(radius2), settings, p)) {
         // Refused: the best of the centroid and the group's own vertices.
         r.fallback = true;
         double best = evaluate(q, c);
         p = c;
         for (uint32_t i = 0; i < n; ++i) {
-            const Vec3d pi = frame.to_local(store.v_pos[verts[i]]);
+            const Vec3d pi = pos(i);
             const double e = evaluate(q, pi);
             if (e < best) {
                 best = e;

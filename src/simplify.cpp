@@ -115,6 +115,7 @@ private:
     // Quad candidates.
     QuadEval eval_quad(uint32_t f, uint32_t diag, const int val[4], const bool bnd[4]) const;
     void corner_valences(uint32_t f, int val[4], bool bnd[4]) const;
+    QuadEval best_diagonal(uint32_t f, const int val[4], const bool bnd[4], uint32_t& diag) const;
     void rekey_quad(uint32_t f);
     void build_quad_heap();
     bool try_quad();
@@ -166,6 +167,7 @@ private:
     PolyChord pc_;
     std::vector<Vec3f> group_pos_;
     std::vector<uint32_t> quads_tmp_, dirty_, rescue_, visited_;
+    QuadCorners last_{kInvalid, kInvalid, kInvalid, kInvalid};  // corners of the last quad collapse
     uint32_t doublet_rejects_[size_t(Reject::count)] = {};
 
     OpCounts ops_;
@@ -210,17 +212,40 @@ void Driver::rekey_quad(uint32_t f) {
     int val[4];
     bool bnd[4];
     corner_valences(f, val, bnd);
-    const QuadEval e0 = eval_quad(f, 0, val, bnd);
-    const QuadEval e1 = eval_quad(f, 1, val, bnd);
     fstate_[f] &= uint8_t(~(kDiag | kOtherTried | kDeferred));
-    if (!e0.ok && !e1.ok) {
+    uint32_t diag;
+    const QuadEval e = best_diagonal(f, val, bnd, diag);
+    if (!e.ok) {
         qheap_.remove(f);
         ++rejects_.over_max_error;
         return;
     }
-    const bool use1 = !e0.ok || (e1.ok && e1.key < e0.key);
-    if (use1) fstate_[f] |= kDiag;
-    qheap_.push_or_update(f, use1 ? e1.key : e0.key);
+    fstate_[f] |= uint8_t(diag);
+    qheap_.push_or_update(f, e.key);
+}
+
+// The better diagonal of f. The geometric part of E is what costs (a quadric merge), so the diagonal
+// with the smaller lower bound (E with E_q = 0) is evaluated first and the other only if its bound
+// could still beat it.
+QuadEval Driver::best_diagonal(uint32_t f, const int val[4], const bool bnd[4], uint32_t& diag) const {
+    double lb[2];
+    for (uint32_t k = 0; k < 2; ++k) {
+        const double ev = quad_valence_term(val[k], val[k + 1], val[(k + 2) & 3], val[(k + 3) & 3], bnd[k], bnd[k + 1],
+                                            bnd[(k + 2) & 3], bnd[(k + 3) & 3], w_.rule);
+        const double ed =
+            norm(to_d(s_.v_pos[s_.he_vert[4 * f + k]]) - to_d(s_.v_pos[s_.he_vert[4 * f + k + 2]])) * frame_.inv_scale;
+        lb[k] = combine(w_, {0, ed, ev});
+    }
+    const uint32_t first = lb[1] < lb[0] ? 1 : 0, second = first ^ 1;
+    const QuadEval a = eval_quad(f, first, val, bnd);
+    if (a.ok && a.key <= make_key(0, lb[second])) {
+        diag = first;
+        return a;
+    }
+    const QuadEval b = eval_quad(f, second, val, bnd);
+    const bool use_b = !a.ok || (b.ok && (b.key < a.key || (b.key == a.key && second < first)));
+    diag = use_b ? second : first;
+    return use_b ? b : a;
 }
 
 bool Driver::try_quad() {
@@ -280,6 +305,7 @@ bool Driver::try_quad() {
 
 void Driver::apply_quad(uint32_t f, uint32_t diag, const QuadEval& e) {
     const QuadCorners q = quad_collapse_corners(s_, f, diag);
+    last_ = q;
     add(s_.v_quadric[q.a], s_.v_quadric[q.c]);
     touched_.clear();
     apply_quad_collapse(s_, f, diag, e.target, touched_, scratch_);
@@ -299,14 +325,14 @@ void Driver::build_quad_heap() {
         int val[4];
         bool bnd[4];
         corner_valences(f, val, bnd);
-        const QuadEval e0 = eval_quad(f, 0, val, bnd), e1 = eval_quad(f, 1, val, bnd);
-        if (!e0.ok && !e1.ok) {
+        uint32_t diag;
+        const QuadEval e = best_diagonal(f, val, bnd, diag);
+        if (!e.ok) {
             ++rejects_.over_max_error;
             continue;
         }
-        const bool use1 = !e0.ok || (e1.ok && e1.key < e0.key);
-        if (use1) fstate_[f] |= kDiag;
-        qheap_.append_unordered(f, use1 ? e1.key : e0.key);
+        fstate_[f] |= uint8_t(diag);
+        qheap_.append_unordered(f, e.key);
     }
     qheap_.build();
 }
@@ -549,22 +575,23 @@ Status Driver::after_op(OpKind kind) {
     // its doublets and the crossing chords that lost their representative (the rest stay lazy).
     if (cfg_.polychords) {
         dirty_.clear();
-        if (kind == OpKind::quad) {
-            for (uint32_t f : quads_tmp_)
-                if (!s_.face_dead(f)) {
-                    dirty_.push_back(4 * f);
-                    dirty_.push_back(4 * f + 1);
-                }
-        } else {
-            for (uint32_t v : touched2_.vertices) {
-                if (s_.vertex_dead(v)) continue;
-                s_.for_each_outgoing(v, [&](uint32_t h) {
-                    dirty_.push_back(h & ~3u);
-                    dirty_.push_back((h & ~3u) | 1);
-                });
-            }
-            dirty_.insert(dirty_.end(), rescue_.begin(), rescue_.end());
+        // The "newly configured" poly-chords (Sec. 3.4): a quad collapse splices the two chords that crossed
+        // ab/cb and ad/cd into the chords across the merged edges v~-b and v~-d; a doublet collapse re-wires
+        // both chords of the quad it leaves. Chords whose valences changed keep their (stale) heap entries,
+        // which are re-evaluated when they come to the top.
+        if (kind == OpKind::quad && !s_.vertex_dead(last_.a)) {
+            s_.for_each_outgoing(last_.a, [&](uint32_t h) {
+                const uint32_t w = s_.head(h);
+                if (w == last_.b || w == last_.d) dirty_.push_back((h & ~3u) | (h & 1));
+            });
         }
+        for (uint32_t f : touched2_.quads)
+            if (!s_.face_dead(f)) {
+                dirty_.push_back(4 * f);
+                dirty_.push_back(4 * f + 1);
+            }
+        dirty_.insert(dirty_.end(), rescue_.begin(), rescue_.end());
+        rescue_.clear();
         process_dirty();
     }
 

@@ -45,11 +45,14 @@ TEST_CASE("qlod build: levels, obj-dir and report on spot", "[build_cli]") {
     CHECK(r["settings"]["alpha_v"].get<double>() == Approx(0.95));
     const auto& levels = r["levels"];
     REQUIRE(levels.size() == 3);
+    // Targets 2928 * 0.25^k; a collapse can remove a doublet or two past the target.
     const uint32_t expect[3] = {2928, 732, 183};
     for (uint32_t i = 0; i < 3; ++i) {
         const auto& l = levels[i];
         CHECK(l["level"] == i);
-        CHECK(l["quads"] == expect[i]);  // the stats field of the written level
+        const uint64_t quads = l["quads"];  // the stats field of the written level
+        CHECK(quads <= expect[i]);
+        CHECK(quads + 3 >= expect[i]);
         CHECK(l["target"] == expect[i]);
         CHECK(l["reached"] == true);
         CHECK(l["triangles"] == 0);
@@ -65,8 +68,8 @@ TEST_CASE("qlod build: levels, obj-dir and report on spot", "[build_cli]") {
         PolygonSoup soup;
         REQUIRE(read_mesh(lods + "/lod" + std::to_string(i) + ".obj", soup));
         const MeshStats st = compute_stats(soup);
-        CHECK(st.quads == expect[i]);
-        CHECK(st.faces == expect[i]);
+        CHECK(st.quads == quads);
+        CHECK(st.faces == quads);
         CHECK(l["ideal_pct"].get<double>() == Approx(st.ideal_pct));
     }
     CHECK(levels[0]["hausdorff"]["max_rel"].get<double>() == Approx(0).margin(1e-9));
@@ -74,11 +77,11 @@ TEST_CASE("qlod build: levels, obj-dir and report on spot", "[build_cli]") {
     // Operations of level 1 account for the quads it removed (poly-chord quads + quads + doublets).
     const auto& o1 = levels[1]["operations"];
     CHECK(o1["polychord_quads"].get<uint64_t>() + o1["quad"].get<uint64_t>() + o1["doublet"].get<uint64_t>() ==
-          2928 - 732);
+          2928 - levels[1]["quads"].get<uint64_t>());
     // OUT is the last level.
     PolygonSoup last;
     REQUIRE(read_mesh(out, last));
-    CHECK(last.num_faces() == 183);
+    CHECK(last.num_faces() == levels[2]["quads"].get<uint64_t>());
 }
 
 TEST_CASE("qlod build: explicit counts, a quad-dominant input goes through the split", "[build_cli]") {

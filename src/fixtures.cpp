@@ -98,17 +98,18 @@ void relax_interior(QuadStore& s, int iterations) {
         }
 }
 
-Vec3f midpoint(const QuadStore& s, uint32_t a, uint32_t b) {
-    return to_f((to_d(s.v_pos[a]) + to_d(s.v_pos[b])) * 0.5);
-}
-
-void collapse_quad_at_midpoint(QuadStore& s, uint32_t f) {
+// Quad collapse of torus quad (i, j) along corners 0-2, the merged vertex at the torus point in the
+// middle of the quad. Only topological legality is required: on a torus this coarse, some neighbouring
+// quad gets a non-convex corner (check_quad_collapse says normal_flip), which a fixture accepts.
+void collapse_torus_quad(QuadStore& s, uint32_t n, uint32_t m, uint32_t i, uint32_t j, float R, float r) {
     OpScratch sc;
     Touched t;
-    const QuadCorners q = quad_collapse_corners(s, f, 0);
-    [[maybe_unused]] const Reject r = check_quad_collapse(s, f, 0, midpoint(s, q.a, q.c), sc);
-    assert(r == Reject::none);
-    apply_quad_collapse(s, f, 0, midpoint(s, q.a, q.c), t, sc);
+    const double pi = 3.14159265358979323846, u = 2 * pi * (i + 0.5) / n, w = 2 * pi * (j + 0.5) / m;
+    const Vec3f target = to_f(Vec3d{(R + r * std::cos(w)) * std::cos(u), (R + r * std::cos(w)) * std::sin(u), r * std::sin(w)});
+    const uint32_t f = j * n + i;
+    [[maybe_unused]] const Reject why = check_quad_collapse(s, f, 0, target, sc);
+    assert(why == Reject::none || why == Reject::normal_flip);
+    apply_quad_collapse(s, f, 0, target, t, sc);
 }
 
 }  // namespace
@@ -137,14 +138,14 @@ void make_doublet_cascade(QuadStore& out) {
 
 void make_self_adjacent_torus(QuadStore& out) {
     make_torus(out, 6, 6);
-    collapse_quad_at_midpoint(out, 1 * 6 + 1);
+    collapse_torus_quad(out, 6, 6, 1, 1, 2.0f, 1.0f);
 }
 
 void make_self_intersecting_torus(QuadStore& out) {
     make_torus(out, 6, 6);
-    collapse_quad_at_midpoint(out, 1 * 6 + 1);
-    collapse_quad_at_midpoint(out, 4 * 6 + 4);
-    collapse_quad_at_midpoint(out, 4 * 6 + 1);
+    collapse_torus_quad(out, 6, 6, 1, 1, 2.0f, 1.0f);
+    collapse_torus_quad(out, 6, 6, 4, 4, 2.0f, 1.0f);
+    collapse_torus_quad(out, 6, 6, 1, 4, 2.0f, 1.0f);
 }
 
 Topology topology(const QuadStore& s) {

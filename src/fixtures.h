@@ -42,12 +42,14 @@ void make_valence35(QuadStore& out);
 // v is a doublet; removing it leaves x a doublet; removing that leaves the one quad (w, y, z, p).
 void make_doublet_cascade(QuadStore& out);
 
-// Torus 6 x 6 after the quad collapse of quad (1, 1) along corners 0-2 at their midpoint: row 1 and
+// The next two are for topology: the merged vertices sit on the torus at their quad's middle, and on a
+// torus this coarse some quads around them are not convex (a geometric check would say normal_flip).
+// Torus 6 x 6 after the quad collapse of quad (1, 1) along corners 0-2: row 1 and
 // column 1 have become one poly-chord that runs alongside itself at v(1,1) (group {v(1,1), v(2,1),
 // v(1,2)}). Collapsing it gives a regular 5 x 5 torus.
 void make_self_adjacent_torus(QuadStore& out);
 
-// Torus 6 x 6 after quad collapses of quads (1,1), (4,4) and (1,4) (corners 0-2, midpoints): rows 1, 4
+// Torus 6 x 6 after quad collapses of quads (1,1), (4,4) and (1,4) (corners 0-2): rows 1, 4
 // and columns 1, 4 have become one poly-chord crossing itself in quad (4, 1) = 10. Collapsing it gives a
 // regular 4 x 4 torus.
 void make_self_intersecting_torus(QuadStore& out);

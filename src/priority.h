@@ -28,9 +28,12 @@ enum class ValenceRule : uint8_t {
 };
 
 struct PriorityWeights {
-    double alpha_q = 0.025;  // quadric error term
-    double alpha_d = 0.025;  // collapsed length term
-    double alpha_v = 0.95;   // valence term (the paper's results use alpha_v >= 0.95)
+    // The paper's results use alpha_v >= 0.95 and leave the rest open. The other 0.05 goes to E_q: with
+    // E_d in the tie-break (0.025 / 0.025) the Hausdorff distance to the input was up to 2.4x larger
+    // (blub at 1/4: 0.52 % against 0.22 % of the diagonal), as shorter chords went before flatter ones.
+    double alpha_q = 0.05;   // quadric error term
+    double alpha_d = 0.0;    // collapsed length term
+    double alpha_v = 0.95;   // valence term
     ValenceRule rule = ValenceRule::paper;
     // Scales the alphas so they sum to 1 (all zero: the default weights). Returns false if any was negative.
     bool normalize();

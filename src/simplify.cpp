@@ -405,7 +405,7 @@ bool Driver::eval_polychord(float& key, double& eq) {
     if (eq > cfg_.polychord_max_error) return false;
     const double e = combine(w_, {eq, ed, ev});
     if (e > cfg_.polychord_max_priority) return false;
-    key = make_key(eq, e);
+    key = make_key(eq / cfg_.polychord_gate_factor, e);
     return true;
 }
 
@@ -481,8 +481,11 @@ uint32_t Driver::best_quad_tier() {
 
 bool Driver::try_polychord() {
     const uint32_t max_tier = best_quad_tier();
+    // With polychord_vs_quad a poly-chord must also not cost more than the best quad collapse (+ margin).
+    const float quad_key = qheap_.empty() || !cfg_.quad_collapses ? HUGE_VALF : qheap_.top().key;
+    const float max_key = cfg_.polychord_vs_quad ? quad_key + float(cfg_.polychord_margin) : HUGE_VALF;
     while (!pheap_.empty()) {
-        if (key_tier(pheap_.front().key) > max_tier) return false;
+        if (key_tier(pheap_.front().key) > max_tier || pheap_.front().key > max_key) return false;
         std::pop_heap(pheap_.begin(), pheap_.end(), PcAfter{});
         const PcEntry top = pheap_.back();
         pheap_.pop_back();
@@ -501,7 +504,7 @@ bool Driver::try_polychord() {
             ++rejects_.polychord_ineligible;
             continue;
         }
-        const bool behind = key_tier(key) > max_tier;
+        const bool behind = key_tier(key) > max_tier || key > max_key;
         if (behind || (!pheap_.empty() && key > pheap_.front().key)) {  // got worse since it was queued
             pheap_.push_back({key, top.he});
             std::push_heap(pheap_.begin(), pheap_.end(), PcAfter{});

@@ -44,18 +44,24 @@ struct SimplifySettings {
     double polychord_max_worst = 1.0;        // the worst per-vertex valence charge of the chord at most this
     double polychord_max_priority = 0.95;    // E(p) at most this
     double polychord_max_error = std::numeric_limits<double>::infinity();  // E_q(p) at most this
+    bool polychord_vs_quad = false;          // a poly-chord goes first only if E(p) <= E(best quad) + margin
+    double polychord_margin = 0.0;           // (with polychord_vs_quad) in units of E
     double polychord_max_share = 1.0;        // one poly-chord removes at most this share of the live quads
     // Error gate (not in the paper): within a level, collapses whose E_q stays below error_gate times the
     // mean edge length the level's target will have (sqrt(area / target quads), as a fraction of the bbox
-    // diagonal) are taken by E alone; costlier ones wait in tiers a factor error_tier_base apart, and a
-    // poly-chord goes first (Fig. 5) only when its tier is not above the best quad collapse's. Keeps the
-    // valence-driven order from taking collapses that cost far more shape than the resolution allows.
-    // error_gate <= 0: off (the paper's pure E order).
-    double error_gate = 0;
-    double error_tier_base = 4.0;
+    // diagonal) are taken by E alone; costlier ones wait until none below is left (in tiers a factor
+    // error_tier_base apart when that is > 1, else all in one), and a poly-chord goes first (Fig. 5) only
+    // when its tier is not above the best quad collapse's. With alpha_v = 0.95 the geometric terms only
+    // break ties, so without the gate the order happily takes a collapse that costs ten times the shape
+    // the resolution allows (measured with the default alphas: Hausdorff ratio against meshopt_simplify
+    // 3.2 -> 2.0, geometric mean over blub, spot, horse, bigguyhalf at 1/4, 1/16, 1/64; mean % ideal
+    // 76 -> 70: the price). error_gate <= 0: off (the paper's pure E order).
+    double error_gate = 0.3;                 // share of the target level's mean edge length
+    double error_tier_base = 0;              // > 1: tiers of this factor above the gate; else one tier
+    double polychord_gate_factor = 1.0;      // a poly-chord's gate is this times the quads' (its E_q is a worst case)
     // Geometry.
     Placement placement = Placement::quadric;  // where merged vertices go
-    QuadricSettings quadric;                 // boundary plane weight, minimiser cut-off and fallback radius
+    QuadricSettings quadric;                 // boundary plane weight, minimiser regularisation, fallback radius
     bool smoothing = false;                  // a-posteriori smoothing (Zhang et al. 2007): not implemented yet
     // Checks (tests): validate_local() around every operation, validate() at every level.
     bool check_each_op = false;

@@ -78,9 +78,10 @@ TEST_CASE("poly-chord valence term", "[priority]") {
 }
 
 TEST_CASE("combined priority and weights", "[priority]") {
-    PriorityWeights w;
-    CHECK(w.alpha_v == 0.95);
-    CHECK(w.alpha_q + w.alpha_d == Approx(0.05));
+    const PriorityWeights def;
+    CHECK(def.alpha_v == 0.95);
+    CHECK(def.alpha_q + def.alpha_d == Approx(0.05));
+    PriorityWeights w{0.025, 0.025, 0.95};
     CHECK(combine(w, {0.1, 0.2, 1.25}) == Approx(0.6847312387049708).epsilon(1e-12));
     CHECK(combine(w, {0, 0, 6}) == Approx(0.9476451854321669).epsilon(1e-12));
     CHECK(combine(w, {0, 0, -2}) == Approx(-6.069603293984118).epsilon(1e-12));

@@ -232,8 +232,8 @@ void add_build_command(CLI::App& app, Runner& run) {
         ->excludes(levels);
     cmd->add_option("--max-error", o->max_error,
                     "Refuse collapses whose RMS quadric distance exceeds this fraction of the bbox diagonal");
-    cmd->add_option("--alpha-q", o->alpha_q, "Weight of the quadric error term (default 0.025)");
-    cmd->add_option("--alpha-d", o->alpha_d, "Weight of the collapsed length term (default 0.025)");
+    cmd->add_option("--alpha-q", o->alpha_q, "Weight of the quadric error term (default 0.05)");
+    cmd->add_option("--alpha-d", o->alpha_d, "Weight of the collapsed length term (default 0)");
     cmd->add_option("--alpha-v", o->alpha_v, "Weight of the valence term (default 0.95)");
     cmd->add_option("--placement", o->placement, "Merged vertex position: quadric or midpoint")->capture_default_str();
     cmd->add_option("--valence-rule", o->valence_rule, "E_v: paper (deteriorations only) or signed")

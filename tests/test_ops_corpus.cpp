@@ -4,6 +4,7 @@
 // each, and check after EVERY operation: validate_local around what changed, the Euler characteristic,
 // the boundary loops and the components (full counts), the predicted valences, no doublet left; a full
 // validate() every 32 operations and at the end.
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -59,7 +60,8 @@ struct Counts {
     uint32_t rejected[size_t(Reject::count)] = {};
 };
 
-void run(QuadStore& s, uint64_t seed, Counts& n) {
+template <class Check>
+void run(QuadStore& s, uint64_t seed, Counts& n, Check&& extra) {
     const Topology start = topology(s);
     OpScratch sc;
     Touched t;
@@ -136,6 +138,7 @@ void run(QuadStore& s, uint64_t seed, Counts& n) {
         REQUIRE(now.boundary_loops == start.boundary_loops);
         REQUIRE(now.components == start.components);
         for (uint32_t v : t.vertices) REQUIRE((!is_doublet(s, v) || check_doublet_collapse(s, v) != Reject::none));
+        extra(applied);
         if (applied % 32 == 0) {
             const Status full = validate(s);
             INFO(full.message());
@@ -158,7 +161,7 @@ TEST_CASE("ops corpus: random legal operations keep every invariant", "[ops_corp
             if (!load(rel, s)) continue;
             const uint32_t faces = s.live_faces;
             Counts n;
-            run(s, seed, n);
+            run(s, seed, n, [](uint32_t) {});
             std::string rejected;
             for (size_t r = 1; r < size_t(Reject::count); ++r)
                 if (n.rejected[r]) rejected += std::string(" ") + reject_name(Reject(r)) + "=" + std::to_string(n.rejected[r]);
@@ -171,4 +174,88 @@ TEST_CASE("ops corpus: random legal operations keep every invariant", "[ops_corp
                         unsigned(seed), faces, s.live_faces, n.polychord, n.quad, n.doublet, rejected.c_str());
         }
     }
+}
+
+namespace {
+
+// The feature graph: edges flagged kHFeature. Its homeomorphism type is kept when corners (feature
+// valence other than 2) never merge or vanish, no new corner appears, and V - E and the number of
+// components of the graph stay the same.
+struct FeatureGraph {
+    int64_t vertices = 0, edges = 0;
+    uint32_t components = 0, corners = 0, bad = 0;  // bad: a non-corner feature vertex of valence != 2
+};
+
+FeatureGraph feature_graph(const QuadStore& s) {
+    FeatureGraph g;
+    std::vector<uint32_t> fv(s.num_vertices(), 0), parent(s.num_vertices());
+    for (uint32_t v = 0; v < s.num_vertices(); ++v) parent[v] = v;
+    auto find = [&](uint32_t v) {
+        while (parent[v] != v) v = parent[v] = parent[parent[v]];
+        return v;
+    };
+    for (uint32_t h = 0; h < s.num_halfedges(); ++h) {
+        if (s.he_vert[h] == kInvalid || !(s.he_flags[h] & kHFeature)) continue;
+        const uint32_t a = s.he_vert[h], b = s.head(h);
+        if (s.he_twin[h] != kInvalid && a > b) continue;  // count each edge once
+        ++g.edges;
+        ++fv[a];
+        ++fv[b];
+        const uint32_t ra = find(a), rb = find(b);
+        if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+    }
+    for (uint32_t v = 0; v < s.num_vertices(); ++v) {
+        if (s.vertex_dead(v) || fv[v] == 0) continue;
+        ++g.vertices;
+        if (find(v) == v) ++g.components;
+        if (s.v_flags[v] & kVCorner)
+            ++g.corners;
+        else if (fv[v] != 2)
+            ++g.bad;
+    }
+    return g;
+}
+
+}  // namespace
+
+TEST_CASE("ops corpus: feature curves keep their topology", "[ops_corpus]") {
+    QuadStore s;
+    if (!load("quad/fandisk_quads.off", s)) return;
+    // Features: edges whose dihedral angle exceeds 40 degrees; corners: feature valence other than 2.
+    s.he_flags.assign(s.num_halfedges(), 0);
+    auto normal = [&](uint32_t f) {
+        const Vec3d p0 = to_d(s.v_pos[s.he_vert[4 * f]]), p1 = to_d(s.v_pos[s.he_vert[4 * f + 1]]),
+                    p2 = to_d(s.v_pos[s.he_vert[4 * f + 2]]), p3 = to_d(s.v_pos[s.he_vert[4 * f + 3]]);
+        return normalized(cross(p2 - p0, p3 - p1));
+    };
+    std::vector<uint32_t> fv(s.num_vertices(), 0);
+    for (uint32_t h = 0; h < s.num_halfedges(); ++h) {
+        const uint32_t t = s.he_twin[h];
+        if (t == kInvalid || dot(normal(h >> 2), normal(t >> 2)) > std::cos(40.0 * 3.14159265358979 / 180)) continue;
+        s.he_flags[h] |= kHFeature;
+        ++fv[s.he_vert[h]];
+    }
+    for (uint32_t v = 0; v < s.num_vertices(); ++v) {
+        if (fv[v] > 0) s.v_flags[v] |= kVFeature;
+        if (fv[v] > 0 && fv[v] != 2) s.v_flags[v] |= kVCorner;
+    }
+    const FeatureGraph start = feature_graph(s);
+    REQUIRE(start.edges > 100);
+    REQUIRE(start.bad == 0);
+    Counts n;
+    run(s, 7, n, [&](uint32_t op) {
+        const FeatureGraph now = feature_graph(s);
+        INFO("operation " << op);
+        REQUIRE(now.corners == start.corners);
+        REQUIRE(now.bad == 0);
+        REQUIRE(now.components == start.components);
+        REQUIRE(now.vertices - now.edges == start.vertices - start.edges);
+    });
+    const FeatureGraph end = feature_graph(s);
+    CHECK(end.edges < start.edges);  // feature curves did get shorter
+    CHECK(n.rejected[size_t(Reject::feature)] > 0);
+    std::printf("fandisk features: %ld edges, %u corners, %u curves -> %ld edges; %u quads left; poly-chord %u, "
+                "quad %u, doublet %u; feature rejections %u\n",
+                long(start.edges), start.corners, start.components, long(end.edges), s.live_faces, n.polychord, n.quad,
+                n.doublet, n.rejected[size_t(Reject::feature)]);
 }

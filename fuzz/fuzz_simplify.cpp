@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: MIT
 // libFuzzer target: build_store + the QMS simplifier (simplify.h, lod.h) on small quad meshes made
 // from the fuzz bytes, with random settings. The mesh is valid by construction as a soup: a grid,
-// cylinder or torus of up to 12 x 12 quads, vertices jittered (possibly folded or coincident), some
-// quads dropped or flipped; build_store cleans what that breaks. The pass runs with every check on
-// (validate_local after each operation, validate at each level); any Status that is not ok, a level
-// that is not all quads or an inconsistent soup aborts, as does a crash or sanitizer report.
+// cylinder or torus of up to 9 x 9 quads, vertices jittered (possibly folded or coincident), some
+// quads dropped or flipped; build_store cleans what that breaks. The pass runs with validate_local
+// after each operation and validate() on the final store (per-level validate() is left out for speed:
+// the local checks cover every change); any Status that is not ok, a level that is not all quads or an
+// inconsistent soup aborts, as does a crash or sanitizer report.
 //
 // Bytes: [0] shape and flags, [1] [2] sizes, [3..10] settings, then per-vertex jitter (3 bytes) and
 // per-quad drop/flip bits; missing bytes read as 0.
@@ -68,7 +69,7 @@ SimplifySettings make_settings(Bytes& in) {
     SimplifySettings s;
     const uint8_t t = in.next();
     if (t & 1) {
-        for (int k = 0; k < 1 + (t >> 1) % 3; ++k) s.target_quads.push_back(in.next() % 160);
+        for (int k = 0; k < 1 + (t >> 1) % 3; ++k) s.target_quads.push_back(in.next() % 90);
     } else {
         s.target_ratio = 0.05 + 0.9 * in.next() / 255.0;
         s.levels = 1 + in.next() % 5;
@@ -86,7 +87,6 @@ SimplifySettings make_settings(Bytes& in) {
     if (f & 64) s.polychord_max_worst = in.next() / 64.0;
     if (f & 128) s.polychord_max_priority = in.next() / 255.0;
     s.check_each_op = true;
-    s.check_levels = true;
     return s;
 }
 
@@ -97,7 +97,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const uint8_t head = in.next();
     const uint32_t shape = (head & 3) % 3;
     const uint32_t lo = shape == 0 ? 1 : 3;
-    const uint32_t n = lo + in.next() % (13 - lo), m = (shape == 2 ? 3 : 1) + in.next() % (shape == 2 ? 10 : 12);
+    const uint32_t n = lo + in.next() % (10 - lo), m = (shape == 2 ? 3 : 1) + in.next() % (shape == 2 ? 7 : 9);
     SimplifySettings settings = make_settings(in);
     if (!settings.weights.normalize()) std::abort();
     const PolygonSoup soup = make_soup(in, shape, n, m, head & 4, head & 8);

@@ -384,7 +384,13 @@ TEST_CASE("malformed glTF and GLB through the binary", "[malformed][gltf]") {
         {"lines only, no triangles", "a.gltf", with([](GltfParts& g) { g.primitive += R"(,"mode":1)"; }), 3, "a.gltf"},
         {"huge accessor count", "a.gltf",
          with([](GltfParts& g) { g.accessors.replace(g.accessors.find("\"count\":6"), 9, "\"count\":4000000000"); }), 3,
-         "4000000000", true},
+         "bufferView has 12", true},
+        {"huge accessor count without a bufferView", "a.gltf",
+         with([](GltfParts& g) {
+             const std::string from = R"({"bufferView":1,"componentType":5123,"count":6)";
+             g.accessors.replace(g.accessors.find(from), from.size(), R"({"componentType":5123,"count":4000000000)");
+         }),
+         3, "without a bufferView", true},
         {"node that is its own child", "a.gltf", with([](GltfParts& g) { g.nodes = R"([{"mesh":0,"children":[0]}])"; }), 3,
          "node"},
         {"scene naming a missing node", "a.gltf", with([](GltfParts& g) { g.scenes = R"([{"nodes":[99]}])"; }), 3, "99"},

@@ -118,12 +118,14 @@ TEST_CASE("faults: kill -9 during build leaves the old output or the complete ne
     }
     test::TempDir dir("fault-kill");
     const std::string in = dir.file("torus.obj");
-    // 480 x 250 = 120000 quads: about 6 MiB of OBJ output, six of AtomicFile's 1 MiB buffers.
-    std::ofstream(in) << torus_obj(480, 250);
+    // 480 x 250 = 120000 quads: about 6 MiB of OBJ output, six of AtomicFile's 1 MiB buffers (half of
+    // that under the sanitizers, which are slower).
+    const uint32_t rows = test::under_asan() ? 125 : 250;
+    std::ofstream(in) << torus_obj(480, rows);
     const fs::path outdir = dir.path / "out";
     fs::create_directory(outdir);
     const std::string out = (outdir / "lod.obj").string();
-    const std::vector<std::string> args = {"-q", "build", in, "-o", out, "--quads", "119000"};
+    const std::vector<std::string> args = {"-q", "build", in, "-o", out, "--quads", std::to_string(480 * rows - 1000)};
 
     // The reference: one uninterrupted run, and how long it takes.
     const auto t0 = std::chrono::steady_clock::now();
@@ -132,18 +134,19 @@ TEST_CASE("faults: kill -9 during build leaves the old output or the complete ne
     INFO("reference stderr: " << ref.err);
     REQUIRE(ref.code == 0);
     const std::string complete = slurp_file(out);
-    REQUIRE(complete.size() > (3u << 20));
+    REQUIRE(complete.size() > (2u << 20));
+    const long long size = (long long)complete.size();
     const std::string old = "# the previous output, which must survive\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
 
     struct Moment {
         std::string name;
         double at_fraction;   // of the reference run's time; < 0: use temp_bytes
-        long long temp_bytes; // kill once the temporary holds at least this many bytes
+        long long temp_bytes; // kill once the temporary holds at least this many bytes (1 MiB steps)
     };
     const std::vector<Moment> moments = {
         {"10% of the run", 0.1, 0},      {"30% of the run", 0.3, 0},         {"50% of the run", 0.5, 0},
         {"70% of the run", 0.7, 0},      {"90% of the run", 0.9, 0},         {"temporary just created", -1, 0},
-        {"1 MiB written", -1, 1 << 20},  {"3 MiB written", -1, 3 << 20},     {"5 MiB written", -1, 5 << 20},
+        {"a sixth written", -1, size / 6},  {"half written", -1, size / 2},  {"five sixths written", -1, 5 * size / 6},
         {"twice the run's time (usually done by then)", 2.0, 0},
     };
     int killed = 0, kept_old = 0, got_new = 0;

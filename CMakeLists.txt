@@ -30,6 +30,8 @@ if(QLOD_SANITIZE)
   target_link_options(qlod_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
+include(tools/view/viewer.cmake)  # QLOD_VIEWER_BUNDLE_CPP: the HTML report's viewer
+
 # The library: the store and the algorithms (src/), readers and writers (formats/).
 add_library(qlod
   src/column.cpp
@@ -67,6 +69,10 @@ add_library(qlod
   formats/obj.cpp
   formats/ply.cpp
   formats/off.cpp
+  formats/gltf_lods.cpp
+  formats/html_report.cpp
+  src/pair_triangles.cpp
+  ${QLOD_VIEWER_BUNDLE_CPP}
 )
 target_include_directories(qlod PUBLIC src formats)
 target_link_libraries(qlod
@@ -83,6 +89,7 @@ add_executable(qlod_cli
   tools/cmd_build.cpp
   tools/feature_options.cpp
   tools/cmd_remesh.cpp
+  tools/cmd_view.cpp
 )
 set_target_properties(qlod_cli PROPERTIES OUTPUT_NAME qlod)
 target_compile_definitions(qlod_cli PRIVATE QLOD_VERSION="${PROJECT_VERSION}")

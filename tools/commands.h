@@ -21,5 +21,6 @@ void add_stats_command(CLI::App& app, Runner& run);
 void add_demo_command(CLI::App& app, Runner& run);
 void add_build_command(CLI::App& app, Runner& run);
 void add_remesh_command(CLI::App& app, Runner& run);
+void add_view_command(CLI::App& app, Runner& run);
 
 }  // namespace qlod::cli

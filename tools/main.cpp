@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
     qlod::cli::add_demo_command(app, run);
     qlod::cli::add_build_command(app, run);
     qlod::cli::add_remesh_command(app, run);
+    qlod::cli::add_view_command(app, run);
 
     try {
         app.parse(argc, argv);

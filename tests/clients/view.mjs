@@ -1,0 +1,130 @@
+// SPDX-License-Identifier: MIT
+// The page `qlod view` writes (formats/html_report.h) in headless Debian Chromium, offline: served
+// from 127.0.0.1, every other request aborted (harness.mjs). Checks: the viewer starts with no page or
+// console error and nothing fetched but the page itself; the table has one row per level (its quads
+// reported back); one SVG histogram per level per measure with 18 angle bars and 20 scaled-Jacobian
+// bars whose counts sum to the chart's total; moving the level slider (an input event on the range
+// control) draws every level, each not blank (pixels differing from the background) and each
+// different from the one before; clicking the wireframe box changes the picture. A screenshot per
+// level and one without the wireframe go to OUTDIR/view_level<k>.png, view_nowire.png.
+// Usage: node tests/clients/view.mjs REPORT.html OUTDIR
+// Prints "RESULT {json}"; exit 0 when every check passes, 1 when one fails, 77 when not installed.
+import { mkdirSync, writeFileSync } from 'node:fs';
+import path from 'node:path';
+import { launch, requireTools, serve } from './harness.mjs';
+
+const [report, outDir] = process.argv.slice(2);
+if (!report || !outDir) {
+  console.log('usage: node tests/clients/view.mjs REPORT.html OUTDIR');
+  process.exit(2);
+}
+requireTools(['playwright-core']);
+mkdirSync(outDir, { recursive: true });
+const t0 = performance.now();
+
+const server = await serve({ '/report.html': report });
+const browser = await launch(server.origin);
+const failures = [];
+let result = {};
+try {
+  await browser.page.goto(`${server.origin}/report.html`);
+  await browser.page.waitForFunction(() => window.qlodViewerReady === true, null, { timeout: 30000 }).catch((e) => {
+    throw new Error(`viewer did not start: ${e.message}; ${browser.errors.join('; ')}`);
+  });
+  result = await browser.page.evaluate(() => {
+    const rows = [...document.querySelectorAll('table#levels tbody tr')].map((r) => ({
+      level: Number(r.dataset.level), quads: Number(r.dataset.quads) }));
+    const charts = [...document.querySelectorAll('svg.hist')].map((s) => {
+      const counts = [...s.querySelectorAll('rect.bar')].map((b) => Number(b.dataset.count));
+      return { measure: s.dataset.measure, level: Number(s.dataset.level), total: Number(s.dataset.total),
+               bars: counts.length, sum: counts.reduce((a, b) => a + b, 0) };
+    });
+    return { rows, charts, viewerLevels: window.qlodViewer.levels };
+  });
+
+  // Pixels of the WebGL canvas (preserveDrawingBuffer), and comparisons.
+  const grab = () => browser.page.evaluate(() => {
+    const c = document.getElementById('view-canvas');
+    const o = document.createElement('canvas');
+    o.width = c.width;
+    o.height = c.height;
+    const g = o.getContext('2d');
+    g.drawImage(c, 0, 0);
+    const d = g.getImageData(0, 0, o.width, o.height).data;
+    let lit = 0;
+    for (let i = 0; i < d.length; i += 4)
+      if (Math.abs(d[i] - 0x20) + Math.abs(d[i + 1] - 0x22) + Math.abs(d[i + 2] - 0x2c) > 24) ++lit;
+    return { png: c.toDataURL('image/png'), pixels: Array.from(d), lit, total: o.width * o.height };
+  });
+  const differ = (a, b) => {
+    let n = 0;
+    for (let i = 0; i < a.length; i += 4)
+      if (Math.abs(a[i] - b[i]) + Math.abs(a[i + 1] - b[i + 1]) + Math.abs(a[i + 2] - b[i + 2]) > 24) ++n;
+    return n;
+  };
+  const save = (name, png) => {
+    const file = path.join(outDir, name);
+    writeFileSync(file, Buffer.from(png.split(',')[1], 'base64'));
+    return file;
+  };
+
+  // Every level through the slider, wireframe on (the page's default).
+  const levels = [];
+  let prev = null;
+  for (let k = 0; k < result.viewerLevels; ++k) {
+    await browser.page.evaluate((v) => {
+      const s = document.getElementById('level');
+      s.value = String(v);
+      s.dispatchEvent(new Event('input', { bubbles: true }));
+    }, k);
+    const drawn = await browser.page.evaluate(() => window.qlodViewer.drawn());
+    const shot = await grab();
+    const diffPrev = prev ? differ(shot.pixels, prev.pixels) : null;
+    levels.push({ level: k, drawn: drawn.level, triangles: drawn.triangles, edges: drawn.edges, lit: shot.lit,
+                  diff_prev: diffPrev, file: save(`view_level${k}.png`, shot.png),
+                  quads: result.rows[k] ? result.rows[k].quads : null });
+    if (drawn.level !== k) failures.push(`slider at ${k} drew level ${drawn.level}`);
+    if (shot.lit < 0.01 * shot.total) failures.push(`level ${k}: blank (${shot.lit} pixels lit)`);
+    if (prev && diffPrev < 0.0005 * shot.total) failures.push(`level ${k}: same picture as level ${k - 1} (${diffPrev} pixels differ)`);
+    prev = shot;
+  }
+  // Wireframe off by a click on the box, on the last level drawn.
+  await browser.page.click('#wireframe');
+  const off = await grab();
+  const wireOff = await browser.page.evaluate(() => window.qlodViewer.drawn().wireframe);
+  const wireDiff = prev ? differ(off.pixels, prev.pixels) : 0;
+  save('view_nowire.png', off.png);
+  if (wireOff !== false) failures.push('clicking the wireframe box did not turn the wireframe off');
+  if (wireDiff < 0.001 * off.total) failures.push(`the wireframe toggle changed only ${wireDiff} pixels`);
+  result.levels = levels;
+  result.wire_diff = wireDiff;
+} finally {
+  await browser.close();
+  await server.close();
+}
+
+// The page's structure.
+const n = result.viewerLevels ?? 0;
+if (!result.rows || result.rows.length !== n) failures.push(`table has ${result.rows?.length} rows, the viewer ${n} levels`);
+for (const m of [['angle', 18], ['sj', 20]]) {
+  const charts = (result.charts ?? []).filter((c) => c.measure === m[0]);
+  if (charts.length !== n) failures.push(`${charts.length} ${m[0]} histograms for ${n} levels`);
+  for (const c of charts) {
+    if (c.bars !== m[1]) failures.push(`${m[0]} histogram of level ${c.level}: ${c.bars} bars, expected ${m[1]}`);
+    if (c.sum !== c.total) failures.push(`${m[0]} histogram of level ${c.level}: bars sum to ${c.sum}, total ${c.total}`);
+  }
+}
+const others = server.log.filter((r) => r.path !== '/report.html' && r.path !== '/favicon.ico');
+if (others.length) failures.push(`requests besides the page: ${others.map((r) => r.path).join(' ')}`);
+if (browser.blocked.length) failures.push(`requests to other hosts: ${browser.blocked.join(' ')}`);
+for (const e of browser.errors) if (!/favicon/.test(e)) failures.push(e);
+
+for (const l of result.levels ?? [])
+  console.log(`level ${l.level}: ${l.quads} quads, ${l.triangles} triangles, ${l.edges} edges drawn, ${l.lit} pixels lit, ` +
+              `${l.diff_prev ?? '-'} differ from the previous level`);
+console.log(`wireframe off: ${result.wire_diff} pixels differ`);
+for (const f of failures) console.log(`FAIL: ${f}`);
+console.log(`RESULT ${JSON.stringify({ report, levels: (result.levels ?? []).map(({ file, ...rest }) => ({ ...rest, file })),
+                                       charts: result.charts, wire_diff: result.wire_diff,
+                                       wall_ms: Math.round(performance.now() - t0), failures })}`);
+process.exit(failures.length ? 1 : 0);

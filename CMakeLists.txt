@@ -59,6 +59,11 @@ add_library(qlod
   src/smooth.cpp
   src/remesh.cpp
   src/demo_model.cpp
+  src/scratch_dir.cpp
+  src/external_sort.cpp
+  src/morton_order.cpp
+  src/ply_stream.cpp
+  src/stream_ingest.cpp
   formats/gltf.cpp
   formats/gltf_level_mesh.cpp
   formats/gltf_materials.cpp

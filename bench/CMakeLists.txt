@@ -14,3 +14,6 @@ target_link_libraries(qlod_bench_scaling PRIVATE qlod qlod_warnings meshoptimize
 # Quad remeshing and smoothing (issue 5): bench_remesh prints the README's "Remeshing" tables.
 add_executable(qlod_bench_remesh bench_remesh.cpp)
 target_link_libraries(qlod_bench_remesh PRIVATE qlod qlod_warnings meshoptimizer::meshoptimizer)
+# Out-of-core ingest throughput against cat (issue 6).
+add_executable(qlod_bench_ingest bench_ingest.cpp)
+target_link_libraries(qlod_bench_ingest PRIVATE qlod qlod_warnings)

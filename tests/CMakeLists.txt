@@ -38,6 +38,7 @@ add_executable(qlod_tests
   test_determinism.cpp
   test_smooth.cpp
   test_remesh.cpp
+  test_stream_ingest.cpp
   test_view.cpp
 )
 target_link_libraries(qlod_tests PRIVATE qlod qlod_warnings Catch2::Catch2 nlohmann_json::nlohmann_json)

@@ -1,0 +1,389 @@
+// SPDX-License-Identifier: MIT
+// Streaming PLY quads into file-backed columns. See ply_stream.h.
+#include "ply_stream.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string_view>
+#include <vector>
+
+#include "line_reader.h"
+#include "progress_log.h"
+#include "text_scan.h"
+
+namespace qlod {
+
+namespace {
+
+constexpr bool kHostBigEndian = __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__;
+
+enum class Type : uint8_t { none, i8, u8, i16, u16, i32, u32, f32, f64 };
+enum class Role : uint8_t { skip, x, y, z, indices };
+enum class Format : uint8_t { ascii, binary_le, binary_be };
+
+Type parse_type(std::string_view s) {
+    if (s == "char" || s == "int8") return Type::i8;
+    if (s == "uchar" || s == "uint8") return Type::u8;
+    if (s == "short" || s == "int16") return Type::i16;
+    if (s == "ushort" || s == "uint16") return Type::u16;
+    if (s == "int" || s == "int32") return Type::i32;
+    if (s == "uint" || s == "uint32") return Type::u32;
+    if (s == "float" || s == "float32") return Type::f32;
+    if (s == "double" || s == "float64") return Type::f64;
+    return Type::none;
+}
+
+size_t size_of(Type t) {
+    switch (t) {
+        case Type::i8: case Type::u8: return 1;
+        case Type::i16: case Type::u16: return 2;
+        case Type::i32: case Type::u32: case Type::f32: return 4;
+        case Type::f64: return 8;
+        default: return 0;
+    }
+}
+
+bool is_integer(Type t) { return t != Type::f32 && t != Type::f64 && t != Type::none; }
+
+struct Property {
+    std::string name;
+    Type type = Type::none;        // the scalar's type, or the list items' type
+    Type count_type = Type::none;  // none for a scalar
+    Role role = Role::skip;
+    bool list() const { return count_type != Type::none; }
+};
+
+struct Element {
+    std::string name;
+    uint64_t count = 0;
+    std::vector<Property> props;
+    bool vertex = false, face = false;
+};
+
+struct Header {
+    Format format = Format::ascii;
+    std::vector<Element> elements;
+    uint64_t nv = 0, nf = 0;
+};
+
+std::vector<std::string_view> split(std::string_view line) {
+    std::vector<std::string_view> t;
+    size_t i = 0;
+    while (i < line.size()) {
+        while (i < line.size() && scan::is_space(line[i])) ++i;
+        size_t j = i;
+        while (j < line.size() && !scan::is_space(line[j])) ++j;
+        if (j > i) t.push_back(line.substr(i, j - i));
+        i = j;
+    }
+    return t;
+}
+
+Status parse_header(LineReader& in, Header& h) {
+    std::string_view line;
+    auto bad = [&](const std::string& what) {
+        return Status::bad_input(in.path() + ":" + std::to_string(in.line_number()) + ": " + what);
+    };
+    if (!in.next_line(line) || line != "ply") {
+        if (!in.status()) return in.status();
+        return Status::bad_input(in.path() + ":1: not a PLY file (the first line is not 'ply')");
+    }
+    bool have_format = false;
+    for (;;) {
+        if (!in.next_line(line)) {
+            if (!in.status()) return in.status();
+            return bad("file ends inside the header (no end_header)");
+        }
+        std::vector<std::string_view> t = split(line);
+        if (t.empty()) continue;
+        if (t[0] == "comment" || t[0] == "obj_info") continue;
+        if (t[0] == "end_header") break;
+        if (t[0] == "format") {
+            if (t.size() != 3) return bad("format line needs a format and a version");
+            if (t[1] == "ascii") h.format = Format::ascii;
+            else if (t[1] == "binary_little_endian") h.format = Format::binary_le;
+            else if (t[1] == "binary_big_endian") h.format = Format::binary_be;
+            else return bad("unknown format '" + std::string(t[1]) + "'");
+            have_format = true;
+        } else if (t[0] == "element") {
+            uint64_t n = 0;
+            if (t.size() != 3 || !scan::parse_uint_token(t[2].data(), t[2].data() + t[2].size(), n))
+                return bad("element line needs a name and a count");
+            Element el;
+            el.name = std::string(t[1]);
+            el.count = n;
+            el.vertex = el.name == "vertex";
+            el.face = el.name == "face";
+            h.elements.push_back(std::move(el));
+        } else if (t[0] == "property") {
+            if (h.elements.empty()) return bad("property before any element");
+            Property p;
+            if (t.size() == 5 && t[1] == "list") {
+                p.count_type = parse_type(t[2]);
+                p.type = parse_type(t[3]);
+                p.name = std::string(t[4]);
+                if (p.count_type == Type::none || p.type == Type::none || !is_integer(p.count_type))
+                    return bad("bad list property types");
+            } else if (t.size() == 3) {
+                p.type = parse_type(t[1]);
+                p.name = std::string(t[2]);
+                if (p.type == Type::none) return bad("unknown property type '" + std::string(t[1]) + "'");
+            } else {
+                return bad("malformed property line");
+            }
+            Element& el = h.elements.back();
+            if (el.vertex && !p.list()) {
+                if (p.name == "x") p.role = Role::x;
+                else if (p.name == "y") p.role = Role::y;
+                else if (p.name == "z") p.role = Role::z;
+            }
+            if (el.face && p.list() && (p.name == "vertex_indices" || p.name == "vertex_index")) {
+                if (!is_integer(p.type)) return bad("vertex index list of a non-integer type");
+                p.role = Role::indices;
+            }
+            el.props.push_back(p);
+        } else {
+            return bad("unknown header line '" + std::string(t[0]) + "'");
+        }
+    }
+    if (!have_format) return bad("header has no format line");
+    bool seen_vertex = false;
+    for (const Element& el : h.elements) {
+        if (el.vertex) {
+            int xyz = 0;
+            for (const Property& p : el.props) xyz += p.role != Role::skip;
+            if (xyz != 3) return bad("element vertex lacks one of the properties x, y, z");
+            h.nv = el.count;
+            seen_vertex = true;
+        }
+        if (el.face) {
+            if (!seen_vertex) return bad("element face comes before element vertex");
+            bool idx = false;
+            for (const Property& p : el.props) idx |= p.role == Role::indices;
+            if (!idx) return bad("element face has no vertex_indices list");
+            h.nf = el.count;
+        }
+    }
+    if (h.nf == 0) return bad("the file holds no faces");
+    if (h.nv >= kInvalid) return bad("more than 4294967294 vertices");
+    if (h.nf >= (uint64_t(1) << 30)) return bad("more than 2^30 faces: too many for 32-bit half-edges");
+    // Counts against the bytes left: an ASCII value takes at least 2 bytes, a binary one its size.
+    long double need = 0;
+    for (const Element& el : h.elements) {
+        size_t per = 0;
+        for (const Property& p : el.props)
+            per += h.format == Format::ascii ? 2 : p.list() ? size_of(p.count_type) : size_of(p.type);
+        if (el.face && h.format != Format::ascii) {
+            for (const Property& p : el.props)
+                if (p.role == Role::indices) per += 4 * size_of(p.type);
+        }
+        need += (long double)el.count * per;
+    }
+    if (need > (long double)in.remaining())
+        return bad("the header declares more elements than the " + std::to_string(in.remaining()) +
+                   " bytes after it can hold");
+    return Status::ok();
+}
+
+double load(const char* p, Type t, bool swap) {
+    unsigned char b[8];
+    const size_t n = size_of(t);
+    std::memcpy(b, p, n);
+    if (swap) std::reverse(b, b + n);
+    switch (t) {
+        case Type::i8: { int8_t v; std::memcpy(&v, b, 1); return v; }
+        case Type::u8: return b[0];
+        case Type::i16: { int16_t v; std::memcpy(&v, b, 2); return v; }
+        case Type::u16: { uint16_t v; std::memcpy(&v, b, 2); return v; }
+        case Type::i32: { int32_t v; std::memcpy(&v, b, 4); return v; }
+        case Type::u32: { uint32_t v; std::memcpy(&v, b, 4); return v; }
+        case Type::f32: { float v; std::memcpy(&v, b, 4); return v; }
+        case Type::f64: { double v; std::memcpy(&v, b, 8); return v; }
+        default: return 0;
+    }
+}
+
+// Where decoded values go, with the bounding box grown as positions arrive.
+struct Sink {
+    Vec3f* pos;
+    uint32_t* quad;
+    uint64_t nv;
+    Vec3f lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+    void grow(const Vec3f& p) {
+        lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+        hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+    }
+};
+
+const char* face_size_error(uint64_t n) {
+    return n < 3 ? "face has fewer than 3 vertices"
+                 : "face is not a quad; the out-of-core path needs quads (the in-core path splits other faces)";
+}
+
+Status read_binary(LineReader& in, const Header& h, Sink& sink, ProgressLog& progress) {
+    const bool swap = (h.format == Format::binary_be) != kHostBigEndian;
+    uint64_t vi = 0, fi = 0;
+    for (const Element& el : h.elements) {
+        for (uint64_t i = 0; i < el.count; ++i) {
+            const uint64_t at = in.offset();
+            auto bad = [&](const std::string& what) {
+                return Status::bad_input(in.path() + ": byte " + std::to_string(at) + ": " + el.name + " " +
+                                         std::to_string(i) + ": " + what);
+            };
+            auto cut = [&]() {
+                if (!in.status()) return in.status();
+                return bad("cut off by the end of the file");
+            };
+            Vec3f p{0, 0, 0};
+            for (const Property& pr : el.props) {
+                if (!pr.list()) {
+                    const char* q = in.take(size_of(pr.type));
+                    if (!q) return cut();
+                    if (pr.role == Role::skip) continue;
+                    const float f = float(load(q, pr.type, swap));
+                    if (!std::isfinite(f)) return bad("property '" + pr.name + "' is not a finite float");
+                    (pr.role == Role::x ? p.x : pr.role == Role::y ? p.y : p.z) = f;
+                    continue;
+                }
+                const char* c = in.take(size_of(pr.count_type));
+                if (!c) return cut();
+                const double dn = load(c, pr.count_type, swap);
+                if (dn < 0) return bad("list '" + pr.name + "' has a negative length");
+                const uint64_t n = uint64_t(dn);
+                const size_t item = size_of(pr.type);
+                if (pr.role == Role::indices && n != 4) return bad(face_size_error(n));
+                if (n > in.remaining() / item) return bad("list '" + pr.name + "' runs past the end of the file");
+                const char* q = in.take(n * item);
+                if (!q) return cut();
+                if (pr.role != Role::indices) continue;
+                for (int k = 0; k < 4; ++k) {
+                    const double v = load(q + k * item, pr.type, swap);
+                    if (v < 0 || v >= double(sink.nv))
+                        return bad("vertex index " + std::to_string(int64_t(v)) + " is out of range (" +
+                                   std::to_string(sink.nv) + " vertices)");
+                    sink.quad[4 * fi + k] = uint32_t(v);
+                }
+            }
+            if (el.vertex) {
+                sink.pos[vi++] = p;
+                sink.grow(p);
+            } else if (el.face) {
+                ++fi;
+            }
+            progress.tick(in.offset());
+        }
+    }
+    while (in.remaining() > 0) {  // tolerate trailing newlines or spaces only
+        const uint64_t at = in.offset();
+        const size_t n = size_t(std::min<uint64_t>(in.remaining(), 4096));
+        const char* q = in.take(n);
+        if (!q) return in.status() ? Status::io(in.path() + ": read failed") : in.status();
+        for (size_t k = 0; k < n; ++k)
+            if (q[k] != '\n' && q[k] != '\r' && q[k] != ' ' && q[k] != '\0')
+                return Status::bad_input(in.path() + ": byte " + std::to_string(at + k) +
+                                         ": data after the last element the header declares");
+    }
+    return Status::ok();
+}
+
+Status read_ascii(LineReader& in, const Header& h, Sink& sink, ProgressLog& progress) {
+    uint64_t vi = 0, fi = 0;
+    std::string_view line;
+    for (const Element& el : h.elements) {
+        for (uint64_t i = 0; i < el.count; ++i) {
+            if (!in.next_line(line)) {
+                if (!in.status()) return in.status();
+                return Status::bad_input(in.path() + ":" + std::to_string(in.line_number() + 1) + ": file ends after " +
+                                         std::to_string(i) + " of " + std::to_string(el.count) + " " + el.name +
+                                         " elements the header declares");
+            }
+            auto bad = [&](const std::string& what) {
+                return Status::bad_input(in.path() + ":" + std::to_string(in.line_number()) + ": " + el.name + " " +
+                                         std::to_string(i) + ": " + what);
+            };
+            const char* p = line.data();
+            const char* e = p + line.size();
+            Vec3f pos{0, 0, 0};
+            for (const Property& pr : el.props) {
+                p = scan::skip_space(p, e);
+                if (p == e) return bad("line ends before property '" + pr.name + "'");
+                if (!pr.list()) {
+                    if (pr.role == Role::skip) {
+                        p = scan::skip_token(p, e);
+                        continue;
+                    }
+                    float f;
+                    const char* q = scan::parse_float(p, e, f);
+                    if (!q || !std::isfinite(f))
+                        return bad("expected a finite number for '" + pr.name + "', found " + scan::describe(p, e));
+                    (pr.role == Role::x ? pos.x : pr.role == Role::y ? pos.y : pos.z) = f;
+                    p = q;
+                    continue;
+                }
+                uint64_t n;
+                const char* q = scan::parse_uint_token(p, e, n);
+                if (!q) return bad("expected a list length, found " + scan::describe(p, e));
+                p = q;
+                if (pr.role == Role::indices && n != 4) return bad(face_size_error(n));
+                for (uint64_t k = 0; k < n; ++k) {
+                    p = scan::skip_space(p, e);
+                    if (p == e) return bad("list '" + pr.name + "' holds fewer than " + std::to_string(n) + " values");
+                    if (pr.role != Role::indices) {
+                        p = scan::skip_token(p, e);
+                        continue;
+                    }
+                    int64_t v;
+                    q = scan::parse_int(p, e, v);
+                    if (!q || !scan::token_ends(q, e))
+                        return bad("expected a vertex index, found " + scan::describe(p, e));
+                    if (v < 0 || uint64_t(v) >= sink.nv)
+                        return bad("vertex index " + std::to_string(v) + " is out of range (" + std::to_string(sink.nv) +
+                                   " vertices)");
+                    sink.quad[4 * fi + k] = uint32_t(v);
+                    p = q;
+                }
+            }
+            p = scan::skip_space(p, e);
+            if (p != e) return bad("unexpected " + scan::describe(p, e) + " after the last property");
+            if (el.vertex) {
+                sink.pos[vi++] = pos;
+                sink.grow(pos);
+            } else if (el.face) {
+                ++fi;
+            }
+            progress.tick(in.offset());
+        }
+    }
+    while (in.next_line(line)) {
+        const char* p = scan::skip_space(line.data(), line.data() + line.size());
+        if (p != line.data() + line.size())
+            return Status::bad_input(in.path() + ":" + std::to_string(in.line_number()) +
+                                     ": data after the last element the header declares");
+    }
+    return in.status();
+}
+
+}  // namespace
+
+Status stream_read_ply_quads(const std::string& path, ScratchDir& dir, StreamedQuads& out) {
+    LineReader in;
+    Status st = in.open(path);
+    if (!st) return st;
+    Header h;
+    st = parse_header(in, h);
+    if (!st) return st;
+    st = make_scratch_column(out.positions, dir, "in.pos", size_t(h.nv));
+    if (st) st = make_scratch_column(out.quads, dir, "in.quad", size_t(4 * h.nf));
+    if (!st) return st;
+    Sink sink{out.positions.data(), out.quads.data(), h.nv};
+    ProgressLog progress("read " + path + " (bytes)", in.file_size());
+    st = h.format == Format::ascii ? read_ascii(in, h, sink, progress) : read_binary(in, h, sink, progress);
+    if (!st) return st;
+    out.lo = h.nv ? sink.lo : Vec3f{0, 0, 0};
+    out.hi = h.nv ? sink.hi : Vec3f{0, 0, 0};
+    out.bytes_read = in.file_size();
+    return Status::ok();
+}
+
+}  // namespace qlod

@@ -1,0 +1,139 @@
+// SPDX-License-Identifier: MIT
+// ScratchDir: unique scratch directories removed on destruction, error and SIGINT/SIGTERM. See
+// scratch_dir.h. The process-wide table below is what the signal handler reads: fixed slots of
+// preallocated paths, each published by an atomic state only once its bytes are written.
+#include "scratch_dir.h"
+
+#include <atomic>
+#include <cassert>
+#include <cerrno>
+#include <csignal>
+#include <cstdlib>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <spdlog/spdlog.h>
+
+namespace qlod {
+
+namespace {
+
+constexpr int kDirs = 64;
+constexpr int kFiles = 1024;
+constexpr size_t kPathBytes = 512;
+
+struct Slot {
+    std::atomic<int> state{0};  // 0 free, 1 being written, 2 published
+    int dir = -1;               // for a file: the index of its directory slot
+    char path[kPathBytes];
+};
+
+Slot g_dirs[kDirs];
+Slot g_files[kFiles];
+
+int claim(Slot* table, int n, const std::string& path, int dir) {
+    if (path.size() + 1 > kPathBytes) return -1;
+    for (int i = 0; i < n; ++i) {
+        int expected = 0;
+        if (!table[i].state.compare_exchange_strong(expected, 1)) continue;
+        std::memcpy(table[i].path, path.c_str(), path.size() + 1);
+        table[i].dir = dir;
+        table[i].state.store(2);
+        return i;
+    }
+    return -1;
+}
+
+// Async-signal-safe: unlink and rmdir over published paths, then the default action again.
+extern "C" void on_fatal_signal(int sig) {
+    for (Slot& f : g_files)
+        if (f.state.load() == 2) ::unlink(f.path);
+    for (Slot& d : g_dirs)
+        if (d.state.load() == 2) ::rmdir(d.path);
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+}
+
+void install_handlers() {
+    for (int sig : {SIGINT, SIGTERM}) {
+        struct sigaction old {};
+        if (sigaction(sig, nullptr, &old) != 0) continue;
+        if (old.sa_handler != SIG_DFL) continue;  // ignored or handled by the program: leave it so
+        struct sigaction sa {};
+        sa.sa_handler = on_fatal_signal;
+        sigemptyset(&sa.sa_mask);
+        sa.sa_flags = 0;
+        sigaction(sig, &sa, nullptr);
+    }
+}
+
+}  // namespace
+
+Status ScratchDir::create(const std::string& parent) {
+    remove();
+    std::string base = parent.empty() ? std::string(".") : parent;
+    while (base.size() > 1 && base.back() == '/') base.pop_back();
+    std::string templ = base + "/qlod-scratch-XXXXXX";
+    std::string buf = templ;
+    if (!::mkdtemp(buf.data()))
+        return Status::io(base + ": cannot make a scratch directory: " + std::strerror(errno));
+    path_ = buf;
+    install_handlers();  // each time: a handler the program set since is left alone
+    slot_base_ = claim(g_dirs, kDirs, path_, -1);
+    if (slot_base_ < 0) spdlog::warn("{}: too many scratch directories to clean up on a signal", path_);
+    return Status::ok();
+}
+
+std::string ScratchDir::file(const std::string& name) {
+    assert(exists());
+    std::string p = path_ + "/" + name;
+    // A name recorded twice keeps one slot.
+    for (Slot& f : g_files)
+        if (f.state.load() == 2 && f.dir == slot_base_ && std::strcmp(f.path, p.c_str()) == 0) return p;
+    if (claim(g_files, kFiles, p, slot_base_) < 0)
+        spdlog::warn("{}: not recorded for cleanup on a signal (table full or path too long)", p);
+    return p;
+}
+
+void ScratchDir::remove() {
+    if (path_.empty()) return;
+    // Unpublish first, so a signal arriving now does not race the removal below.
+    for (Slot& f : g_files)
+        if (f.state.load() == 2 && f.dir == slot_base_ && std::strncmp(f.path, path_.c_str(), path_.size()) == 0)
+            f.state.store(0);
+    if (slot_base_ >= 0) g_dirs[slot_base_].state.store(0);
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+    if (ec) spdlog::warn("{}: scratch directory not removed: {}", path_, ec.message());
+    path_.clear();
+    slot_base_ = -1;
+}
+
+Status ScratchDir::write_error(int err, const std::string& what) const {
+    if (err == ENOSPC || err == EDQUOT)
+        return Status::io(path_ + ": no space left on device (scratch directory) while writing " + what);
+    return Status::io(path_ + ": cannot write " + what + " in the scratch directory: " + std::strerror(err));
+}
+
+Status ScratchDir::reserve_on_disk(const std::string& path, const std::string& what) const {
+    int fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
+    if (fd < 0) return write_error(errno, what);
+    struct stat st {};
+    int err = 0;
+    if (fstat(fd, &st) != 0) err = errno;
+    else if (st.st_size > 0) err = posix_fallocate(fd, 0, st.st_size);
+    ::close(fd);
+    if (err) return write_error(err, what + " (" + std::to_string(uint64_t(st.st_size)) + " bytes)");
+    return Status::ok();
+}
+
+std::string ScratchDir::default_parent(const std::string& output) {
+    std::filesystem::path p(output);
+    std::filesystem::path dir = p.parent_path();
+    return dir.empty() ? std::string(".") : dir.string();
+}
+
+}  // namespace qlod

@@ -71,7 +71,7 @@ public:
     // Appends one record (amortised O(1); a full run buffer is sorted and spilled here).
     void push(const R& r) {
         if (buf_.size() == cap_) spill();
-        if (buf_.capacity() == 0) buf_.reserve(std::min<size_t>(cap_, 1 << 16));
+        if (buf_.capacity() == 0) buf_.reserve(cap_);  // untouched pages cost nothing until filled
         buf_.push_back(r);
         ++stats_.records;
     }

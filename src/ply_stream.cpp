@@ -176,7 +176,7 @@ Status parse_header(LineReader& in, Header& h) {
             per += h.format == Format::ascii ? 2 : p.list() ? size_of(p.count_type) : size_of(p.type);
         if (el.face && h.format != Format::ascii) {
             for (const Property& p : el.props)
-                if (p.role == Role::indices) per += 4 * size_of(p.type);
+                if (p.role == Role::indices) per += 3 * size_of(p.type);  // the smallest face
         }
         need += (long double)el.count * per;
     }
@@ -221,11 +221,75 @@ const char* face_size_error(uint64_t n) {
                  : "face is not a quad; the out-of-core path needs quads (the in-core path splits other faces)";
 }
 
+// Fast paths for the common layouts: vertices of scalars only (fixed size, x y z at known offsets) and
+// faces of one index list with a 1-byte count and 4-byte indices. False: take the general path.
+bool fixed_vertex(const Element& el, size_t& size, size_t off[3], Type type[3]) {
+    if (!el.vertex) return false;
+    size = 0;
+    for (const Property& p : el.props) {
+        if (p.list()) return false;
+        if (p.role != Role::skip) {
+            const int a = p.role == Role::x ? 0 : p.role == Role::y ? 1 : 2;
+            off[a] = size;
+            type[a] = p.type;
+        }
+        size += size_of(p.type);
+    }
+    return true;
+}
+
+bool simple_face(const Element& el) {
+    return el.face && el.props.size() == 1 && size_of(el.props[0].count_type) == 1 && size_of(el.props[0].type) == 4;
+}
+
 Status read_binary(LineReader& in, const Header& h, Sink& sink, ProgressLog& progress) {
     const bool swap = (h.format == Format::binary_be) != kHostBigEndian;
     uint64_t vi = 0, fi = 0;
     for (const Element& el : h.elements) {
-        for (uint64_t i = 0; i < el.count; ++i) {
+        size_t vsize = 0, off[3] = {0, 0, 0};
+        Type vtype[3] = {Type::none, Type::none, Type::none};
+        uint64_t i = 0;
+        if (fixed_vertex(el, vsize, off, vtype)) {
+            for (; i < el.count; ++i) {
+                const char* q = in.take(vsize);
+                if (!q) break;  // the general path below reports it
+                const Vec3f p{float(load(q + off[0], vtype[0], swap)), float(load(q + off[1], vtype[1], swap)),
+                              float(load(q + off[2], vtype[2], swap))};
+                if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+                    return Status::bad_input(in.path() + ": byte " + std::to_string(in.offset() - vsize) + ": vertex " +
+                                             std::to_string(i) + ": position is not finite");
+                sink.pos[vi++] = p;
+                sink.grow(p);
+                progress.tick(in.offset());
+            }
+        } else if (simple_face(el)) {
+            const bool is_signed = el.props[0].type == Type::i32;
+            for (; i < el.count; ++i) {
+                const uint64_t at = in.offset();
+                auto bad = [&](const std::string& what) {
+                    return Status::bad_input(in.path() + ": byte " + std::to_string(at) + ": face " + std::to_string(i) +
+                                             ": " + what);
+                };
+                const char* c = in.take(1);
+                if (!c) return in.status() ? bad("cut off by the end of the file") : in.status();
+                if (uint8_t(c[0]) != 4) return bad(face_size_error(uint8_t(c[0])));
+                const char* q = in.take(16);
+                if (!q) return in.status() ? bad("cut off by the end of the file") : in.status();
+                uint32_t v[4];
+                std::memcpy(v, q, 16);
+                for (uint32_t& x : v) {
+                    if (swap) x = __builtin_bswap32(x);
+                    const int64_t val = is_signed ? int64_t(int32_t(x)) : int64_t(x);
+                    if (val < 0 || uint64_t(val) >= sink.nv)
+                        return bad("vertex index " + std::to_string(val) + " is out of range (" + std::to_string(sink.nv) +
+                                   " vertices)");
+                }
+                std::memcpy(sink.quad + 4 * fi, v, 16);
+                ++fi;
+                progress.tick(in.offset());
+            }
+        }
+        for (; i < el.count; ++i) {
             const uint64_t at = in.offset();
             auto bad = [&](const std::string& what) {
                 return Status::bad_input(in.path() + ": byte " + std::to_string(at) + ": " + el.name + " " +

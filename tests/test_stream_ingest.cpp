@@ -268,6 +268,20 @@ TEST_CASE("ingest: malformed and non-quad input give one clear error and leave n
         }
         CHECK_FALSE(fs::exists(scratch));
     }
+    // Binary little-endian (the fast path): a triangle, with its byte offset.
+    {
+        PolygonSoup soup;
+        for (int i = 0; i < 4; ++i) soup.positions.push_back({float(i & 1), float(i >> 1), 0});
+        const uint32_t quad[4] = {0, 1, 3, 2}, tri[3] = {0, 1, 3};
+        soup.add_face(quad, 4);
+        soup.add_face(tri, 3);
+        const std::string in = tmp.file("bin.ply");
+        REQUIRE(write_mesh(in, soup));
+        Ingested r(in, tmp.path.string());
+        CHECK(r.status.kind() == ErrorKind::bad_input);
+        const uint64_t at = fs::file_size(in) - 13;  // the last face: 1 count byte, 3 indices
+        CHECK_THAT(r.status.message(), Catch::StartsWith(in + ": byte " + std::to_string(at) + ": face 1: face is not a quad"));
+    }
     // Non-quads through the in-core reader (OBJ) too.
     const std::string obj = tmp.file("tri.obj");
     std::ofstream(obj) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";

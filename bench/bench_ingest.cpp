@@ -5,7 +5,10 @@
 //   ingest file=F mb=M quads=Q vertices=V budget_mb=B threads=T runs=R passes=P cat_s=S ingest_s=S
 //     mb_per_s=X cat_mb_per_s=Y ratio=Z read_s= clean_s= vorder_s= forder_s= twins_s= links_s=
 //     scratch_mb=W peak_run_mb=K
-// ratio = cat seconds / ingest seconds (1 would be ingest at raw read speed).
+// ratio = cat seconds / ingest seconds (1 would be ingest at raw read speed). With QLOD_BENCH_INCORE=1
+// a second line times the in-core path on the same file (read_mesh + build_store, anonymous memory):
+//   incore file=F quads=Q vertices=V read_s=S build_s=S total_s=S ooc_over_incore=X
+// QLOD_BENCH_VALIDATE=1 runs validate() on the ingested store (exit 6 when it fails).
 // Usage: qlod_bench_ingest FILE [budget_mb=256] [threads=0] [scratch_parent=/tmp]
 #include <sys/stat.h>
 
@@ -16,6 +19,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "build_store.h"
+#include "mesh_io.h"
 #include "scratch_dir.h"
 #include "stream_ingest.h"
 #include "validate.h"
@@ -80,5 +85,26 @@ int main(int argc, char** argv) {
         rep.merge_passes, cat_s, secs, mb / secs, mb / cat_s, cat_s / secs, rep.seconds_read, rep.seconds_clean,
         rep.seconds_vertex_order, rep.seconds_face_order, rep.seconds_twins, rep.seconds_links,
         double(rep.bytes_written) / 1e6, double(rep.peak_run_bytes) / 1048576.0);
+    if (std::getenv("QLOD_BENCH_INCORE")) {
+        store = QuadStore();
+        dir.remove();
+        const auto r0 = std::chrono::steady_clock::now();
+        PolygonSoup soup;
+        Status rs = read_mesh(path, soup);
+        const auto r1 = std::chrono::steady_clock::now();
+        QuadStore in_core;
+        BuildReport br;
+        if (rs) rs = build_store(soup, in_core, br);
+        const auto r2 = std::chrono::steady_clock::now();
+        if (!rs) {
+            std::fprintf(stderr, "%s\n", rs.message().c_str());
+            return int(rs.kind());
+        }
+        const double read_s = std::chrono::duration<double>(r1 - r0).count();
+        const double build_s = std::chrono::duration<double>(r2 - r1).count();
+        std::printf("incore file=%s quads=%u vertices=%u read_s=%.3f build_s=%.3f total_s=%.3f ooc_over_incore=%.2f\n",
+                    path.c_str(), in_core.live_faces, in_core.live_vertices, read_s, build_s, read_s + build_s,
+                    secs / (read_s + build_s));
+    }
     return 0;
 }

@@ -222,7 +222,9 @@ Status html_report(const HtmlReportInput& in, std::string& page) {
              (std::isfinite(L.error_rel) ? fmt("%.3f", 100 * L.error_rel) + " %" : fmt("%f", L.error_rel)) +
              "</td><td>" + (L.bytes >= 0 ? num(uint64_t(L.bytes)) : std::string("&ndash;")) + "</td></tr>\n";
     }
-    h += "</tbody></table>\n<p class=\"note\">% ideal: " + std::string(kIdealRule) +
+    h += "</tbody></table>\n";
+    if (!in.figures_note.empty()) h += "<p class=\"note\" id=\"figures-note\">" + escape_html(in.figures_note) + "</p>\n";
+    h += "<p class=\"note\">% ideal: " + std::string(kIdealRule) +
          ". SJ: scaled Jacobian per quad (1 for a rectangle, negative when not convex). Hausdorff: sampled distance "
          "to the input, as measured when the chain was built.</p>\n";
 

@@ -41,6 +41,7 @@ struct HtmlReportLevel {
 struct HtmlReportInput {
     std::string title = "qlod report";  // page title and heading (e.g. the file name)
     std::string source;                 // one line under the heading (e.g. the path and the command)
+    std::string figures_note;           // one line under the table: where the figures come from
     std::vector<HtmlReportLevel> levels;  // finest (the input) first
 };
 

@@ -81,11 +81,16 @@ std::vector<uint64_t> table_quads(const std::string& page) {
     return q;
 }
 
+// The glTF node of every level, finest first (the scene's root, then its MSFT_lod ids).
+std::vector<size_t> level_nodes(const json& doc) {
+    std::vector<size_t> nodes{doc["scenes"][0]["nodes"][0].get<size_t>()};
+    for (const json& id : doc["nodes"][nodes[0]]["extensions"]["MSFT_lod"]["ids"]) nodes.push_back(id.get<size_t>());
+    return nodes;
+}
+
 std::vector<uint64_t> extras_quads(const json& doc) {
-    std::vector<int> nodes{doc["scenes"][0]["nodes"][0].get<int>()};
-    for (const json& id : doc["nodes"][size_t(nodes[0])]["extensions"]["MSFT_lod"]["ids"]) nodes.push_back(id.get<int>());
     std::vector<uint64_t> q;
-    for (int n : nodes) q.push_back(doc["nodes"][size_t(n)]["extras"]["qlod"]["quads"].get<uint64_t>());
+    for (size_t n : level_nodes(doc)) q.push_back(doc["nodes"][n]["extras"]["qlod"]["quads"].get<uint64_t>());
     return q;
 }
 
@@ -166,11 +171,11 @@ TEST_CASE("html report: a level without a mesh is a usage error, nothing written
 
 TEST_CASE("viewer bundle: the compiled-in string is the esbuild bundle", "[view]") {
     const fs::path bundle = fs::path(qlod::test::qlod_binary()).parent_path() / "view/viewer_bundle.js";
-    if (!fs::exists(bundle)) {
-        WARN("skipped: no viewer bundle in this build (node/esbuild absent at configure time)");
-        CHECK_FALSE(qlod::html_viewer_available());
+    if (!qlod::html_viewer_available()) {
+        WARN("skipped: no viewer bundle in this build (QLOD_VIEWER off, or esbuild/three absent at configure time)");
         return;
     }
+    REQUIRE(fs::exists(bundle));
     CHECK(std::string(qlod::viewer_bundle_js()) == slurp(bundle.string()));
 }
 
@@ -240,25 +245,38 @@ TEST_CASE("qlod view: the spot chain's page has one row per level with the file'
     if (in.empty()) return;
     qlod::test::TempDir dir("view");
     for (const bool keep : {true, false}) {
-        INFO((keep ? "--keep-quads" : "triangles"));
-        const std::string glb = dir.file(keep ? "q.glb" : "t.glb"), html = dir.file(keep ? "q.html" : "t.html");
+        const std::string glb = dir.file(keep ? "q.glb" : "t.glb");
         std::vector<std::string> args{in, "-o", glb, "--hausdorff-samples", "2000"};
         if (keep) args.push_back("--keep-quads");
         build(args);
-        const qlod::test::CliResult r = qlod::test::run_qlod({"view", glb, "-o", html});
-        INFO(r.err);
-        REQUIRE(r.code == 0);
-        const std::string page = slurp(html);
-        const std::vector<uint64_t> quads = extras_quads(qlod::test::gltf_json(glb));
-        CHECK(table_quads(page) == quads);
-        const std::vector<Svg> h = histograms(page);
-        REQUIRE(h.size() == 2 * quads.size());
-        for (const Svg& s : h) {
-            INFO(s.measure << " level " << s.level);
-            CHECK(sum(s.counts) == s.total);
-            CHECK(s.total == (s.measure == "angle" ? 4 : 1) * quads[s.level]);  // no degenerate quad in spot
+        const json doc = qlod::test::gltf_json(glb);
+        const std::vector<uint64_t> quads = extras_quads(doc);
+        // Recorded figures (extras.qlod.stats), then the file's geometry measured (quads rebuilt from the
+        // triangle pairs when the file has no FB_ngon_encoding: the same counts on every spot level).
+        for (const bool remeasure : {false, true}) {
+            INFO((keep ? "--keep-quads" : "triangles") << (remeasure ? ", --remeasure" : ""));
+            const std::string html = dir.file("r.html");
+            std::vector<std::string> v{"view", glb, "-o", html};
+            if (remeasure) v.push_back("--remeasure");
+            const qlod::test::CliResult r = qlod::test::run_qlod(v);
+            INFO(r.err);
+            REQUIRE(r.code == 0);
+            CHECK(r.err.find("warn") == std::string::npos);  // no quad count mismatch
+            const std::string page = slurp(html);
+            CHECK(table_quads(page) == quads);
+            CHECK(page.find(remeasure ? "measured on the file's geometry" : "as qlod build recorded") != std::string::npos);
+            const std::vector<Svg> h = histograms(page);
+            REQUIRE(h.size() == 2 * quads.size());
+            for (const Svg& s : h) {
+                INFO(s.measure << " level " << s.level);
+                CHECK(sum(s.counts) == s.total);
+                CHECK(s.total == (s.measure == "angle" ? 4 : 1) * quads[s.level]);  // no degenerate quad in spot
+                if (!remeasure) {
+                    const json& rec = doc["nodes"][level_nodes(doc)[s.level]]["extras"]["qlod"]["stats"][s.measure + "_hist"]["counts"];
+                    CHECK(s.counts == rec.get<std::vector<uint64_t>>());
+                }
+            }
         }
-        CHECK(r.err.find("warn") == std::string::npos);  // quads rebuilt exactly (no mismatch warning)
     }
 }
 

@@ -2,8 +2,10 @@
 // qlod view FILE -o report.html: the visual report of a LOD chain (html_report.h) from the file
 // `qlod build` wrote. Stages: read every level (gltf_lods.h: the MSFT_lod nodes; any other mesh
 // format is one level), rebuild quads from the triangles of levels written without --keep-quads
-// (pair_triangles.h), take each level's error and byte count from the file (extras.qlod, its
-// buffer views), write the page.
+// (pair_triangles.h), take each level's figures, error and byte count from the file (extras.qlod as
+// `qlod build` recorded them from the unquantized level, unless --remeasure; its buffer views), write
+// the page.
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -13,6 +15,7 @@
 #include "gltf_lods.h"
 #include "html_report.h"
 #include "mesh_io.h"
+#include "metrics.h"
 #include "pair_triangles.h"
 
 namespace qlod::cli {
@@ -21,7 +24,43 @@ namespace {
 struct ViewOptions {
     std::string file, output, title;
     bool no_pairing = false;
+    bool remeasure = false;  // figures from the file's geometry, not extras.qlod.stats
 };
+
+bool get_hist(const nlohmann::json& j, Histogram& h) {
+    if (!j.is_object() || !j.contains("bins") || !j.contains("counts") || !j["bins"].is_array() ||
+        !j["counts"].is_array() || j["bins"].size() != j["counts"].size() + 1)
+        return false;
+    h.edges = j["bins"].get<std::vector<double>>();
+    h.counts = j["counts"].get<std::vector<uint64_t>>();
+    return true;
+}
+
+double get_number(const nlohmann::json& j, const char* key) {
+    return j.contains(key) && j[key].is_number() ? j[key].get<double>() : std::numeric_limits<double>::quiet_NaN();
+}
+
+// The figures the report shows, from a level's recorded stats JSON (stats_json.h); false when a field
+// is missing or malformed.
+bool stats_from_json(const nlohmann::json& j, MeshStats& s) {
+    try {
+        if (!j.is_object()) return false;
+        for (const char* k : {"vertices", "unreferenced_vertices", "quads", "triangles", "polygons", "worst_valence"})
+            if (!j.contains(k) || !j[k].is_number_unsigned()) return false;
+        s.vertices = j["vertices"].get<uint64_t>();
+        s.unreferenced_vertices = j["unreferenced_vertices"].get<uint64_t>();
+        s.quads = j["quads"].get<uint64_t>();
+        s.triangles = j["triangles"].get<uint64_t>();
+        s.polygons = j["polygons"].get<uint64_t>();
+        s.worst_valence = j["worst_valence"].get<uint32_t>();
+        s.ideal_pct = get_number(j, "ideal_pct");
+        s.sj_mean = get_number(j, "sj_mean");
+        s.sj_min = get_number(j, "sj_min");
+        return get_hist(j["angle_hist"], s.angle_hist) && get_hist(j["sj_hist"], s.sj_hist);
+    } catch (const nlohmann::json::exception&) {
+        return false;
+    }
+}
 
 Status run_view(const ViewOptions& o) {
     // Read.
@@ -38,6 +77,8 @@ Status run_view(const ViewOptions& o) {
 
     // Quads back from triangles.
     std::vector<PolygonSoup> paired(levels.size());
+    std::vector<MeshStats> recorded(levels.size());
+    size_t num_recorded = 0;
     HtmlReportInput in;
     in.title = o.title.empty() ? o.file : o.title;
     in.source = o.file + ": " + std::to_string(levels.size()) + (levels.size() == 1 ? " level" : " levels");
@@ -57,6 +98,11 @@ Status run_view(const ViewOptions& o) {
         }
         HtmlReportLevel R;
         R.soup = soup;
+        if (!o.remeasure && L.extras.is_object() && L.extras.contains("stats") &&
+            stats_from_json(L.extras["stats"], recorded[l])) {
+            R.stats = &recorded[l];
+            ++num_recorded;
+        }
         if (L.extras.is_object()) {
             if (L.extras.contains("error_abs") && L.extras["error_abs"].is_number())
                 R.error_abs = L.extras["error_abs"].get<double>();
@@ -66,6 +112,16 @@ Status run_view(const ViewOptions& o) {
         if (L.node >= 0) R.bytes = int64_t(L.bytes);
         in.levels.push_back(R);
     }
+
+    if (num_recorded == levels.size())
+        in.figures_note = "Figures as qlod build recorded them (extras.qlod.stats, before quantization); the viewer "
+                          "draws the file's geometry.";
+    else if (num_recorded == 0)
+        in.figures_note = "Figures measured on the file's geometry (quantized positions" +
+                          std::string(o.no_pairing ? ")." : "; quads rebuilt from triangle pairs where needed).");
+    else
+        in.figures_note = "Figures as recorded in the file where it has them (extras.qlod.stats), else measured on "
+                          "its geometry.";
 
     // Write.
     if (!html_viewer_available()) spdlog::warn("this qlod was built without node/esbuild: the report has no viewer");
@@ -85,6 +141,8 @@ void add_view_command(CLI::App& app, Runner& run) {
         ->required();
     cmd->add_option("-o,--output", o->output, "The page to write (.html); works offline and from file://")->required();
     cmd->add_option("--title", o->title, "Page title (default: FILE)");
+    cmd->add_flag("--remeasure", o->remeasure,
+                  "Measure the file's geometry (quantized) instead of showing the figures `qlod build` recorded");
     cmd->add_flag("--no-pairing", o->no_pairing,
                   "Show triangle levels as triangles (default: rebuild their quads from the triangle pairs)");
     cmd->footer(

@@ -6,11 +6,13 @@
 // bars whose counts sum to the chart's total; moving the level slider (an input event on the range
 // control) draws every level, each not blank (pixels differing from the background) and each
 // different from the one before; clicking the wireframe box changes the picture. A screenshot per
-// level and one without the wireframe go to OUTDIR/view_level<k>.png, view_nowire.png.
+// level and one without the wireframe go to OUTDIR/view_level<k>.png, view_nowire.png. Last, the same
+// page opened from file:// starts its viewer with every level and no error.
 // Usage: node tests/clients/view.mjs REPORT.html OUTDIR
 // Prints "RESULT {json}"; exit 0 when every check passes, 1 when one fails, 77 when not installed.
 import { mkdirSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
+import { pathToFileURL } from 'node:url';
 import { launch, requireTools, serve } from './harness.mjs';
 
 const [report, outDir] = process.argv.slice(2);
@@ -98,6 +100,32 @@ try {
   if (wireDiff < 0.001 * off.total) failures.push(`the wireframe toggle changed only ${wireDiff} pixels`);
   result.levels = levels;
   result.wire_diff = wireDiff;
+
+  // The same page from file:// (a fresh tab): it starts and draws, with no error.
+  // harness.launch aborts every request off the server; this route (newer routes go first) lets the
+  // page's own file through and records anything else the tab asks for.
+  const context = browser.page.context();
+  const fileUrl = pathToFileURL(path.resolve(report)).href;
+  const tabRequests = [];
+  await context.route((u) => u.protocol === 'file:', (route) => {
+    const u = route.request().url();
+    if (u === fileUrl) return route.continue();
+    tabRequests.push(u);
+    return route.abort();
+  });
+  const tab = await context.newPage();
+  const tabErrors = [];
+  tab.on('pageerror', (e) => tabErrors.push(`file:// pageerror: ${e.message}`));
+  tab.on('console', (m) => { if (m.type() === 'error') tabErrors.push(`file:// console: ${m.text()}`); });
+  await tab.goto(fileUrl);
+  const fileOk = await tab.waitForFunction(() => window.qlodViewerReady === true, null, { timeout: 30000 })
+    .then(() => true, () => false);
+  result.file_url = fileOk ? await tab.evaluate(() => window.qlodViewer.levels) : 0;
+  if (!fileOk) failures.push('from file:// the viewer did not start');
+  else if (result.file_url !== result.viewerLevels) failures.push(`from file:// the viewer has ${result.file_url} levels`);
+  failures.push(...tabErrors.filter((e) => !/favicon/.test(e)));
+  if (tabRequests.length) failures.push(`from file:// the page requested ${tabRequests.join(' ')}`);
+  await tab.close();
 } finally {
   await browser.close();
   await server.close();
@@ -122,7 +150,7 @@ for (const e of browser.errors) if (!/favicon/.test(e)) failures.push(e);
 for (const l of result.levels ?? [])
   console.log(`level ${l.level}: ${l.quads} quads, ${l.triangles} triangles, ${l.edges} edges drawn, ${l.lit} pixels lit, ` +
               `${l.diff_prev ?? '-'} differ from the previous level`);
-console.log(`wireframe off: ${result.wire_diff} pixels differ`);
+console.log(`wireframe off: ${result.wire_diff} pixels differ; from file://: ${result.file_url} levels`);
 for (const f of failures) console.log(`FAIL: ${f}`);
 console.log(`RESULT ${JSON.stringify({ report, levels: (result.levels ?? []).map(({ file, ...rest }) => ({ ...rest, file })),
                                        charts: result.charts, wire_diff: result.wire_diff,

@@ -59,6 +59,7 @@ add_library(qlod
   src/smooth.cpp
   src/remesh.cpp
   src/demo_model.cpp
+  src/block_simplify.cpp
   src/scratch_dir.cpp
   src/external_sort.cpp
   src/morton_order.cpp
@@ -94,6 +95,7 @@ add_executable(qlod_cli
   tools/cmd_build.cpp
   tools/feature_options.cpp
   tools/cmd_remesh.cpp
+  tools/cmd_build_ooc.cpp
   tools/cmd_view.cpp
 )
 set_target_properties(qlod_cli PROPERTIES OUTPUT_NAME qlod)

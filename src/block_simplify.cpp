@@ -1,0 +1,726 @@
+// SPDX-License-Identifier: MIT
+// Block passes over a store too large for the in-core working set, then simplify() in core (see
+// block_simplify.h for the references, the method and what the level sink receives).
+#include "block_simplify.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <unordered_map>
+
+#include <spdlog/spdlog.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include "indexed_heap.h"
+#include "quadric.h"
+#include "validate.h"
+
+namespace qlod {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+constexpr uint32_t kNew = 1u << 31;  // output vertex reference: a block-local new vertex, not a global id
+constexpr uint8_t kKeepFlags = kVFeature | kVCorner | kVLocked;
+
+uint64_t edge_key(uint32_t a, uint32_t b) { return a < b ? (uint64_t(a) << 32) | b : (uint64_t(b) << 32) | a; }
+
+// A column of n copies of value, in dir (a scratch file) or in anonymous memory.
+template <class T>
+Status scratch_column(Column<T>& c, const std::string& dir, const char* name, size_t n, const T& value) {
+    if (dir.empty()) {
+        c = Column<T>();
+        c.assign(n, value);
+        return Status::ok();
+    }
+    if (Status s = c.create_file(dir + "/" + name + ".col", n, name); !s) return s;
+    for (size_t i = 0; i < n; ++i) c[i] = value;
+    return Status::ok();
+}
+
+// Bits of x spread to every third position (21 bits).
+uint64_t spread3(uint64_t x) {
+    x &= 0x1fffff;
+    x = (x | x << 32) & 0x1f00000000ffffull;
+    x = (x | x << 16) & 0x1f0000ff0000ffull;
+    x = (x | x << 8) & 0x100f00f00f00f00full;
+    x = (x | x << 4) & 0x10c30c30c30c30c3ull;
+    x = (x | x << 2) & 0x1249249249249249ull;
+    return x;
+}
+
+struct MortonFace {
+    uint64_t code;
+    uint32_t face;
+    bool operator<(const MortonFace& o) const { return code < o.code || (code == o.code && face < o.face); }
+};
+
+// What one block gives back: its surviving quads with global or new vertex references.
+struct BlockOut {
+    std::vector<uint32_t> vref;    // 4 per quad: a global vertex id (locked) or kNew | new index
+    std::vector<uint32_t> twin;    // 4 per quad: output half-edge inside the block, or kInvalid
+    std::vector<uint8_t> hflags;   // 4 per quad, when the store has edge flags
+    std::vector<uint32_t> huv, hnrm;  // 4 per quad, when present: index into uv / nrm below
+    std::vector<uint16_t> material;
+    std::vector<Vec3f> pos;        // new vertices
+    std::vector<uint8_t> vflags;
+    std::vector<Vec2f> uv;
+    std::vector<Vec3f> nrm;
+    std::vector<std::pair<uint64_t, uint32_t>> cuts;  // (global edge key, output half-edge) of cut edges
+    SimplifyResult sr;
+    double error = 0;              // largest E_q, rescaled to the whole model's diagonal
+    uint32_t locked = 0;
+    size_t bytes = 0;              // sub-store plus simplify() queues
+    Status status;
+};
+
+// Where the faces of a pass come from: position i of the pass order is face order[i] (identity when
+// order is empty), and rank is the inverse.
+struct PassOrder {
+    const Column<uint32_t>* order = nullptr;
+    const Column<uint32_t>* rank = nullptr;
+    uint32_t face(uint32_t i) const { return order ? (*order)[i] : i; }
+    uint32_t pos(uint32_t f) const { return rank ? (*rank)[f] : f; }
+};
+
+// Renumbers the vertices of s in order of first use by its quads (simplify()'s reorder_vertices then is
+// the identity) and permutes gid and cut along.
+void renumber_first_use(QuadStore& s, std::vector<uint32_t>& gid, std::vector<uint8_t>& cut) {
+    const uint32_t nv = s.num_vertices(), nh = s.num_halfedges();
+    std::vector<uint32_t> map(nv, kInvalid);
+    uint32_t next = 0;
+    for (uint32_t h = 0; h < nh; ++h)
+        if (map[s.he_vert[h]] == kInvalid) map[s.he_vert[h]] = next++;
+    bool identity = true;
+    for (uint32_t v = 0; v < nv && identity; ++v) identity = map[v] == v;
+    if (identity) return;
+    Column<Vec3f> pos(nv);
+    Column<uint8_t> flags(nv);
+    std::vector<uint32_t> g(nv);
+    std::vector<uint8_t> c(nv);
+    for (uint32_t v = 0; v < nv; ++v) {
+        pos[map[v]] = s.v_pos[v];
+        flags[map[v]] = s.v_flags[v];
+        g[map[v]] = gid[v];
+        c[map[v]] = cut[v];
+    }
+    std::copy(pos.begin(), pos.end(), s.v_pos.begin());
+    std::copy(flags.begin(), flags.end(), s.v_flags.begin());
+    gid.swap(g);
+    cut.swap(c);
+    for (uint32_t h = 0; h < nh; ++h) s.he_vert[h] = map[s.he_vert[h]];
+}
+
+// Copies the faces at pass positions [lo, hi) into a sub-store, locks the vertices of cut edges,
+// simplifies toward `share` quads and collects the survivors.
+void run_block(const QuadStore& g, const PassOrder& po, uint32_t lo, uint32_t hi, uint32_t share,
+               const SimplifySettings& base, const BlockSettings& bs, double global_diag, BlockOut& out) {
+    const uint32_t m = hi - lo;
+    QuadStore s;
+    s.init();
+    s.materials = g.materials;
+    const bool flags = !g.he_flags.empty(), uvs = !g.he_uv.empty(), nrms = !g.he_nrm.empty(),
+               mats = !g.f_material.empty();
+    std::unordered_map<uint32_t, uint32_t> vmap, uvmap, nmap;
+    vmap.reserve(size_t(m) + m / 4 + 16);
+    std::vector<uint32_t> gid;
+    std::vector<uint8_t> cut;
+    s.he_vert.resize(4 * size_t(m));
+    s.he_twin.resize(4 * size_t(m));
+    if (flags) s.he_flags.resize(4 * size_t(m));
+    if (uvs) s.he_uv.resize(4 * size_t(m));
+    if (nrms) s.he_nrm.resize(4 * size_t(m));
+    if (mats) s.f_material.resize(m);
+    auto local_attr = [](std::unordered_map<uint32_t, uint32_t>& map, uint32_t i, auto& dst, const auto& src) {
+        if (i == kInvalid) return kInvalid;
+        auto it = map.emplace(i, uint32_t(dst.size()));
+        if (it.second) dst.push_back(src[i]);
+        return it.first->second;
+    };
+    auto add_vertex = [&](uint32_t v) {
+        auto it = vmap.emplace(v, uint32_t(gid.size()));
+        if (it.second) {
+            gid.push_back(v);
+            cut.push_back(0);
+            s.v_pos.push_back(g.v_pos[v]);
+            s.v_flags.push_back(uint8_t(g.v_flags[v] & kKeepFlags));
+            s.v_out.push_back(kInvalid);
+        }
+        return it.first->second;
+    };
+    auto copy_face = [&](uint32_t f, uint32_t k) {
+        for (uint32_t c = 0; c < 4; ++c) {
+            const uint32_t h = 4 * f + c, lh = 4 * k + c;
+            s.he_vert[lh] = add_vertex(g.he_vert[h]);
+            if (flags) s.he_flags[lh] = g.he_flags[h];
+            if (uvs) s.he_uv[lh] = local_attr(uvmap, g.he_uv[h], s.uv, g.uv);
+            if (nrms) s.he_nrm[lh] = local_attr(nmap, g.he_nrm[h], s.nrm, g.nrm);
+        }
+        if (mats) s.f_material[k] = g.f_material[f];
+    };
+    auto in_block = [&](uint32_t f) {
+        const uint32_t p = po.pos(f);
+        return p >= lo && p < hi;
+    };
+    for (uint32_t k = 0; k < m; ++k) copy_face(po.face(lo + k), k);
+    // Border vertices (ends of an edge whose other quad is outside) and the halo: every outside quad
+    // around them, copied with all its vertices locked, so that a border vertex sees its whole fan (its
+    // true valence, interior or boundary) while nothing outside the block can change.
+    std::vector<uint32_t> halo;
+    for (uint32_t k = 0; k < m; ++k) {
+        const uint32_t f = po.face(lo + k);
+        for (uint32_t c = 0; c < 4; ++c) {
+            const uint32_t t = g.he_twin[4 * f + c];
+            if (t == kInvalid || in_block(t >> 2)) continue;
+            for (uint32_t v : {g.he_vert[4 * f + c], g.he_vert[4 * f + ((c + 1) & 3)]})
+                g.for_each_outgoing(v, [&](uint32_t h) {
+                    if (!in_block(h >> 2)) halo.push_back(h >> 2);
+                });
+        }
+    }
+    std::sort(halo.begin(), halo.end());
+    halo.erase(std::unique(halo.begin(), halo.end()), halo.end());
+    const uint32_t nh = uint32_t(halo.size()), nall = m + nh;
+    s.he_vert.resize(4 * size_t(nall));
+    s.he_twin.resize(4 * size_t(nall));
+    if (flags) s.he_flags.resize(4 * size_t(nall));
+    if (uvs) s.he_uv.resize(4 * size_t(nall));
+    if (nrms) s.he_nrm.resize(4 * size_t(nall));
+    if (mats) s.f_material.resize(nall);
+    const uint32_t nv_block = uint32_t(gid.size());
+    for (uint32_t j = 0; j < nh; ++j) copy_face(halo[j], m + j);
+    auto local_face = [&](uint32_t f) {
+        if (in_block(f)) return po.pos(f) - lo;
+        auto it = std::lower_bound(halo.begin(), halo.end(), f);
+        return it != halo.end() && *it == f ? m + uint32_t(it - halo.begin()) : kInvalid;
+    };
+    for (uint32_t k = 0; k < nall; ++k) {
+        const uint32_t f = k < m ? po.face(lo + k) : halo[k - m];
+        for (uint32_t c = 0; c < 4; ++c) {
+            const uint32_t t = g.he_twin[4 * f + c], lh = 4 * k + c;
+            const uint32_t lf = t == kInvalid ? kInvalid : local_face(t >> 2);
+            s.he_twin[lh] = lf == kInvalid ? kInvalid : 4 * lf + (t & 3);
+            if (k < m && lf != kInvalid && lf >= m) {  // a cut edge: both ends locked
+                const uint32_t a = s.he_vert[lh], b = s.he_vert[he_next(lh)];
+                cut[a] = cut[b] = 1;
+            }
+        }
+    }
+    for (uint32_t v = nv_block; v < gid.size(); ++v) cut[v] = 1;  // halo-only vertices
+    for (uint32_t v = 0; v < gid.size(); ++v)
+        if (cut[v]) s.v_flags[v] |= kVLocked;
+    s.live_faces = nall;
+    s.live_vertices = uint32_t(gid.size());
+    s.rebuild_vertex_links();
+
+    // A locked vertex whose block quads form several fans: one locked copy per further fan.
+    {
+        const uint32_t nv = s.num_vertices();
+        std::vector<uint32_t> corners(nv, 0), orbit(nv, 0);
+        for (uint32_t lh = 0; lh < 4 * nall; ++lh) ++corners[s.he_vert[lh]];
+        bool split = false;
+        for (uint32_t v = 0; v < nv; ++v) {
+            s.for_each_outgoing(v, [&](uint32_t) { ++orbit[v]; });
+            split |= orbit[v] != corners[v];
+        }
+        if (split) {
+            std::vector<uint8_t> seen(4 * size_t(nall), 0);
+            for (uint32_t v = 0; v < nv; ++v)
+                if (orbit[v] != corners[v]) s.for_each_outgoing(v, [&](uint32_t h) { seen[h] = 1; });
+            for (uint32_t lh = 0; lh < 4 * nall; ++lh) {
+                const uint32_t v = s.he_vert[lh];
+                if (v >= nv || orbit[v] == corners[v] || seen[lh]) continue;
+                // Walk clockwise to the fan's first outgoing half-edge, then give the fan a new vertex.
+                uint32_t h = lh;
+                for (uint32_t guard = 0; s.he_twin[h] != kInvalid && guard < 4 * nall; ++guard) h = he_next(s.he_twin[h]);
+                const uint32_t nvx = uint32_t(gid.size());
+                gid.push_back(gid[v]);
+                cut.push_back(cut[v]);
+                s.v_pos.push_back(s.v_pos[v]);
+                s.v_flags.push_back(s.v_flags[v]);
+                s.v_out.push_back(kInvalid);
+                ++s.live_vertices;
+                uint32_t x = h;
+                do {
+                    seen[x] = 1;
+                    s.he_vert[x] = nvx;
+                    x = s.rotate_ccw(x);
+                } while (x != kInvalid && x != h);
+            }
+            renumber_first_use(s, gid, cut);
+            s.rebuild_vertex_links();
+        }
+    }
+    out.locked = 0;
+    for (uint8_t c : cut) out.locked += c;
+    if (bs.check) {
+        if (Status st = validate(s); !st) {
+            out.status = Status::error(ErrorKind::internal, "block sub-store: " + st.message());
+            return;
+        }
+    }
+
+    // Simplify toward the block's share.
+    const double diag = compute_quadric_frame(s).scale;
+    const double rescale = global_diag > 0 ? diag / global_diag : 1;
+    if (share < m) {
+        SimplifySettings cfg = base;
+        cfg.target_quads = {share + nh};  // the halo's quads stay
+        cfg.check_levels = bs.check;
+        if (std::isfinite(base.max_error) && rescale > 0) cfg.max_error = base.max_error / rescale;
+        if (Status st = simplify(s, cfg, nullptr, out.sr); !st) {
+            out.status = st;
+            return;
+        }
+        for (const LevelInfo& l : out.sr.levels) out.error = std::max(out.error, l.error * rescale);
+    }
+    out.bytes = s.bytes() + out.sr.peak_queue_bytes;
+
+    // Survivors. Locked vertices never move (checked) and keep their global id.
+    const uint32_t nf = s.num_faces(), nv = s.num_vertices();
+    std::vector<uint32_t> fmap(nf, kInvalid), vnew(nv, kInvalid);
+    uint32_t live = 0;
+    for (uint32_t f = 0; f < m; ++f)  // the halo (faces m..) belongs to other blocks
+        if (!s.face_dead(f)) fmap[f] = live++;
+    out.vref.resize(4 * size_t(live));
+    out.twin.resize(4 * size_t(live));
+    if (flags) out.hflags.resize(4 * size_t(live));
+    if (uvs) out.huv.resize(4 * size_t(live));
+    if (nrms) out.hnrm.resize(4 * size_t(live));
+    if (mats) out.material.resize(live);
+    out.uv.assign(s.uv.begin(), s.uv.end());
+    out.nrm.assign(s.nrm.begin(), s.nrm.end());
+    for (uint32_t f = 0; f < m; ++f) {
+        if (fmap[f] == kInvalid) continue;
+        const uint32_t of = fmap[f];
+        for (uint32_t c = 0; c < 4; ++c) {
+            const uint32_t h = 4 * f + c, oh = 4 * of + c, v = s.he_vert[h];
+            if (cut[v]) {
+                const Vec3f a = s.v_pos[v], b = g.v_pos[gid[v]];
+                if (a.x != b.x || a.y != b.y || a.z != b.z) {
+                    out.status = Status::error(ErrorKind::internal, "block: a locked vertex moved");
+                    return;
+                }
+                out.vref[oh] = gid[v];
+            } else {
+                if (vnew[v] == kInvalid) {
+                    vnew[v] = uint32_t(out.pos.size());
+                    out.pos.push_back(s.v_pos[v]);
+                    out.vflags.push_back(uint8_t(s.v_flags[v] & kKeepFlags));
+                }
+                out.vref[oh] = kNew | vnew[v];
+            }
+            const uint32_t t = s.he_twin[h];
+            if (t == kInvalid || (t >> 2) < m) {
+                out.twin[oh] = t == kInvalid ? kInvalid : 4 * fmap[t >> 2] + (t & 3);
+            } else {  // across a cut edge into the halo: paired with the other block's side when assembled
+                out.twin[oh] = kInvalid;
+                const uint32_t w = s.he_vert[he_next(h)];
+                out.cuts.push_back({edge_key(gid[v], gid[w]), oh});
+            }
+            if (flags) out.hflags[oh] = s.he_flags[h];
+            if (uvs) out.huv[oh] = s.he_uv[h];
+            if (nrms) out.hnrm[oh] = s.he_nrm[h];
+        }
+        if (mats) out.material[of] = s.f_material[f];
+    }
+}
+
+// Appends the blocks' survivors to the next store, vertices numbered in order of first use.
+struct Assembler {
+    const QuadStore& g;
+    QuadStore& next;
+    Column<uint32_t>& gmap;  // global vertex -> next vertex
+    std::vector<std::pair<uint64_t, uint32_t>> cuts;
+
+    void append(const BlockOut& b) {
+        const uint32_t fbase = next.num_faces();
+        const uint32_t uvbase = uint32_t(next.uv.size()), nbase = uint32_t(next.nrm.size());
+        for (const Vec2f& t : b.uv) next.uv.push_back(t);
+        for (const Vec3f& n : b.nrm) next.nrm.push_back(n);
+        std::vector<uint32_t> nmap(b.pos.size(), kInvalid);
+        const size_t nq = b.vref.size() / 4;
+        for (size_t oh = 0; oh < b.vref.size(); ++oh) {
+            const uint32_t r = b.vref[oh];
+            uint32_t v;
+            if (r & kNew) {
+                uint32_t& m = nmap[r & ~kNew];
+                if (m == kInvalid) {
+                    m = next.num_vertices();
+                    next.v_pos.push_back(b.pos[r & ~kNew]);
+                    next.v_flags.push_back(b.vflags[r & ~kNew]);
+                    next.v_out.push_back(kInvalid);
+                }
+                v = m;
+            } else {
+                uint32_t& m = gmap[r];
+                if (m == kInvalid) {
+                    m = next.num_vertices();
+                    next.v_pos.push_back(g.v_pos[r]);
+                    next.v_flags.push_back(uint8_t(g.v_flags[r] & kKeepFlags));
+                    next.v_out.push_back(kInvalid);
+                }
+                v = m;
+            }
+            next.he_vert.push_back(v);
+            next.he_twin.push_back(b.twin[oh] == kInvalid ? kInvalid : 4 * fbase + b.twin[oh]);
+            if (!b.hflags.empty()) next.he_flags.push_back(b.hflags[oh]);
+            if (!b.huv.empty()) next.he_uv.push_back(b.huv[oh] == kInvalid ? kInvalid : uvbase + b.huv[oh]);
+            if (!b.hnrm.empty()) next.he_nrm.push_back(b.hnrm[oh] == kInvalid ? kInvalid : nbase + b.hnrm[oh]);
+        }
+        for (size_t q = 0; q < nq && !b.material.empty(); ++q) next.f_material.push_back(b.material[q]);
+        for (const auto& c : b.cuts) cuts.push_back({c.first, 4 * fbase + c.second});
+    }
+
+    Status finish() {
+        std::sort(cuts.begin(), cuts.end());
+        for (size_t i = 0; i < cuts.size(); i += 2) {
+            if (i + 1 >= cuts.size() || cuts[i + 1].first != cuts[i].first ||
+                (i + 2 < cuts.size() && cuts[i + 2].first == cuts[i].first))
+                return Status::error(ErrorKind::internal, "block pass: a cut edge does not pair up across blocks");
+            next.he_twin[cuts[i].second] = cuts[i + 1].second;
+            next.he_twin[cuts[i + 1].second] = cuts[i].second;
+        }
+        next.live_faces = next.num_faces();
+        next.live_vertices = next.num_vertices();
+        next.materials = g.materials;
+        next.material_library = g.material_library;
+        next.rebuild_vertex_links();
+        return Status::ok();
+    }
+};
+
+// Block ends for a pass over n faces: pass 1 cuts every `size`; later passes cut at the middle of the
+// previous pass's blocks (so the old borders fall inside the new blocks), as far as `size` allows.
+std::vector<uint32_t> block_ends(uint32_t n, uint32_t size, const std::vector<uint32_t>& prev_ends) {
+    std::vector<uint32_t> mids;
+    uint32_t start = 0;
+    for (uint32_t e : prev_ends) {
+        mids.push_back(start + (e - start) / 2);
+        start = e;
+    }
+    std::vector<uint32_t> ends;
+    uint32_t at = 0;
+    size_t mi = 0;
+    while (at < n) {
+        if (n - at <= size) {
+            ends.push_back(n);
+            break;
+        }
+        uint32_t cut = 0;
+        while (mi < mids.size() && mids[mi] <= at + size) {
+            if (mids[mi] > at) cut = mids[mi];
+            ++mi;
+        }
+        if (cut == 0) cut = at + size;
+        ends.push_back(cut);
+        at = cut;
+    }
+    return ends;
+}
+
+WorkingSetInput level_input(const QuadStore& s, double ratio) {
+    WorkingSetInput wi;
+    wi.quads = s.live_faces;
+    wi.vertices = s.live_vertices;
+    wi.uvs = !s.he_uv.empty();
+    wi.normals = !s.he_nrm.empty();
+    wi.ratio = ratio;
+    return wi;
+}
+
+void add_ops(OpCounts& a, const OpCounts& b) {
+    a.polychord += b.polychord;
+    a.quad += b.quad;
+    a.doublet += b.doublet;
+    a.polychord_quads += b.polychord_quads;
+}
+
+void add_rejects(RejectCounts& a, const RejectCounts& b) {
+    for (size_t r = 0; r < size_t(Reject::count); ++r) {
+        a.polychord[r] += b.polychord[r];
+        a.quad[r] += b.quad[r];
+        a.doublet[r] += b.doublet[r];
+    }
+    a.over_max_error += b.over_max_error;
+    a.overshoot += b.overshoot;
+    a.polychord_ineligible += b.polychord_ineligible;
+}
+
+}  // namespace
+
+uint64_t block_bytes_per_quad(bool uvs, bool normals) {
+    // A block of q quads has about q vertices (a quad mesh has V ~ F, plus the border).
+    WorkingSetInput wi;
+    wi.quads = 1u << 20;
+    wi.vertices = wi.quads + wi.quads / 8;
+    wi.uvs = uvs;
+    wi.normals = normals;
+    const WorkingSet w = in_core_working_set(wi);
+    const uint64_t simplify_bytes = w.store + w.quadrics + w.queues + w.scratch;
+    const uint64_t per_vertex_copy = 48 + 4 + 1;  // hash map node and bucket, global id, cut mark
+    const uint64_t out = 4 * (4 + 4 + 1) + (uvs ? 16 + 8 : 0) + (normals ? 16 + 12 : 0) + 16;  // survivors
+    return (simplify_bytes + wi.vertices * per_vertex_copy) / wi.quads + out + 8;  // + survivor face map
+}
+
+uint64_t block_fixed_bytes(const WorkingSetInput& in, bool file_backed) {
+    if (file_backed) return uint64_t(16) << 20;  // heap, TBB and the cut-edge list: a flat allowance
+    // Without scratch files the pass maps (Morton pairs, rank, order, vertex map) and the next store are
+    // in anonymous memory too.
+    const WorkingSet w = in_core_working_set(in);
+    return w.store + in.quads * (16 + 4 + 4) + in.vertices * 4 + (uint64_t(16) << 20);
+}
+
+uint32_t block_quads_for_budget(uint64_t budget, const WorkingSetInput& in, const BlockSettings& settings) {
+    const uint64_t fixed = block_fixed_bytes(in, !settings.scratch_dir.empty());
+    if (budget <= fixed) return 0;
+    const uint64_t per = block_bytes_per_quad(in.uvs, in.normals) * std::max(1u, settings.concurrency);
+    const uint64_t q = (budget - fixed) / per;
+    if (q < settings.min_block_quads) return 0;
+    return uint32_t(std::min<uint64_t>(q, 1u << 30));
+}
+
+uint64_t block_minimum_budget(const WorkingSetInput& in, const BlockSettings& settings) {
+    const uint64_t blocks = uint64_t(std::max(1u, settings.concurrency)) * settings.min_block_quads *
+                            block_bytes_per_quad(in.uvs, in.normals);
+    const uint64_t need = block_fixed_bytes(in, !settings.scratch_dir.empty()) + blocks;
+    return std::min(need, in_core_working_set(in).total());
+}
+
+Status block_simplify(QuadStore& store, const SimplifySettings& settings, const BlockSettings& bs,
+                      const LevelSink& sink, BlockResult& result) {
+    const Clock::time_point t0 = Clock::now();
+    result = BlockResult{};
+    result.input_quads = store.live_faces;
+    if (settings.target_quads.empty() && !(settings.target_ratio > 0 && settings.target_ratio < 1))
+        return Status::error(ErrorKind::usage, "simplify: the target ratio must be in (0, 1)");
+    const std::vector<uint32_t> targets = level_targets(settings, store.live_faces);
+    const double diag = compute_quadric_frame(store).scale;
+
+    auto fits = [&](const QuadStore& s) {
+        return bs.budget == 0 || in_core_working_set(level_input(s, settings.target_ratio)).total() <= bs.budget;
+    };
+    uint32_t block_size = bs.block_quads;
+    if (!fits(store) && block_size == 0) {
+        const WorkingSetInput wi = level_input(store, settings.target_ratio);
+        block_size = block_quads_for_budget(bs.budget, wi, bs);
+        if (block_size == 0)
+            return Status::error(ErrorKind::budget, "--memory " + format_size(bs.budget) +
+                                                        " is below the minimum working set of the block path, " +
+                                                        format_size(block_minimum_budget(wi, bs)) + " for " +
+                                                        std::to_string(wi.quads) + " quads");
+    }
+    const uint32_t conc = std::max(1u, bs.concurrency);
+
+    size_t ti = 0;
+    OpCounts ops;
+    RejectCounts rejects;
+    double error = 0;
+    uint32_t pass = 0, level_passes = 0, level_start_quads = store.live_faces;
+    std::vector<uint32_t> prev_ends;
+    Clock::time_point level_t0 = Clock::now();
+    std::string prev_dir;
+    auto remove_dir = [](const std::string& d) {
+        if (d.empty()) return;
+        std::error_code ec;
+        std::filesystem::remove_all(d, ec);
+    };
+
+    while (ti < targets.size() && !fits(store)) {
+        const uint32_t n = store.live_faces, target = targets[ti];
+        if (n <= target) {  // already there (explicit targets above the input): a level as it is
+            LevelInfo info;
+            info.index = uint32_t(result.levels.size() + 1);
+            info.target = target;
+            info.quads = n;
+            info.reached = true;
+            info.error = error;
+            info.ops = ops;
+            info.rejects = rejects;
+            info.total_seconds = seconds_since(t0);
+            result.levels.push_back(info);
+            ++result.block_levels;
+            if (sink) sink(store, info);
+            ++ti;
+            level_passes = 0;
+            level_start_quads = n;
+            continue;
+        }
+        // The pass target: geometric steps from the level's start to its target.
+        ++level_passes;
+        uint32_t pass_target = target;
+        if (level_passes < bs.passes_per_level)
+            pass_target = uint32_t(std::max<double>(
+                target, std::round(level_start_quads * std::pow(double(target) / level_start_quads,
+                                                                double(level_passes) / bs.passes_per_level))));
+        ++pass;
+        const Clock::time_point pt = Clock::now();
+
+        // Pass order: Morton order of the centroids on the first pass, storage order after.
+        std::string dir;
+        if (!bs.scratch_dir.empty()) {
+            dir = bs.scratch_dir + "/pass" + std::to_string(pass);
+            std::error_code ec;
+            std::filesystem::create_directories(dir, ec);
+            if (ec) return Status::io(dir + ": cannot create the scratch directory: " + ec.message());
+        }
+        Column<uint32_t> order, rank;
+        PassOrder po;
+        const bool compact = store.num_faces() == store.live_faces;
+        if (pass == 1 || !compact) {
+            const uint32_t nf = store.num_faces();
+            Vec3d lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+            for (uint32_t v = 0; v < store.num_vertices(); ++v) {
+                if (store.vertex_dead(v)) continue;
+                const Vec3d p = to_d(store.v_pos[v]);
+                lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+                hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+            }
+            const double ext = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z, 1e-30});
+            const double scale = double((1u << 21) - 1) / ext;
+            Column<MortonFace> keys;
+            if (!dir.empty()) {
+                if (Status s = keys.create_file(dir + "/morton.col", 0, "morton"); !s) return s;
+            }
+            keys.reserve(store.live_faces);
+            for (uint32_t f = 0; f < nf; ++f) {
+                if (store.face_dead(f)) continue;
+                Vec3d c{0, 0, 0};
+                for (uint32_t k = 0; k < 4; ++k) c = c + to_d(store.v_pos[store.he_vert[4 * f + k]]);
+                auto q = [&](double x, double l) { return uint64_t(std::min(2097151.0, std::max(0.0, (x / 4 - l) * scale))); };
+                keys.push_back({spread3(q(c.x, lo.x)) | spread3(q(c.y, lo.y)) << 1 | spread3(q(c.z, lo.z)) << 2, f});
+            }
+            tbb::parallel_sort(keys.begin(), keys.end());
+            if (Status s = scratch_column(order, dir, "order", keys.size(), 0u); !s) return s;
+            if (Status s = scratch_column(rank, dir, "rank", nf, kInvalid); !s) return s;
+            for (uint32_t i = 0; i < keys.size(); ++i) {
+                order[i] = keys[i].face;
+                rank[keys[i].face] = i;
+            }
+            keys = Column<MortonFace>();
+            if (!dir.empty()) std::filesystem::remove(dir + "/morton.col");
+            po.order = &order;
+            po.rank = &rank;
+            prev_ends.clear();
+        }
+
+        // Blocks.
+        const std::vector<uint32_t> ends = block_ends(n, block_size, prev_ends);
+        const uint32_t nb = uint32_t(ends.size());
+        QuadStore next;
+        if (Status s = next.init(StoreBacking{dir}); !s) return s;
+        Column<uint32_t> gmap;
+        if (Status s = scratch_column(gmap, dir, "gmap", store.num_vertices(), kInvalid); !s) return s;
+        Assembler as{store, next, gmap, {}};
+        BlockPassInfo pi;
+        pi.pass = pass;
+        pi.target = pass_target;
+        pi.blocks = nb;
+        pi.block_quads = block_size;
+        pi.offset = ends.empty() ? 0 : ends[0];
+        pi.quads_before = n;
+        std::vector<uint32_t> new_ends;
+        for (uint32_t b0 = 0; b0 < nb; b0 += conc) {
+            const uint32_t b1 = std::min(nb, b0 + conc);
+            std::vector<BlockOut> outs(b1 - b0);
+            tbb::parallel_for(b0, b1, [&](uint32_t b) {
+                const uint32_t lo = b == 0 ? 0 : ends[b - 1], hi = ends[b];
+                // Rounded down, so that the shares add up to at most the pass target.
+                const uint32_t share = uint32_t(std::max<double>(1, std::floor(double(pass_target) * (hi - lo) / n)));
+                run_block(store, po, lo, hi, share, settings, bs, diag, outs[b - b0]);
+            });
+            for (BlockOut& o : outs) {
+                if (!o.status) return o.status;
+                as.append(o);
+                new_ends.push_back(next.num_faces());
+                if (!o.sr.levels.empty()) {
+                    add_ops(ops, o.sr.levels.back().ops);
+                    add_rejects(rejects, o.sr.levels.back().rejects);
+                }
+                error = std::max(error, o.error);
+                pi.locked_vertices += o.locked;
+                result.peak_block_bytes = std::max(result.peak_block_bytes, o.bytes);
+                o = BlockOut();
+            }
+        }
+        if (Status s = as.finish(); !s) return s;
+        gmap = Column<uint32_t>();
+        order = Column<uint32_t>();
+        rank = Column<uint32_t>();
+        if (bs.check) {
+            if (Status s = validate(next); !s)
+                return Status::error(ErrorKind::internal, "block pass " + std::to_string(pass) + ": " + s.message());
+        }
+        store = std::move(next);
+        remove_dir(prev_dir);
+        prev_dir = dir;
+        prev_ends = new_ends;
+        pi.quads_after = store.live_faces;
+        pi.seconds = seconds_since(pt);
+        result.passes.push_back(pi);
+        spdlog::info("block pass {}: {} -> {} quads (target {}) in {} blocks of up to {} quads, {:.2f} s", pass, n,
+                     store.live_faces, pass_target, nb, block_size, pi.seconds);
+
+        const bool stuck = double(n - store.live_faces) < bs.min_pass_progress * n;
+        const bool reached = store.live_faces <= target;
+        if (reached || ((stuck || level_passes >= bs.max_passes) && !fits(store))) {
+            LevelInfo info;
+            info.index = uint32_t(result.levels.size() + 1);
+            info.target = target;
+            info.quads = store.live_faces;
+            info.reached = reached;
+            info.reason = reached ? StopReason::reached : StopReason::stuck;
+            info.error = error;
+            info.seconds = seconds_since(level_t0);
+            info.total_seconds = seconds_since(t0);
+            info.ops = ops;
+            info.rejects = rejects;
+            result.levels.push_back(info);
+            ++result.block_levels;
+            if (sink) sink(store, info);
+            if (!reached) {
+                result.reason = StopReason::stuck;
+                result.final_quads = store.live_faces;
+                remove_dir(prev_dir);
+                return Status::ok();
+            }
+            ++ti;
+            level_passes = 0;
+            level_start_quads = store.live_faces;
+            level_t0 = Clock::now();
+        }
+    }
+
+    // In core to the remaining targets.
+    result.final_quads = store.live_faces;
+    if (ti < targets.size()) {
+        result.in_core_from_quads = store.live_faces;
+        SimplifySettings cfg = settings;
+        cfg.target_quads.assign(targets.begin() + long(ti), targets.end());
+        const uint32_t base_index = uint32_t(result.levels.size());
+        const double before = seconds_since(t0);
+        auto wrap = [&](const QuadStore& s, const LevelInfo& li) {
+            LevelInfo info = li;
+            info.index = base_index + li.index;
+            info.error = std::max(error, li.error);
+            info.total_seconds = before + li.total_seconds;
+            add_ops(info.ops, ops);
+            add_rejects(info.rejects, rejects);
+            result.levels.push_back(info);
+            if (sink) sink(s, info);
+        };
+        SimplifyResult sr;
+        if (Status s = simplify(store, cfg, wrap, sr); !s) return s;
+        result.reason = sr.reason;
+        result.final_quads = sr.final_quads;
+    }
+    // The store's columns stay mapped: their files may go (Linux keeps unlinked mapped files until unmapped).
+    remove_dir(prev_dir);
+    return Status::ok();
+}
+
+}  // namespace qlod

@@ -1,0 +1,120 @@
+// SPDX-License-Identifier: MIT
+// block_simplify(): QMS simplification (simplify.h) of a store whose in-core working set
+// (memory_budget.h) does not fit a memory budget, in spatial blocks with locked borders, then in core.
+//
+// References: Daniels et al. 2008 (QMS, the operators and their order); out-of-core simplification by
+// blocks with frozen borders and shifted seams follows Hoppe 1998 ("Smooth view-dependent level-of-detail
+// control and its application to terrain rendering", block-wise simplification then re-partition) and
+// Cignoni et al. 2003 ("External memory management and simplification of huge meshes", OEMM: cells
+// simplified independently with their border vertices locked, then cells regrouped so the old borders
+// become interiors); Isenburg and Lindstrom 2005 (streaming meshes) for the locality order.
+//
+// Method. While the level's in-core working set exceeds the budget, one *pass*:
+//  1. the live faces in locality order (pass 1: sorted by the Morton code of their centroid on a 21-bit
+//     grid per axis of the bounding box, ties by face index; later passes: storage order, which a pass
+//     keeps in that order) are cut into contiguous blocks of `block_quads` faces, sized from the budget so
+//     that `concurrency` blocks' working sets fit at once; odd passes start half a block later, so the
+//     borders of one pass are block interiors in the next;
+//  2. each block is copied into a sub-store in anonymous memory: its quads (twins kept inside the block),
+//     its vertices (flags, positions, per-corner UVs and normals, materials), numbered in order of first
+//     use so simplify()'s reordering is the identity; every vertex on an edge whose other quad is outside
+//     the block is marked kVLocked (a locked vertex whose block quads form several fans is split into one
+//     locked copy per fan). The operators refuse any collapse that moves or merges a locked vertex, so a
+//     poly-chord that reaches the block border (its end edge is a cut edge with two locked vertices) is
+//     refused as a whole, and every quad of a cut edge survives unchanged;
+//  3. simplify() runs on the sub-store toward the block's share of the pass target (target times the
+//     block's share of the live quads); the pass targets go geometrically from the level's quads to the
+//     level target in `passes_per_level` steps, so the last pass of a level is a shifted one;
+//  4. the survivors are written in block order into the next store: locked vertices keep one id (they
+//     are the same in every block that has them), the others are new; vertices are numbered in order of
+//     first use over the output quads; twins inside a block are copied, twins across blocks are found by
+//     sorting the cut edges (both ends locked, so their global key is stable). A pass is a pure function
+//     of the store and the settings: blocks run in parallel (tbb::parallel_for over `concurrency` blocks
+//     at a time, each with its own sub-store and scratch) and are appended in block order, so the result
+//     is byte-identical for any thread count. Memory: `concurrency` sub-stores with their simplify()
+//     working sets, plus the next store (file-backed when a scratch dir is given) and 4 B per vertex and
+//     8 B per face of locality maps (file-backed too).
+// Once the level fits, simplify() goes on in core, in place, to the remaining targets.
+//
+// Levels. The chain's targets are level_targets(settings, input quads). A target reached by block passes
+// (the level still does not fit after it, or fits only just now) is handed to the sink as the store after
+// that pass: a compact store (no tombstones) with twins and boundary flags rebuilt, and a LevelInfo whose
+// error is the largest block E_q rescaled to the whole model's bounding box, whose ops add up the blocks'
+// operations and whose reason says whether the passes reached it. Every later level comes from the
+// in-core simplify() exactly as build_lod_chain would get it (index continued, ops and error added to the
+// block passes'). If a pass removes less than `min_pass_progress` of the live quads while the level does
+// not fit, the chain stops there (reason stuck), as simplify() stops when no collapse is left.
+// Quality price: blocks re-derive their quadrics from the current surface (the input's quadrics are not
+// carried across passes) and the last pass of each block level leaves its own borders at the resolution
+// of the pass before; the bench (bench_ooc.cpp) measures it against the in-core run.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "memory_budget.h"
+#include "simplify.h"
+#include "status.h"
+#include "store.h"
+
+namespace qlod {
+
+struct BlockSettings {
+    uint64_t budget = 0;              // bytes the working set may use (0: no block passes, all in core)
+    uint32_t block_quads = 0;         // quads per block; 0: sized from the budget (block_quads_for_budget)
+    uint32_t min_block_quads = 4096;  // below this a block has too little interior: the budget is refused
+    uint32_t concurrency = 2;         // blocks simplified at once (sizes the blocks: not the thread count,
+                                      // so the output does not depend on the threads)
+    uint32_t passes_per_level = 2;    // block passes per level target (the last one shifted)
+    uint32_t max_passes = 16;         // per level target, before giving up (reason stuck)
+    double min_pass_progress = 0.01;  // a pass removing less than this share of the live quads is stuck
+    std::string scratch_dir;          // empty: next stores and maps in anonymous memory; else file-backed here
+    bool check = false;               // validate() the store after every pass (and the sub-stores)
+};
+
+// One block pass, for the log and the bench.
+struct BlockPassInfo {
+    uint32_t pass = 0;         // 1, 2, ... over the whole run
+    uint32_t target = 0;       // the pass target
+    uint32_t blocks = 0;
+    uint32_t block_quads = 0;
+    uint32_t offset = 0;       // quads in the first (shifted) block
+    uint32_t quads_before = 0, quads_after = 0;
+    uint32_t locked_vertices = 0;  // vertices locked in at least one block (counted once per block)
+    double seconds = 0;
+};
+
+struct BlockResult {
+    std::vector<BlockPassInfo> passes;
+    std::vector<LevelInfo> levels;  // one per sink call, block levels and in-core levels alike
+    StopReason reason = StopReason::reached;
+    uint32_t input_quads = 0, final_quads = 0;
+    uint32_t block_levels = 0;      // levels produced by block passes (the rest: in core)
+    uint32_t in_core_from_quads = 0;  // quads when the in-core phase started (0: never)
+    size_t peak_block_bytes = 0;    // the largest sub-store plus its simplify() queues
+};
+
+// Bytes one block of q quads costs while simplified (sub-store, quadrics, queues, scratch, the copy maps
+// and its output), with or without per-corner UVs and normals.
+uint64_t block_bytes_per_quad(bool uvs, bool normals);
+
+// What the block path needs besides its blocks for a level of `in` (the maps of a pass; 0 for the
+// columns that live in scratch files when file_backed).
+uint64_t block_fixed_bytes(const WorkingSetInput& in, bool file_backed);
+
+// Block size for a budget (0 when even min_block_quads do not fit).
+uint32_t block_quads_for_budget(uint64_t budget, const WorkingSetInput& in, const BlockSettings& settings);
+
+// The least budget the block path runs in for this input: its fixed bytes plus `concurrency` blocks of
+// min_block_quads (or the in-core working set when that is smaller).
+uint64_t block_minimum_budget(const WorkingSetInput& in, const BlockSettings& settings);
+
+// Simplifies `store` through every target of `settings` (see the method above), calling sink at each
+// level. The store is replaced by the result of each pass (compact) and finally simplified in place.
+// Status: usage for bad settings, budget when the budget is below block_minimum_budget, io when a scratch
+// file cannot be made, internal when a check fails.
+Status block_simplify(QuadStore& store, const SimplifySettings& settings, const BlockSettings& blocks,
+                      const LevelSink& sink, BlockResult& result);
+
+}  // namespace qlod

@@ -237,6 +237,23 @@ TEST_CASE("read_gltf_lods: every MSFT_lod level of a .glb and a .gltf chain", "[
             if (l > 0) CHECK(quads[l] < quads[l - 1]);
         }
         CHECK(levels[0].soup.num_faces() == 2928);  // the spot model's quads, level 0 being the input
+
+        // The same chain in a directory whose name needs percent-encoding in a URI: the levels' buffers
+        // are still found (.gltf: its .bin files move along).
+        const fs::path odd = dir.path / "a b%20c";
+        fs::create_directories(odd);
+        for (const fs::directory_entry& e : fs::directory_iterator(dir.path))
+            if (e.is_regular_file() && e.path().stem() == "spot")
+                fs::copy_file(e.path(), odd / e.path().filename(), fs::copy_options::overwrite_existing);
+        for (const fs::directory_entry& e : fs::directory_iterator(dir.path))
+            if (e.is_regular_file() && e.path().extension() == ".bin")
+                fs::copy_file(e.path(), odd / e.path().filename(), fs::copy_options::overwrite_existing);
+        std::vector<qlod::GltfLod> moved;
+        const qlod::Status m = qlod::read_gltf_lods((odd / name).string(), moved);
+        INFO(m.message());
+        REQUIRE(m);
+        REQUIRE(moved.size() == levels.size());
+        for (size_t l = 0; l < levels.size(); ++l) CHECK(moved[l].soup.num_faces() == quads[l]);
     }
 }
 
@@ -321,6 +338,16 @@ TEST_CASE("qlod view: bad input gives one error line and no page", "[view]") {
     }
     one_error({"view", dir.file("badlod.gltf"), "-o", html}, 3, "MSFT_lod.ids[0]");
     one_error({"view", dir.file("badlod.gltf"), "-o", dir.file("r.txt")}, 2, "html");
+
+    // Any other mesh format: one level.
+    {
+        std::ofstream(dir.file("sq.obj")) << "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
+    }
+    const qlod::test::CliResult o = qlod::test::run_qlod({"-q", "view", dir.file("sq.obj"), "-o", html});
+    INFO(o.err);
+    REQUIRE(o.code == 0);
+    CHECK(table_quads(slurp(html)) == std::vector<uint64_t>{1});
+    fs::remove(html);
 
     // Without MSFT_lod: one level, its two triangles paired into the quad.
     doc["nodes"][0].erase("extensions");

@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: MIT
-// ProgressLog: "phase: N% (done of total)" at info level every few seconds on long runs, once at
-// the end of a phase that took longer than that. Cheap enough for an inner loop: tick() reads the
-// clock only every 65536 calls.
+// ProgressLog: "phase: N% (done of total), R/s, rss M MiB" at info level every few seconds on long
+// runs (rss: resident set of the process, mapped file pages included, from /proc/self/statm). Cheap
+// enough for an inner loop: tick() reads the clock only every 65536 calls.
 #pragma once
 
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <string>
+#include <unistd.h>
 #include <utility>
 
 #include <spdlog/spdlog.h>
@@ -25,7 +27,19 @@ public:
         const auto now = Clock::now();
         if (std::chrono::duration<double>(now - last_).count() < every_) return;
         last_ = now;
-        spdlog::info("{}: {:.0f}% ({} of {})", phase_, total_ ? 100.0 * double(done) / double(total_) : 100.0, done, total_);
+        const double secs = std::chrono::duration<double>(now - start_).count();
+        spdlog::info("{}: {:.0f}% ({} of {}), {:.0f}/s, rss {} MiB", phase_,
+                     total_ ? 100.0 * double(done) / double(total_) : 100.0, done, total_,
+                     secs > 0 ? double(done) / secs : 0.0, rss_bytes() >> 20);
+    }
+    // Resident bytes of this process (0 when /proc is not there).
+    static size_t rss_bytes() {
+        size_t pages = 0, resident = 0;
+        if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+            if (std::fscanf(f, "%zu %zu", &pages, &resident) != 2) resident = 0;
+            std::fclose(f);
+        }
+        return resident * size_t(::sysconf(_SC_PAGESIZE));
     }
     // Seconds since the phase began.
     double seconds() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }

@@ -441,4 +441,15 @@ TEST_CASE("ingest: a full scratch disk gives one clear error naming the scratch 
     CHECK_FALSE(fs::exists(scratch));
     CHECK(fs::is_empty(mnt.path));
     ::umount2(mnt.path.c_str(), MNT_DETACH);
+    // Room for the first columns (about 510 KB) but not for the vertex sort's runs (245 KB more).
+    REQUIRE(::mount("tmpfs", mnt.path.c_str(), "tmpfs", 0, "size=655360") == 0);
+    {
+        Ingested r(in, mnt.path.string(), size_t(64) << 10);
+        scratch = r.dir.path();
+        REQUIRE_FALSE(r.status);
+        CHECK_THAT(r.status.message(), Catch::Equals(scratch + ": no space left on device (scratch directory) while "
+                                                               "writing sort run file vsort.runs0"));
+    }
+    CHECK(fs::is_empty(mnt.path));
+    ::umount2(mnt.path.c_str(), MNT_DETACH);
 }

@@ -112,8 +112,10 @@ ViewerBuffer viewer_buffer(const PolygonSoup& soup) {
 }
 
 // One histogram as an SVG bar chart: bars give count / total on a y-axis up to y_max (a share).
-std::string histogram_svg(const Histogram& h, const char* measure, size_t level, double y_max, const char* x_label,
-                          const char* color) {
+// ref (may be null): the input's histogram, drawn over the bars as a step outline (Fig. 7 compares the
+// original and the simplified distributions).
+std::string histogram_svg(const Histogram& h, const Histogram* ref, const char* measure, size_t level, double y_max,
+                          const char* x_label, const char* color) {
     const double W = 260, H = 150, left = 34, right = 8, top = 10, bottom = 30;
     const double pw = W - left - right, ph = H - top - bottom;
     uint64_t total = 0;
@@ -134,6 +136,19 @@ std::string histogram_svg(const Histogram& h, const char* measure, size_t level,
              fmt("%.2f", bh) + "\" fill=\"" + color + "\"><title>[" + fmt("%g", h.edges[i]) + ", " +
              fmt("%g", h.edges[i + 1]) + "): " + num(h.counts[i]) + " (" + fmt("%.1f", 100 * share) +
              " %)</title></rect>";
+    }
+    if (ref && ref->counts.size() == n && n > 0) {
+        uint64_t rt = 0;
+        for (uint64_t c : ref->counts) rt += c;
+        std::string d;
+        for (size_t i = 0; i < n && rt > 0; ++i) {
+            const double share = double(ref->counts[i]) / double(rt);
+            const double y = top + ph - (y_max > 0 ? ph * std::min(1.0, share / y_max) : 0);
+            d += (i == 0 ? "M" : "L") + fmt("%.2f", left + pw * double(i) / double(n)) + " " + fmt("%.2f", y) + "H" +
+                 fmt("%.2f", left + pw * double(i + 1) / double(n));
+        }
+        if (!d.empty())
+            s += "<path class=\"ref\" d=\"" + d + "\"><title>the input's distribution</title></path>";
     }
     // Axes: the bins' ends and middle below, the scale's top at the left.
     if (!h.edges.empty()) {
@@ -171,6 +186,7 @@ th{background:#eee}td:first-child,th:first-child{text-align:left}
 .charts{display:flex;flex-wrap:wrap;gap:10px}.chart{background:#fff;border:1px solid #ddd;padding:4px}
 .chart h3{font-size:.9em;margin:0 0 2px;font-weight:normal}
 svg.hist text{font-size:10px;fill:#444}svg.hist .frame{fill:none;stroke:#bbb}
+svg.hist .ref{fill:none;stroke:#222;stroke-width:1.2;stroke-dasharray:3 2}
 #viewer{display:flex;flex-direction:column;gap:6px;max-width:720px}
 #view-canvas{width:720px;height:480px;background:#20222c;display:block}
 #viewer .controls{display:flex;gap:16px;align-items:center}
@@ -232,14 +248,21 @@ Status html_report(const HtmlReportInput& in, std::string& page) {
     std::vector<const Histogram*> ah(n), sh(n);
     for (size_t l = 0; l < n; ++l) ah[l] = &st[l]->angle_hist, sh[l] = &st[l]->sj_hist;
     const double a_scale = shared_scale(ah), s_scale = shared_scale(sh);
-    h += "<h2>Corner angles</h2>\n<div class=\"charts\" id=\"angle-charts\">\n";
+    h += "<h2>Corner angles</h2>\n<p class=\"note\">Share of the level's quad corners per bin, on one scale for "
+         "all levels; the dashed outline is the input's distribution (Daniels et al. 2008, Fig. 7).</p>\n"
+         "<div class=\"charts\" id=\"angle-charts\">\n";
     for (size_t l = 0; l < n; ++l)
         h += "<div class=\"chart\"><h3>" + escape_html(names[l]) + " (" + num(st[l]->quads) + " quads)</h3>" +
-             histogram_svg(st[l]->angle_hist, "angle", l, a_scale, "corner angle (degrees)", "#3a78c2") + "</div>\n";
-    h += "</div>\n<h2>Scaled Jacobians</h2>\n<div class=\"charts\" id=\"sj-charts\">\n";
+             histogram_svg(st[l]->angle_hist, l > 0 ? &st[0]->angle_hist : nullptr, "angle", l, a_scale,
+                           "corner angle (degrees)", "#3a78c2") +
+             "</div>\n";
+    h += "</div>\n<h2>Scaled Jacobians</h2>\n<p class=\"note\">Share of the level's quads per bin; "
+         "dashed: the input.</p>\n<div class=\"charts\" id=\"sj-charts\">\n";
     for (size_t l = 0; l < n; ++l)
         h += "<div class=\"chart\"><h3>" + escape_html(names[l]) + " (" + num(st[l]->quads) + " quads)</h3>" +
-             histogram_svg(st[l]->sj_hist, "sj", l, s_scale, "scaled Jacobian", "#c2623a") + "</div>\n";
+             histogram_svg(st[l]->sj_hist, l > 0 ? &st[0]->sj_hist : nullptr, "sj", l, s_scale, "scaled Jacobian",
+                           "#c2623a") +
+             "</div>\n";
     h += "</div>\n";
 
     // Viewer.

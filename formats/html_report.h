@@ -6,7 +6,7 @@
 // diagonal, bytes of the level's mesh data in the file); the histograms of Daniels et al. 2008,
 // Fig. 7 (corner angles and scaled Jacobians, metrics.h) for every level, the input being level 0, as
 // SVG drawn here, the bars giving each bin's share of the level's corners or quads on one scale per
-// measure; and an interactive three.js viewer of the chain (tools/view/viewer.js, bundled by esbuild at
+// measure, with the input's distribution as a dashed outline over every coarser level's bars; and an interactive three.js viewer of the chain (tools/view/viewer.js, bundled by esbuild at
 // build time and inlined, viewer_bundle.h) with a level slider and a wireframe toggle that draws the
 // faces' own edges (the quads', never the triangle diagonals). The viewer's data is in the page: per
 // level one base64 buffer of float32 positions, uint32 triangle indices and uint32 edge index pairs.
@@ -14,7 +14,8 @@
 // without node and esbuild) the page says the viewer is unavailable; the table and charts stay.
 //
 // Machine-readable hooks for tests and scripts: table#levels > tbody > tr[data-level] with data-quads;
-// svg.hist[data-measure=angle|sj][data-level][data-total] with one rect.bar[data-count] per bin;
+// svg.hist[data-measure=angle|sj][data-level][data-total] with one rect.bar[data-count] per bin (and
+// path.ref, the input's outline, on levels > 0);
 // script#qlod-levels (application/json) holds the viewer data.
 #pragma once
 

@@ -143,6 +143,11 @@ TEST_CASE("html report: table rows, histogram bars and totals of hand-made level
     CHECK(h[2].total == 6);
     CHECK(h[2].counts[19] == 6);
     CHECK(h[3].total == 1);
+    // The input's outline over level 1's two charts (Fig. 7 compares the two distributions), not over its own.
+    size_t outlines = 0;
+    for (size_t at = page.find("<path class=\"ref\""); at != std::string::npos; at = page.find("<path class=\"ref\"", at + 1))
+        ++outlines;
+    CHECK(outlines == 2);
     // The viewer data: one entry per level with its triangles (2 per quad) and quad edges (no diagonal).
     if (qlod::html_viewer_available()) {
         const size_t at = page.find("<script type=\"application/json\" id=\"qlod-levels\">");

@@ -408,7 +408,7 @@ TEST_CASE("ingest: a tiny budget forces runs and merge passes; columns are ident
     REQUIRE(big.status);
     CHECK(big.report.sort_runs == 0);
     for (size_t budget : {size_t(64) << 10, size_t(32) << 10}) {
-        for (int threads : {1, 2}) {
+        for (int threads : {1, 2, 4}) {
             CAPTURE(budget, threads);
             Ingested small(path, tmp.path.string(), budget, threads);
             REQUIRE(small.status);

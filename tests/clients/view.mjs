@@ -44,8 +44,9 @@ try {
     return { rows, charts, viewerLevels: window.qlodViewer.levels };
   });
 
-  // Pixels of the WebGL canvas (preserveDrawingBuffer), and comparisons.
-  const grab = () => browser.page.evaluate(() => {
+  // Pixels of the WebGL canvas (preserveDrawingBuffer), compared in the page (only counts come back):
+  // lit = pixels off the background colour, diff = pixels that changed since the grab named `against`.
+  const grab = (name, against) => browser.page.evaluate(([name, against]) => {
     const c = document.getElementById('view-canvas');
     const o = document.createElement('canvas');
     o.width = c.width;
@@ -53,17 +54,18 @@ try {
     const g = o.getContext('2d');
     g.drawImage(c, 0, 0);
     const d = g.getImageData(0, 0, o.width, o.height).data;
-    let lit = 0;
-    for (let i = 0; i < d.length; i += 4)
-      if (Math.abs(d[i] - 0x20) + Math.abs(d[i + 1] - 0x22) + Math.abs(d[i + 2] - 0x2c) > 24) ++lit;
-    return { png: c.toDataURL('image/png'), pixels: Array.from(d), lit, total: o.width * o.height };
-  });
-  const differ = (a, b) => {
-    let n = 0;
-    for (let i = 0; i < a.length; i += 4)
-      if (Math.abs(a[i] - b[i]) + Math.abs(a[i + 1] - b[i + 1]) + Math.abs(a[i + 2] - b[i + 2]) > 24) ++n;
-    return n;
-  };
+    const far = (a, i, r, gg, b) => Math.abs(a[i] - r) + Math.abs(a[i + 1] - gg) + Math.abs(a[i + 2] - b) > 24;
+    let lit = 0, diff = null;
+    for (let i = 0; i < d.length; i += 4) if (far(d, i, 0x20, 0x22, 0x2c)) ++lit;
+    window.__grabs = window.__grabs || {};
+    const p = against ? window.__grabs[against] : null;
+    if (p) {
+      diff = 0;
+      for (let i = 0; i < d.length; i += 4) if (far(d, i, p[i], p[i + 1], p[i + 2])) ++diff;
+    }
+    window.__grabs[name] = d;
+    return { png: c.toDataURL('image/png'), lit, diff, total: o.width * o.height };
+  }, [name, against]);
   const save = (name, png) => {
     const file = path.join(outDir, name);
     writeFileSync(file, Buffer.from(png.split(',')[1], 'base64'));
@@ -80,8 +82,8 @@ try {
       s.dispatchEvent(new Event('input', { bubbles: true }));
     }, k);
     const drawn = await browser.page.evaluate(() => window.qlodViewer.drawn());
-    const shot = await grab();
-    const diffPrev = prev ? differ(shot.pixels, prev.pixels) : null;
+    const shot = await grab(`level${k}`, k > 0 ? `level${k - 1}` : null);
+    const diffPrev = shot.diff;
     levels.push({ level: k, drawn: drawn.level, triangles: drawn.triangles, edges: drawn.edges, lit: shot.lit,
                   diff_prev: diffPrev, file: save(`view_level${k}.png`, shot.png),
                   quads: result.rows[k] ? result.rows[k].quads : null });
@@ -92,9 +94,9 @@ try {
   }
   // Wireframe off by a click on the box, on the last level drawn.
   await browser.page.click('#wireframe');
-  const off = await grab();
+  const off = await grab('nowire', `level${result.viewerLevels - 1}`);
   const wireOff = await browser.page.evaluate(() => window.qlodViewer.drawn().wireframe);
-  const wireDiff = prev ? differ(off.pixels, prev.pixels) : 0;
+  const wireDiff = off.diff ?? 0;
   save('view_nowire.png', off.png);
   if (wireOff !== false) failures.push('clicking the wireframe box did not turn the wireframe off');
   if (wireDiff < 0.001 * off.total) failures.push(`the wireframe toggle changed only ${wireDiff} pixels`);

@@ -17,3 +17,6 @@ target_link_libraries(qlod_bench_remesh PRIVATE qlod qlod_warnings meshoptimizer
 # Out-of-core ingest throughput against cat (issue 6).
 add_executable(qlod_bench_ingest bench_ingest.cpp)
 target_link_libraries(qlod_bench_ingest PRIVATE qlod qlod_warnings)
+# In-core versus block (out-of-core) simplification (issue 6): bench_ooc blocks / incore / compare.
+add_executable(qlod_bench_ooc bench_ooc.cpp)
+target_link_libraries(qlod_bench_ooc PRIVATE qlod qlod_warnings)

@@ -571,7 +571,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
         Column<uint32_t> order, rank;
         PassOrder po;
         const bool compact = store.num_faces() == store.live_faces;
-        if (pass == 1 || !compact) {
+        if ((pass == 1 && !bs.presorted) || !compact) {
             const uint32_t nf = store.num_faces();
             Vec3d lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
             for (uint32_t v = 0; v < store.num_vertices(); ++v) {

@@ -11,17 +11,20 @@
 //
 // Method. While the level's in-core working set exceeds the budget, one *pass*:
 //  1. the live faces in locality order (pass 1: sorted by the Morton code of their centroid on a 21-bit
-//     grid per axis of the bounding box, ties by face index; later passes: storage order, which a pass
-//     keeps in that order) are cut into contiguous blocks of `block_quads` faces, sized from the budget so
+//     grid per axis of the bounding box, ties by face index, unless the store comes presorted; later
+//     passes: storage order, which a pass keeps in that order) are cut into contiguous blocks of `block_quads` faces, sized from the budget so
 //     that `concurrency` blocks' working sets fit at once; odd passes start half a block later, so the
 //     borders of one pass are block interiors in the next;
 //  2. each block is copied into a sub-store in anonymous memory: its quads (twins kept inside the block),
 //     its vertices (flags, positions, per-corner UVs and normals, materials), numbered in order of first
 //     use so simplify()'s reordering is the identity; every vertex on an edge whose other quad is outside
-//     the block is marked kVLocked (a locked vertex whose block quads form several fans is split into one
+//     the block (a border vertex) is marked kVLocked, and a halo is added: every outside quad around a
+//     border vertex, with all its vertices locked, so that a border vertex has its whole fan (its true
+//     valence for the priority, and it is not a false boundary vertex) while no halo quad can change (a
+//     locked vertex whose sub-store quads still form several fans, on the halo's rim, is split into one
 //     locked copy per fan). The operators refuse any collapse that moves or merges a locked vertex, so a
-//     poly-chord that reaches the block border (its end edge is a cut edge with two locked vertices) is
-//     refused as a whole, and every quad of a cut edge survives unchanged;
+//     poly-chord that reaches the block border (it crosses a cut edge, whose ends are locked) is refused
+//     as a whole, and every quad of a cut edge survives with that edge;
 //  3. simplify() runs on the sub-store toward the block's share of the pass target (target times the
 //     block's share of the live quads); the pass targets go geometrically from the level's quads to the
 //     level target in `passes_per_level` steps, so the last pass of a level is a shifted one;
@@ -44,9 +47,13 @@
 // in-core simplify() exactly as build_lod_chain would get it (index continued, ops and error added to the
 // block passes'). If a pass removes less than `min_pass_progress` of the live quads while the level does
 // not fit, the chain stops there (reason stuck), as simplify() stops when no collapse is left.
-// Quality price: blocks re-derive their quadrics from the current surface (the input's quadrics are not
-// carried across passes) and the last pass of each block level leaves its own borders at the resolution
-// of the pass before; the bench (bench_ooc.cpp) measures it against the in-core run.
+// Quality price (measured, see tests/test_block_simplify.cpp and bench_ooc.cpp): the blocks cut the long
+// poly-chords that the in-core run collapses first, so the block levels fall back on quadrilateral
+// collapses (small models in six blocks: blub at 1/4 74 % ideal against 97.8 % in core, Hausdorff 2.3x;
+// the in-core run without poly-chords is worse, 3.5x); blocks also re-derive their quadrics from the
+// current surface (the input's are not carried across passes), and the last pass of each block level
+// leaves its own borders at the resolution of the pass before. A global poly-chord pass over the mapped
+// store (issue 6's suggestion) is the missing piece.
 #pragma once
 
 #include <cstdint>
@@ -70,6 +77,8 @@ struct BlockSettings {
     uint32_t max_passes = 16;         // per level target, before giving up (reason stuck)
     double min_pass_progress = 0.01;  // a pass removing less than this share of the live quads is stuck
     std::string scratch_dir;          // empty: next stores and maps in anonymous memory; else file-backed here
+    bool presorted = false;           // the store's quads already are in a locality order (stream_ingest's:
+                                      // by smallest Morton vertex): pass 1 skips the Morton sort
     bool check = false;               // validate() the store after every pass (and the sub-stores)
 };
 

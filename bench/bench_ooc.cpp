@@ -1,0 +1,198 @@
+// SPDX-License-Identifier: MIT
+// In-core versus block (out-of-core) simplification on the same input (issue 6): time, peak RSS and page
+// faults (getrusage) of each run, and then the quality of both chains (% ideal vertices, Hausdorff to the
+// input, hausdorff.h) level by level. Four modes, so that the block run can go under
+// `/work/shared/tools/memcap LIMIT` alone:
+//   qlod_bench_ooc blocks IN.ply OUT --memory M [--scratch PARENT] [--levels L]
+//                                               stream_ingest() (half of M for its runs) into a scratch
+//                                               directory, then block_simplify() with budget M; every
+//                                               level written to OUT_lodK.ply straight from the store
+//   qlod_bench_ooc incore IN OUT [--levels L]   build_store + simplify() in core, levels to OUT_lodK.ply
+//   qlod_bench_ooc compare IN A B [--levels L] [--samples N]
+//                                               per level: quads, % ideal, Hausdorff (relative to the
+//                                               input's diagonal) of A_lodK.ply and B_lodK.ply
+// The run modes print one line: mode, seconds (wall, CPU), ru_maxrss, minor and major faults.
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "block_simplify.h"
+#include "build_store.h"
+#include "catmull_clark.h"
+#include "hausdorff.h"
+#include "memory_budget.h"
+#include "mesh_io.h"
+#include "metrics.h"
+#include "scratch_dir.h"
+#include "simplify.h"
+#include "stream_ingest.h"
+
+using namespace qlod;
+
+namespace {
+
+// Binary little-endian PLY of the live quads, streamed from the store (no soup in memory).
+bool write_store_ply(const QuadStore& s, const std::string& path) {
+    const uint32_t nv = s.num_vertices(), nf = s.num_faces();
+    Column<uint32_t> map(nv, kInvalid);
+    for (uint32_t h = 0; h < s.num_halfedges(); ++h)
+        if (s.he_vert[h] != kInvalid) map[s.he_vert[h]] = 0;
+    uint32_t used = 0;
+    for (uint32_t v = 0; v < nv; ++v)
+        if (map[v] == 0) map[v] = used++;
+    FILE* f = std::fopen(path.c_str(), "wb");
+    if (!f) return false;
+    std::fprintf(f,
+                 "ply\nformat binary_little_endian 1.0\nelement vertex %u\nproperty float x\nproperty float y\n"
+                 "property float z\nelement face %u\nproperty list uchar int vertex_indices\nend_header\n",
+                 used, s.live_faces);
+    for (uint32_t v = 0; v < nv; ++v)
+        if (map[v] != kInvalid) std::fwrite(&s.v_pos[v], sizeof(Vec3f), 1, f);
+    for (uint32_t q = 0; q < nf; ++q) {
+        if (s.face_dead(q)) continue;
+        unsigned char n = 4;
+        uint32_t idx[4];
+        for (uint32_t k = 0; k < 4; ++k) idx[k] = map[s.he_vert[4 * q + k]];
+        std::fwrite(&n, 1, 1, f);
+        std::fwrite(idx, sizeof idx, 1, f);
+    }
+    return std::fclose(f) == 0;
+}
+
+void print_usage(const char* mode, double wall, double cpu) {
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    std::printf("%s: wall %.2f s, cpu %.2f s, maxrss %.1f MiB, minor faults %ld, major faults %ld\n", mode, wall, cpu,
+                double(ru.ru_maxrss) / 1024.0, ru.ru_minflt, ru.ru_majflt);
+}
+
+double cpu_seconds() {
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    return double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
+std::string arg(int argc, char** argv, const char* name, const std::string& def) {
+    for (int i = 1; i + 1 < argc; ++i)
+        if (std::strcmp(argv[i], name) == 0) return argv[i + 1];
+    return def;
+}
+
+bool read_quads(const std::string& path, PolygonSoup& out) {
+    PolygonSoup in;
+    if (Status s = read_mesh(path, in); !s) {
+        std::fprintf(stderr, "%s\n", s.message().c_str());
+        return false;
+    }
+    bool quads = true;
+    for (size_t f = 0; f < in.num_faces() && quads; ++f) quads = in.face_size(f) == 4;
+    if (quads) {
+        out = std::move(in);
+        return true;
+    }
+    return bool(catmull_clark_split(in, out));
+}
+
+int fail(const Status& s) {
+    std::fprintf(stderr, "%s\n", s.message().c_str());
+    return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 4) {
+        std::fprintf(stderr, "usage: see the opening comment of bench/bench_ooc.cpp\n");
+        return 2;
+    }
+    const std::string mode = argv[1];
+    SimplifySettings cfg;
+    cfg.target_ratio = 0.25;
+    cfg.levels = uint32_t(std::atoi(arg(argc, argv, "--levels", "3").c_str()));
+    const auto t0 = std::chrono::steady_clock::now();
+    auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+
+    if (mode == "blocks") {
+        // Streaming ingest (stream_ingest.h) into a scratch directory, then block passes there.
+        BlockSettings bs;
+        if (Status st = parse_size(arg(argc, argv, "--memory", "64M"), bs.budget); !st) return fail(st);
+        ScratchDir scratch;
+        if (Status st = scratch.create(arg(argc, argv, "--scratch", "/tmp")); !st) return fail(st);
+        QuadStore s;
+        IngestReport ir;
+        IngestSettings is;
+        is.memory_budget = size_t(bs.budget / 2);
+        if (Status st = stream_ingest(argv[2], scratch, s, ir, is); !st) return fail(st);
+        std::printf("ingest: %u quads, %u vertices, %.2f s\n", s.live_faces, s.live_vertices, wall());
+        std::fflush(stdout);
+        bs.scratch_dir = scratch.path();
+        bs.presorted = true;  // stream_ingest orders the quads by their smallest Morton vertex
+        const std::string out = argv[3];
+        bool written = true;
+        auto sink = [&](const QuadStore& q, const LevelInfo& info) {
+            written &= write_store_ply(q, out + "_lod" + std::to_string(info.index) + ".ply");
+            std::printf("level %u: %u quads (target %u)%s at %.2f s\n", info.index, info.quads, info.target,
+                        info.reached ? "" : " NOT REACHED", wall());
+            std::fflush(stdout);
+        };
+        BlockResult r;
+        if (Status st = block_simplify(s, cfg, bs, sink, r); !st) return fail(st);
+        for (const BlockPassInfo& p : r.passes)
+            std::printf("pass %u: %u -> %u quads (target %u), %u blocks of up to %u, %.2f s\n", p.pass,
+                        p.quads_before, p.quads_after, p.target, p.blocks, p.block_quads, p.seconds);
+        std::printf("blocks: %u levels from blocks, in core from %u quads, peak block %.1f MiB\n", r.block_levels,
+                    r.in_core_from_quads, double(r.peak_block_bytes) / 1048576.0);
+        print_usage("blocks", wall(), cpu_seconds());
+        return written ? 0 : 1;
+    }
+    if (mode == "incore") {
+        PolygonSoup soup;
+        if (!read_quads(argv[2], soup)) return 1;
+        const double read_s = wall();
+        QuadStore s;
+        BuildReport br;
+        if (Status st = build_store(soup, s, br); !st) return fail(st);
+        soup = PolygonSoup();
+        const std::string out = argv[3];
+        bool written = true;
+        auto sink = [&](const QuadStore& q, const LevelInfo& info) {
+            written &= write_store_ply(q, out + "_lod" + std::to_string(info.index) + ".ply");
+            std::printf("level %u: %u quads (target %u)%s at %.2f s\n", info.index, info.quads, info.target,
+                        info.reached ? "" : " NOT REACHED", wall());
+            std::fflush(stdout);
+        };
+        SimplifyResult r;
+        if (Status st = simplify(s, cfg, sink, r); !st) return fail(st);
+        std::printf("incore: read and split %.2f s\n", read_s);
+        print_usage("incore", wall(), cpu_seconds());
+        return written ? 0 : 1;
+    }
+    if (mode == "compare") {
+        if (argc < 5) return 2;
+        PolygonSoup in;
+        if (!read_quads(argv[2], in)) return 1;
+        HausdorffSettings hs;
+        hs.face_samples = uint64_t(std::atoll(arg(argc, argv, "--samples", "1000000").c_str()));
+        for (uint32_t k = 1; k <= cfg.levels; ++k) {
+            for (int which = 3; which <= 4; ++which) {
+                PolygonSoup l;
+                const std::string p = std::string(argv[which]) + "_lod" + std::to_string(k) + ".ply";
+                if (!std::filesystem::exists(p)) continue;
+                if (Status st = read_mesh(p, l); !st) return fail(st);
+                const MeshStats ms = compute_stats(l);
+                const HausdorffResult h = hausdorff(in, l, hs);
+                std::printf("level %u %s: %zu quads, %.2f %% ideal, Hausdorff %.6f (rel %.6f), mean %.6f\n", k,
+                            argv[which], l.num_faces(), ms.ideal_pct, h.max, h.max_rel, h.mean_rel);
+            }
+        }
+        return 0;
+    }
+    std::fprintf(stderr, "unknown mode %s\n", mode.c_str());
+    return 2;
+}

@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <unordered_map>
 
+#include <sys/mman.h>
+
 #include <spdlog/spdlog.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
@@ -40,6 +42,20 @@ Status scratch_column(Column<T>& c, const std::string& dir, const char* name, si
     if (Status s = c.create_file(dir + "/" + name + ".col", n, name); !s) return s;
     for (size_t i = 0; i < n; ++i) c[i] = value;
     return Status::ok();
+}
+
+// No readahead on a mapped column file: a page fault reads that page, not the device's readahead window
+// (8 MiB here: under memcap every fault then evicted what the blocks still needed, 25 GB read per pass).
+template <class T>
+void advise_random(const Column<T>& c) {
+    if (!c.file_backed() || c.mapped_bytes() <= ColumnBuffer::kHeaderBytes) return;
+    madvise(const_cast<T*>(c.data()), c.mapped_bytes() - ColumnBuffer::kHeaderBytes, MADV_RANDOM);
+}
+
+void advise_random(const QuadStore& s) {
+    advise_random(s.he_vert), advise_random(s.he_twin), advise_random(s.he_flags), advise_random(s.v_pos);
+    advise_random(s.v_out), advise_random(s.v_flags), advise_random(s.he_uv), advise_random(s.uv);
+    advise_random(s.he_nrm), advise_random(s.nrm), advise_random(s.f_material);
 }
 
 // Bits of x spread to every third position (21 bits).
@@ -609,12 +625,14 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
         }
 
         // Blocks.
+        advise_random(store);
         const std::vector<uint32_t> ends = block_ends(n, block_size, prev_ends);
         const uint32_t nb = uint32_t(ends.size());
         QuadStore next;
         if (Status s = next.init(StoreBacking{dir}); !s) return s;
         Column<uint32_t> gmap;
         if (Status s = scratch_column(gmap, dir, "gmap", store.num_vertices(), kInvalid); !s) return s;
+        advise_random(gmap);
         Assembler as{store, next, gmap, {}};
         BlockPassInfo pi;
         pi.pass = pass;
@@ -645,6 +663,13 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
                 pi.locked_vertices += o.locked;
                 result.peak_block_bytes = std::max(result.peak_block_bytes, o.bytes);
                 o = BlockOut();
+            }
+            // Mapped pages written by the pass are dirty until written back, and a memory cgroup (memcap)
+            // reclaims only clean ones: flush them, so that the pages still to be read keep their room.
+            if (!dir.empty() && ((b0 / conc) & 3) == 3) {
+                for (Status st : {next.he_vert.sync(), next.he_twin.sync(), next.v_pos.sync(), next.v_flags.sync(),
+                                  next.v_out.sync(), gmap.sync()})
+                    if (!st) return st;
             }
         }
         if (Status s = as.finish(); !s) return s;

@@ -47,13 +47,18 @@
 // in-core simplify() exactly as build_lod_chain would get it (index continued, ops and error added to the
 // block passes'). If a pass removes less than `min_pass_progress` of the live quads while the level does
 // not fit, the chain stops there (reason stuck), as simplify() stops when no collapse is left.
-// Quality price (measured, see tests/test_block_simplify.cpp and bench_ooc.cpp): the blocks cut the long
-// poly-chords that the in-core run collapses first, so the block levels fall back on quadrilateral
-// collapses (small models in six blocks: blub at 1/4 74 % ideal against 97.8 % in core, Hausdorff 2.3x;
-// the in-core run without poly-chords is worse, 3.5x); blocks also re-derive their quadrics from the
-// current surface (the input's are not carried across passes), and the last pass of each block level
-// leaves its own borders at the resolution of the pass before. A global poly-chord pass over the mapped
-// store (issue 6's suggestion) is the missing piece.
+// Quality (measured, tests/test_block_simplify.cpp and bench_ooc.cpp). On the 2.6M-quad dragon split
+// with --memory 32M (blocks of 32513 quads) the block levels are as good as the in-core ones: 1/4: 66.7 %
+// ideal and Hausdorff 0.000389 of the diagonal against 64.9 % and 0.000413 in core; 1/16: 73.1 % and
+// 0.00130 against 75.9 % and 0.00161 (2.8 points of % ideal: just outside the issue's 2); 1/64: 69.1 %
+// and 0.00491 against 63.2 % and 0.00871. With --memory 20M (blocks of 8128) it is worse: 1/4: 64.6 %
+// and 0.000607 (Hausdorff +47 %), 1/16: 63.8 % (-12 points) and 0.00145, 1/64: 61.3 % and 0.00364. On
+// small models cut into six blocks of ~1000 quads the blocks cut
+// the long poly-chords that the in-core run collapses first and the levels fall back on quadrilateral
+// collapses (blub at 1/4: 74 % ideal against 97.8 %, Hausdorff 2.3x; the in-core run without poly-chords
+// is worse, 3.5x). Blocks also re-derive their quadrics from the current surface (the input's are not
+// carried across passes), and the last pass of a block level leaves its borders at the resolution of
+// the pass before. A global poly-chord pass over the mapped store (issue 6's suggestion) is not done.
 #pragma once
 
 #include <cstdint>

@@ -293,8 +293,10 @@ TEST_CASE("block_simplify: blub in blocks, invariants at every level", "[blocks]
 // The issue's quality target, NOT MET: on these small models (six blocks of ~1000 quads) the blocks cut
 // nearly every poly-chord, which the in-core run uses first; measured (this machine): blub at 1/4
 // 74 % ideal and Hausdorff 0.0199 against 97.8 % and 0.0086 in core (in core without poly-chords: 0.0304),
-// spot at 1/4 65 % against 86 %. Kept as the target ([!mayfail]: reported, not counted); bench_ooc.cpp
-// measures the same on the dragon split.
+// spot at 1/4 65 % against 86 %. Kept as the target ([!mayfail]: reported, not counted). bench_ooc.cpp
+// measures the same on the 2.6M-quad dragon split: with blocks of 32513 quads Hausdorff better than in
+// core at 1/4, 1/16 and 1/64 and % ideal +1.8, -2.8 and +5.9 points; with blocks of 8128 the 1/4 level's
+// Hausdorff is 47 % above and the 1/16 level's % ideal 12 points below (block_simplify.h).
 TEST_CASE("block_simplify: quality against the in-core run (issue 6 target, not met)", "[blocks][models][!mayfail]") {
     model_through_blocks("quad/spot_quadrangulated.obj", true);
     model_through_blocks("quad/blub_quadrangulated.obj", true);

@@ -3,12 +3,11 @@
 #include "cmd_build_ooc.h"
 
 #include <filesystem>
-#include <system_error>
-#include <unistd.h>
 
 #include <spdlog/spdlog.h>
 
 #include "build_store.h"
+#include "scratch_dir.h"
 
 namespace qlod::cli {
 
@@ -20,17 +19,6 @@ BlockSettings block_settings(uint64_t budget, const std::string& scratch) {
     bs.scratch_dir = scratch;
     return bs;
 }
-
-// Removes the directory when it goes out of scope (if this function made it).
-struct ScratchGuard {
-    std::string dir;
-    bool made = false;
-    ~ScratchGuard() {
-        if (!made) return;
-        std::error_code ec;
-        std::filesystem::remove_all(dir, ec);
-    }
-};
 
 }  // namespace
 
@@ -52,15 +40,14 @@ Status check_out_of_core_budget(uint64_t budget, const WorkingSetInput& in, cons
 Status build_lod_chain_out_of_core(QuadStore& store, const SimplifySettings& settings, const OutOfCoreOptions& o,
                                    LodChain& out, BlockResult* blocks) {
     out = LodChain{};
-    ScratchGuard guard;
-    // A directory of our own (inside --scratch DIR, or beside the output), so that removing it never
-    // touches the user's files.
-    const std::string tag = "qlod-blocks-" + std::to_string(::getpid());
-    guard.dir = o.scratch_dir.empty() ? o.output + "." + tag : o.scratch_dir + "/" + tag;
-    std::error_code ec;
-    std::filesystem::create_directories(guard.dir, ec);
-    if (ec) return Status::io(guard.dir + ": cannot create the scratch directory: " + ec.message());
-    guard.made = true;
+    // PARENT/qlod-scratch-XXXXXX (scratch_dir.h): removed when this returns, on error, and on SIGINT/SIGTERM.
+    std::string parent = o.scratch_dir;
+    if (parent.empty()) {
+        parent = std::filesystem::path(o.output).parent_path().string();
+        if (parent.empty()) parent = ".";
+    }
+    ScratchDir scratch;
+    if (Status s = scratch.create(parent); !s) return s;
 
     LodLevel input;
     input.info.index = 0;
@@ -69,7 +56,7 @@ Status build_lod_chain_out_of_core(QuadStore& store, const SimplifySettings& set
     store_to_soup(store, input.mesh);
     out.levels.push_back(std::move(input));
 
-    BlockSettings bs = block_settings(o.budget, guard.dir);
+    BlockSettings bs = block_settings(o.budget, scratch.path());
     bs.check = o.check;
     auto sink = [&out](const QuadStore& s, const LevelInfo& info) {
         LodLevel level;

@@ -5,9 +5,9 @@
 //
 // Method: the caller checks the in-core working set first (memory_budget.h); when it does not fit it calls
 // check_out_of_core_budget() before building the store, then build_lod_chain_out_of_core() instead of
-// build_lod_chain(). The scratch directory ("qlod-blocks-PID" in --scratch DIR, default "<OUT>.qlod-blocks-PID") holds the
-// stores of the block passes as mapped column files; it is removed when the function returns, on success
-// and on error alike.
+// build_lod_chain(). The stores of the block passes live as mapped column files in a scratch directory
+// (scratch_dir.h: PARENT/qlod-scratch-XXXXXX, PARENT = --scratch DIR or the output's directory), removed
+// when the function returns, on error, and on SIGINT/SIGTERM.
 #pragma once
 
 #include <cstdint>
@@ -24,7 +24,7 @@ namespace qlod::cli {
 struct OutOfCoreOptions {
     uint64_t budget = 0;      // --memory, bytes
     std::string output;       // the output path (the default scratch directory goes beside it)
-    std::string scratch_dir;  // --scratch DIR; empty: beside the output
+    std::string scratch_dir;  // --scratch DIR (the parent of the scratch directory); empty: beside the output
     bool check = false;       // --check: validate() after every block pass
 };
 
@@ -38,7 +38,7 @@ Status check_out_of_core_budget(uint64_t budget, const WorkingSetInput& in, cons
 
 // build_lod_chain() within the budget: level 0 is the input (a snapshot, as build_lod_chain), the levels
 // that do not fit come from block passes, the rest from simplify() in core; every LevelInfo as
-// block_simplify() says. `store` ends as the last level (in mapped files of the removed scratch dir).
+// block_simplify() says. `store` ends as the last level (mapped files of the removed scratch directory).
 Status build_lod_chain_out_of_core(QuadStore& store, const SimplifySettings& settings, const OutOfCoreOptions& o,
                                    LodChain& out, BlockResult* blocks = nullptr);
 

@@ -59,6 +59,7 @@ add_library(qlod
   src/smooth.cpp
   src/remesh.cpp
   src/demo_model.cpp
+  src/api.cpp
   src/block_simplify.cpp
   src/scratch_dir.cpp
   src/external_sort.cpp
@@ -80,10 +81,12 @@ add_library(qlod
   src/pair_triangles.cpp
   ${QLOD_VIEWER_BUNDLE_CPP}
 )
-target_include_directories(qlod PUBLIC src formats)
+target_include_directories(qlod PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/formats> $<INSTALL_INTERFACE:include>)
+target_compile_definitions(qlod PRIVATE QLOD_LIBRARY_VERSION="${PROJECT_VERSION}")
 target_link_libraries(qlod
   PUBLIC Eigen3::Eigen spdlog::spdlog TBB::tbb
-  PRIVATE qlod_warnings draco::draco FastFloat::fast_float nlohmann_json::nlohmann_json)
+  PRIVATE $<BUILD_INTERFACE:qlod_warnings> draco::draco FastFloat::fast_float nlohmann_json::nlohmann_json)
 target_include_directories(qlod PRIVATE /usr/include/stb)
 add_library(qlod::qlod ALIAS qlod)
 
@@ -97,10 +100,27 @@ add_executable(qlod_cli
   tools/cmd_remesh.cpp
   tools/cmd_build_ooc.cpp
   tools/cmd_view.cpp
+  tools/logging.cpp
+  tools/progress.cpp
+  tools/units.cpp
 )
 set_target_properties(qlod_cli PROPERTIES OUTPUT_NAME qlod)
 target_compile_definitions(qlod_cli PRIVATE QLOD_VERSION="${PROJECT_VERSION}")
 target_link_libraries(qlod_cli PRIVATE qlod qlod_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# Install: the library, its one public header as <qlod/qlod.h>, the qlod binary, and a CMake package
+# (find_package(qlod) gives qlod::qlod; cmake/qlodConfig.cmake.in finds the dependencies it links).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS qlod EXPORT qlodTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS qlod_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES src/qlod.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/qlod)
+install(EXPORT qlodTargets NAMESPACE qlod:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/qlod)
+configure_package_config_file(cmake/qlodConfig.cmake.in ${CMAKE_BINARY_DIR}/qlodConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/qlod)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/qlodConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/qlodConfig.cmake ${CMAKE_BINARY_DIR}/qlodConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/qlod)
 
 if(QLOD_BUILD_TESTS)
   enable_testing()

@@ -460,7 +460,8 @@ std::vector<double> screen_coverage(const std::vector<double>& e, double pixel_e
     return v;
 }
 
-Status write_gltf_lods(const std::string& path, const std::vector<LodLevelOut>& levels, const GltfWriteSettings& s) {
+Status write_gltf_lods(const std::string& path, const std::vector<LodLevelOut>& levels, const GltfWriteSettings& s,
+                       GltfWriteResult* result) {
     auto usage = [&](const std::string& what) { return Status::error(ErrorKind::usage, path + ": " + what); };
     const std::string ext = lower_ext(path);
     if (ext != ".glb" && ext != ".gltf") return usage("the output must end in .glb or .gltf");
@@ -572,6 +573,13 @@ Status write_gltf_lods(const std::string& path, const std::vector<LodLevelOut>& 
     // The main file last: a reader never sees it before the files it refers to.
     std::stable_partition(files.begin(), files.end(), [&](const FileOut& f) { return f.path != path; });
     if (Status st = write_files(files); !st) return st;
+    if (result) {
+        result->level_bytes.clear();
+        for (const LevelOut& L : out) result->level_bytes.push_back(L.bytes);
+        result->file_bytes = 0;
+        for (const FileOut& f : files)
+            if (f.path == path) result->file_bytes = f.bytes.size();
+    }
     spdlog::debug("{}: wrote {} levels in {} files", path, levels.size(), files.size());
     return Status::ok();
 }

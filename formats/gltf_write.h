@@ -60,7 +60,12 @@ struct LodLevelOut {
 
 // Status: usage for bad settings or levels; io when a file cannot be written; internal when Draco
 // fails or its output disagrees with what was encoded.
-Status write_gltf_lods(const std::string& path, const std::vector<LodLevelOut>& levels, const GltfWriteSettings& settings);
+struct GltfWriteResult {
+    std::vector<uint64_t> level_bytes;  // per level, finest first: the bytes of its buffer views (extras.qlod.bytes)
+    uint64_t file_bytes = 0;            // the main file's size (a .gltf's .bin files not included)
+};
+Status write_gltf_lods(const std::string& path, const std::vector<LodLevelOut>& levels, const GltfWriteSettings& settings,
+                       GltfWriteResult* result = nullptr);
 
 // MSFT_screencoverage from the levels' relative errors e_i (finest first). Coverage c is the
 // fraction of the screen height the bounding-box diagonal covers; level i shows an error of about

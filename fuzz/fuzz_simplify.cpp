@@ -13,6 +13,8 @@
 #include <cstdlib>
 #include <vector>
 
+#include <spdlog/spdlog.h>
+
 #include "build_store.h"
 #include "lod.h"
 #include "mesh_io.h"
@@ -91,6 +93,12 @@ SimplifySettings make_settings(Bytes& in) {
 }
 
 }  // namespace
+
+// The library's info lines (cleaning counts, level summaries) would be most of the run's time.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+    spdlog::set_level(spdlog::level::err);
+    return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     Bytes in{data, size};

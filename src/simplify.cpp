@@ -671,7 +671,9 @@ Status Driver::after_op(OpKind kind) {
 StopReason Driver::run_level() {
     allow_overshoot_ = false;
     StopReason why = StopReason::reached;
+    uint32_t tick = 0;
     while (live() > target_) {
+        if (cfg_.progress && (++tick & 4095) == 0) cfg_.progress(live(), target_);
         if (cfg_.polychords && try_polychord()) {
             if (!check_) break;
             continue;
@@ -685,6 +687,7 @@ StopReason Driver::run_level() {
     }
     for (uint32_t f : deferred_) rekey_quad(f);
     deferred_.clear();
+    if (cfg_.progress) cfg_.progress(live(), target_);
     return why;
 }
 

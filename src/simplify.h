@@ -80,6 +80,9 @@ struct SimplifySettings {
     // Checks (tests): validate_local() around every operation, validate() at every level.
     bool check_each_op = false;
     bool check_levels = false;
+    // Called from the simplifying thread about every 4096 collapse attempts and at the end of each level
+    // with the live quad count and the current level's target (a progress display; must be cheap).
+    std::function<void(uint32_t live, uint32_t target)> progress;
 };
 
 // The target quad counts for a mesh of `quads` quads: explicit counts, or quads * ratio^k for k = 1..levels

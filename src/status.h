@@ -17,6 +17,7 @@ enum class ErrorKind : int {
     io = 4,         // cannot read or write a file, disk full
     budget = 5,     // memory budget too small
     internal = 6,   // a bug: an invariant did not hold
+    unreached = 7,  // a target level was not reached and --strict made that an error
 };
 
 class Status {

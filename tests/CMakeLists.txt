@@ -30,6 +30,8 @@ add_executable(qlod_tests
   test_metrics.cpp
   test_hausdorff.cpp
   test_stats_cli.cpp
+  test_cli.cpp
+  test_api.cpp
   test_gltf_read.cpp
   test_gltf_write.cpp
   test_build_gltf_cli.cpp
@@ -49,3 +51,10 @@ target_compile_definitions(qlod_tests PRIVATE
   QLOD_BINARY="$<TARGET_FILE:qlod_cli>")
 add_dependencies(qlod_tests qlod_cli)
 catch_discover_tests(qlod_tests PROPERTIES TIMEOUT 900)
+
+# The README's library example, built against `cmake --install` of this tree (tests/install_example).
+add_test(NAME install_example
+  COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/install_example
+          -DWORK=${CMAKE_BINARY_DIR}/install-example -DSANITIZE=${QLOD_SANITIZE}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/install_example/run.cmake)
+set_tests_properties(install_example PROPERTIES TIMEOUT 600)

@@ -7,7 +7,9 @@
 // diagonal, stats = the level's `qlod stats` JSON), a .obj/.ply the last level's quads; each level to
 // DIR/lodK.obj (lod0 is the cleaned input), and the report: per level the `qlod stats` fields plus the
 // Hausdorff distance to the input, seconds, operations applied and rejections by reason (this level's counts).
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -19,6 +21,7 @@
 #include "atomic_file.h"
 #include "build_store.h"
 #include "catmull_clark.h"
+#include "cmd_build_ooc.h"
 #include "feature_options.h"
 #include "commands.h"
 #include "gltf_write.h"
@@ -28,7 +31,9 @@
 #include "metrics.h"
 #include "memory_budget.h"
 #include "smooth.h"
+#include "progress.h"
 #include "stats_json.h"
+#include "units.h"
 
 namespace qlod::cli {
 namespace {
@@ -36,9 +41,12 @@ namespace {
 struct BuildOptions {
     std::string input, output, obj_dir, report;
     std::string memory;  // --memory: empty = no budget
+    std::string scratch; // --scratch: where the out-of-core passes keep their files (default: beside OUT)
     std::shared_ptr<FeatureOptions> features;  // feature_options.h
     std::vector<uint32_t> quads;
-    double ratio = 0.25;
+    std::string ratio = "0.25";  // --ratio: 0.25 or 25%
+    bool json = false;    // --json: a summary object on stdout
+    bool strict = false;  // --strict: a level not reached is an error (exit 7), not a warning
     uint32_t levels = 4;
     double max_error = -1;  // < 0: none
     double alpha_q = -1, alpha_d = -1, alpha_v = -1;  // < 0: default
@@ -60,7 +68,7 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 
 Status make_settings(const BuildOptions& o, SimplifySettings& s) {
     s.target_quads = o.quads;
-    s.target_ratio = o.ratio;
+    if (Status st = parse_ratio(o.ratio, "build: --ratio", s.target_ratio); !st) return st;
     s.levels = o.levels;
     if (o.max_error >= 0) s.max_error = o.max_error;
     // Alphas: the ones not given share what the given ones leave, in the default proportions; the
@@ -139,7 +147,12 @@ Status write_text(const std::string& path, const std::string& text) {
     return f.commit();
 }
 
-Status run_build(const BuildOptions& o) {
+// The --json summary: what a bake system needs to know without parsing logs or the report.
+struct BuildSummary {
+    nlohmann::json j = nlohmann::json::object();
+};
+
+Status run_build(const BuildOptions& o, BuildSummary& summary) {
     const Clock::time_point t0 = Clock::now();
     SimplifySettings settings;
     if (Status s = make_settings(o, settings); !s) return s;
@@ -167,7 +180,9 @@ Status run_build(const BuildOptions& o) {
         spdlog::info("{}: not all quads: split into {} quads (Catmull-Clark)", o.input, split.num_faces());
     }
 
-    // Memory budget: refused before the store is built when the in-core working set cannot fit.
+    // Memory budget: refused before the store is built when neither the in-core working set nor the block
+    // path's minimum fits.
+    bool out_of_core = false;
     if (budget > 0) {
         const PolygonSoup& q = all_quads ? input : split;
         WorkingSetInput wi;
@@ -176,7 +191,14 @@ Status run_build(const BuildOptions& o) {
         wi.uvs = !q.corner_uv.empty();
         wi.normals = !q.corner_nrm.empty();
         wi.ratio = settings.target_ratio;
-        if (Status s = check_memory_budget(budget, in_core_working_set(wi), wi.quads, o.input); !s) return s;
+        const uint64_t in_core = in_core_working_set(wi).total();
+        if (in_core > budget) {
+            // Too big for the budget in core: block passes (block_simplify.h), or refused below their minimum.
+            if (Status s = check_out_of_core_budget(budget, wi, o.input); !s) return s;
+            out_of_core = true;
+            spdlog::info("{}: the in-core working set {} is above --memory {}: simplifying in blocks first", o.input,
+                         format_size(in_core), format_size(budget));
+        }
     }
 
     // Store.
@@ -188,14 +210,40 @@ Status run_build(const BuildOptions& o) {
     split = PolygonSoup();
     const double prep_seconds = since(t0);
 
-    // Simplify.
+    // Simplify, with a progress bar (or periodic lines) over the quads removed.
+    const uint32_t input_quads = store.live_faces;
+    const std::vector<uint32_t> targets = level_targets(settings, input_quads);
+    const uint32_t final_target = targets.empty() ? input_quads : targets.back();
     LodChain chain;
-    if (Status s = build_lod_chain(store, settings, chain); !s) return s;
+    {
+        Progress progress("simplify", "quads");
+        settings.progress = [&](uint32_t live, uint32_t) {
+            const uint32_t removed = input_quads - std::min(live, input_quads);
+            progress.update(input_quads > final_target ? double(removed) / double(input_quads - final_target) : 1.0,
+                            removed);
+        };
+        if (out_of_core) {
+            OutOfCoreOptions oo;
+            oo.budget = budget;
+            oo.output = o.output;
+            oo.scratch_dir = o.scratch;
+            oo.check = o.check;
+            if (Status s = build_lod_chain_out_of_core(store, settings, oo, chain); !s) return s;
+        } else if (Status s = build_lod_chain(store, settings, chain); !s) {
+            return s;
+        }
+    }
+    settings.progress = nullptr;
     chain.levels[0].info.seconds = prep_seconds;
     const LevelInfo& last = chain.levels.back().info;
     spdlog::info("{}: {} -> {} quads in {} levels, {:.3f} s ({})", o.input, chain.result.input_quads,
                  chain.result.final_quads, chain.levels.size() - 1, last.total_seconds,
                  stop_reason_name(chain.result.reason));
+    if (!last.reached && o.strict)
+        return Status::error(ErrorKind::unreached,
+                             o.input + ": level " + std::to_string(last.index) + ": target " + std::to_string(last.target) +
+                                 " not reached, stopped at " + std::to_string(last.quads) + " quads (" +
+                                 stop_reason_name(last.reason) + "); nothing written (--strict)");
     if (!last.reached)
         spdlog::warn("level {}: target {} not reached, stopped at {} quads ({})", last.index, last.target, last.quads,
                      stop_reason_name(last.reason));
@@ -222,11 +270,16 @@ Status run_build(const BuildOptions& o) {
     }
     // The measured error of every level (the glTF extras and the report).
     std::vector<HausdorffResult> hd(chain.levels.size());
-    if (gltf_out || !o.report.empty()) {
+    if (gltf_out || !o.report.empty() || o.json) {
         HausdorffSettings hs;
         hs.face_samples = o.samples;
-        for (size_t i = 0; i < chain.levels.size(); ++i) hd[i] = hausdorff(input, chain.levels[i].mesh, hs);
+        Progress progress("measure", "levels");
+        for (size_t i = 0; i < chain.levels.size(); ++i) {
+            hd[i] = hausdorff(input, chain.levels[i].mesh, hs);
+            progress.update(double(i + 1) / double(chain.levels.size()), i + 1);
+        }
     }
+    GltfWriteResult written;
     if (gltf_out) {
         std::vector<LodLevelOut> out(chain.levels.size());
         for (size_t i = 0; i < chain.levels.size(); ++i) {
@@ -238,9 +291,36 @@ Status run_build(const BuildOptions& o) {
         GltfWriteSettings gs = o.gltf;
         gs.draco = !o.no_draco;
         gs.material_source = o.input;
-        if (Status s = write_gltf_lods(o.output, out, gs); !s) return s;
+        if (Status s = write_gltf_lods(o.output, out, gs, &written); !s) return s;
     } else if (Status s = write_mesh(o.output, chain.levels.back().mesh); !s) {
         return s;
+    }
+
+    // Summary (printed by the caller with --json).
+    {
+        nlohmann::json& j = summary.j;
+        j["input"] = o.input;
+        j["output"] = o.output;
+        j["input_faces"] = input.num_faces();
+        j["split"] = !all_quads;
+        j["input_quads"] = chain.result.input_quads;
+        j["final_quads"] = chain.result.final_quads;
+        j["stop_reason"] = stop_reason_name(chain.result.reason);
+        j["all_reached"] = last.reached;
+        nlohmann::json levels = nlohmann::json::array();
+        for (size_t i = 0; i < chain.levels.size(); ++i) {
+            const LevelInfo& li = chain.levels[i].info;
+            nlohmann::json l = {{"level", li.index},       {"target", li.target},
+                                {"quads", li.quads},       {"reached", i == 0 || li.reached},
+                                {"reason", i == 0 ? "input" : stop_reason_name(li.reason)},
+                                {"hausdorff", hd[i].max},  {"hausdorff_rel", hd[i].max_rel},
+                                {"seconds", li.seconds}};
+            if (i < written.level_bytes.size()) l["bytes"] = written.level_bytes[i];
+            levels.push_back(l);
+        }
+        j["levels"] = levels;
+        if (gltf_out) j["file_bytes"] = written.file_bytes;
+        j["seconds"] = since(t0);
     }
 
     // Report.
@@ -299,7 +379,8 @@ void add_build_command(CLI::App& app, Runner& run) {
     cmd->add_option("--obj-dir", o->obj_dir, "Also write every level as DIR/lodK.obj (lod0: the cleaned input)");
     cmd->add_option("--report", o->report, "Write a JSON report: per level the stats, Hausdorff distance to the "
                                            "input, seconds, operations and rejections");
-    auto* ratio = cmd->add_option("--ratio", o->ratio, "Each level keeps this share of the previous level's quads")
+    auto* ratio = cmd->add_option("--ratio", o->ratio, "Each level keeps this share of the previous level's quads "
+                                                       "(0.25 or 25%)")
                       ->capture_default_str();
     auto* levels = cmd->add_option("--levels", o->levels, "Number of levels after the input")->capture_default_str();
     cmd->add_option("--quads", o->quads, "Explicit target quad counts, e.g. 10000,2500,600")
@@ -326,11 +407,17 @@ void add_build_command(CLI::App& app, Runner& run) {
                                              "wait (0: off, the paper's pure E order)")
         ->capture_default_str();
     cmd->add_option("--memory", o->memory,
-                    "Memory budget, e.g. 2G or 512M: a budget below the build's minimum working set is refused "
-                    "up front (exit 5), stating the minimum");
+                    "Memory budget, e.g. 2G or 512M: when the in-core working set is larger the mesh is simplified "
+                    "in blocks first; a budget below the blocks' minimum is refused up front (exit 5), stating it");
+    cmd->add_option("--scratch", o->scratch, "Directory for the out-of-core passes' files (default: beside OUT; "
+                                             "removed at the end)");
     cmd->add_option("--hausdorff-samples", o->samples, "Face samples per direction for the report's Hausdorff")
         ->capture_default_str();
     o->features = add_feature_options(cmd);
+    cmd->add_flag("--json", o->json, "Print a JSON summary on stdout: per level quads, reached, Hausdorff, bytes, "
+                                       "seconds; on failure {ok: false, exit, error}");
+    cmd->add_flag("--strict", o->strict, "A level whose target cannot be reached is an error (exit 7, nothing "
+                                         "written) instead of a warning");
     cmd->add_flag("--check", o->check, "validate() the store at every level (slow on big meshes)");
     cmd->footer(
         "Examples:\n"
@@ -340,7 +427,16 @@ void add_build_command(CLI::App& app, Runner& run) {
         "Not reaching a target is not an error: the report says where and why the chain stopped.");
     cmd->callback([o, &run] {
         run = [o] {
-            Status s = run_build(*o);
+            BuildSummary summary;
+            Status s = run_build(*o, summary);
+            if (o->json) {
+                nlohmann::json& j = summary.j;
+                j["ok"] = s.is_ok();
+                j["exit"] = int(s.kind());
+                if (!s) j["error"] = s.message();
+                std::printf("%s\n", j.dump(2).c_str());
+                std::fflush(stdout);
+            }
             return s ? 0 : fail(s);
         };
     });

@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: MIT
 // qlod: one binary, one subcommand per job. Exit codes by class: 0 ok, 2 usage, 3 bad input,
-// 4 I/O, 5 memory budget, 6 internal error.
+// 4 I/O, 5 memory budget, 6 internal error, 7 a level not reached under --strict.
 #include <cstdio>
 
-#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include "commands.h"
+#include "logging.h"
 
 namespace qlod::cli {
 
@@ -18,16 +18,20 @@ int fail(const Status& s) {
 }  // namespace qlod::cli
 
 int main(int argc, char** argv) {
-    auto logger = spdlog::stderr_color_mt("qlod");
-    logger->set_pattern("qlod: %^%l%$: %v");
-    spdlog::set_default_logger(logger);
+    qlod::cli::configure_logging({});
 
     CLI::App app{"qlod: level-of-detail chains for quad meshes (QMS, Daniels et al. 2008)"};
     app.require_subcommand(1);
+    app.fallthrough();  // -v, --quiet and --log-format also work after the subcommand
     app.set_version_flag("--version", std::string("qlod ") + QLOD_VERSION);
     bool verbose = false, quiet = false;
     app.add_flag("-v,--verbose", verbose, "More log output");
-    app.add_flag("-q,--quiet", quiet, "Only errors");
+    app.add_flag("-q,--quiet", quiet, "Only errors: no progress, no info or warning lines");
+    std::string log_format = "text";
+    app.add_option("--log-format", log_format, "Log lines on stderr as text or json (one object per line)")
+        ->capture_default_str();
+    app.footer("Exit codes: 0 ok, 2 usage, 3 bad input, 4 I/O (unreadable, unwritable, disk full), 5 memory budget,\n"
+               "6 internal error, 7 a level not reached with --strict. `qlod COMMAND --help` shows each command.");
 
     qlod::cli::Runner run;
     qlod::cli::add_stats_command(app, run);
@@ -42,7 +46,10 @@ int main(int argc, char** argv) {
         int code = app.exit(e);
         return code == 0 ? 0 : int(qlod::ErrorKind::usage);
     }
-    if (quiet) spdlog::set_level(spdlog::level::err);
-    else if (verbose) spdlog::set_level(spdlog::level::debug);
+    qlod::cli::LogSettings ls;
+    ls.verbose = verbose;
+    ls.quiet = quiet;
+    if (qlod::Status s = qlod::cli::parse_log_format(log_format, ls.format); !s) return qlod::cli::fail(s);
+    qlod::cli::configure_logging(ls);
     return run ? run() : int(qlod::ErrorKind::usage);
 }

@@ -275,8 +275,9 @@ Status html_report(const HtmlReportInput& in, std::string& page) {
              "<label><input type=\"checkbox\" id=\"wireframe\" checked> Quad wireframe</label></div>\n"
              "<p class=\"note\">Drag to turn, wheel to zoom. The wireframe draws the faces' own edges.</p>\n";
     } else {
-        h += "<p id=\"viewer-unavailable\">Viewer unavailable: this qlod was built without node and esbuild "
-             "(scripts/setup.sh installs them); the table and charts above are complete.</p>\n";
+        h += "<p id=\"viewer-unavailable\">Viewer unavailable: this qlod was built without the viewer bundle "
+             "(QLOD_VIEWER off, or no esbuild and three in node_modules: scripts/setup.sh installs them); the "
+             "table and charts above are complete.</p>\n";
     }
     h += "</div>\n";
     if (viewer) {

@@ -10,8 +10,9 @@
 // build time and inlined, viewer_bundle.h) with a level slider and a wireframe toggle that draws the
 // faces' own edges (the quads', never the triangle diagonals). The viewer's data is in the page: per
 // level one base64 buffer of float32 positions, uint32 triangle indices and uint32 edge index pairs.
-// Nothing is fetched, so the page works from file:// and offline. Without the bundle (qlod built
-// without node and esbuild) the page says the viewer is unavailable; the table and charts stay.
+// Nothing is fetched, so the page works from file:// and offline. Without the bundle (QLOD_VIEWER off,
+// or no esbuild and three at configure time) the page says the viewer is unavailable; the table and
+// charts stay.
 //
 // Machine-readable hooks for tests and scripts: table#levels > tbody > tr[data-level] with data-quads;
 // svg.hist[data-measure=angle|sj][data-level][data-total] with one rect.bar[data-count] per bin (and

@@ -283,7 +283,7 @@ TEST_CASE("qlod view: the spot chain's page has one row per level with the file'
             const qlod::test::CliResult r = qlod::test::run_qlod(v);
             INFO(r.err);
             REQUIRE(r.code == 0);
-            CHECK(r.err.find("warn") == std::string::npos);  // no quad count mismatch
+            CHECK(r.err.find("rebuilt from its triangles") == std::string::npos);  // no quad count mismatch
             const std::string page = slurp(html);
             CHECK(table_quads(page) == quads);
             CHECK(page.find(remeasure ? "measured on the file's geometry" : "as qlod build recorded") != std::string::npos);

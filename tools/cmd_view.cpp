@@ -124,7 +124,9 @@ Status run_view(const ViewOptions& o) {
                           "its geometry.";
 
     // Write.
-    if (!html_viewer_available()) spdlog::warn("this qlod was built without node/esbuild: the report has no viewer");
+    if (!html_viewer_available())
+        spdlog::warn("this qlod was built without the viewer bundle (QLOD_VIEWER off, or no esbuild/three in "
+                     "node_modules): the report has no viewer");
     if (Status s = write_html_report(in, o.output); !s) return s;
     spdlog::info("wrote {} ({} level{})", o.output, in.levels.size(), in.levels.size() == 1 ? "" : "s");
     return Status::ok();

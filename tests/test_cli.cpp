@@ -154,3 +154,30 @@ TEST_CASE("every command's --help shows an example; --version names the version"
     CHECK(v.code == 0);
     CHECK(v.out.rfind("qlod ", 0) == 0);
 }
+
+TEST_CASE("build --html writes the visual report of the levels it built", "[cli]") {
+    qlod::test::TempDir dir("cli-html");
+    const std::string in = write_torus(dir);
+    auto r = run_qlod({"build", in, "-o", dir.file("t.glb"), "--levels", "2", "--html", dir.file("r.html"), "--json"});
+    INFO(r.err);
+    REQUIRE(r.code == 0);
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    const std::string page = qlod::test::slurp_file(dir.file("r.html"));
+    REQUIRE(!page.empty());
+    size_t rows = 0;
+    for (size_t at = page.find("<tr data-level="); at != std::string::npos; at = page.find("<tr data-level=", at + 1)) {
+        const size_t q = page.find("data-quads=\"", at);
+        REQUIRE(q != std::string::npos);
+        const uint64_t quads = std::stoull(page.substr(q + 12));
+        CHECK(quads == j["levels"][rows]["quads"].get<uint64_t>());
+        ++rows;
+    }
+    CHECK(rows == 3);
+    CHECK(page.find("data-measure=\"angle\"") != std::string::npos);
+    CHECK(page.find("data-measure=\"sj\"") != std::string::npos);
+    // A report path that cannot be written fails the build cleanly.
+    auto bad = run_qlod({"build", in, "-o", dir.file("u.glb"), "--html", dir.file("no/such/dir/r.html")});
+    CHECK(bad.code == 4);
+    CHECK(bad.err.find("no/such/dir/r.html: cannot write: " + dir.file("no/such/dir") + ": No such file or directory") != std::string::npos);
+    CHECK(!std::filesystem::exists(dir.file("u.glb")));  // refused before anything was written
+}

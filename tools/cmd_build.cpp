@@ -9,7 +9,9 @@
 // Hausdorff distance to the input, seconds, operations applied and rejections by reason (this level's counts).
 #include <algorithm>
 #include <chrono>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -26,6 +28,7 @@
 #include "commands.h"
 #include "gltf_write.h"
 #include "hausdorff.h"
+#include "html_report.h"
 #include "lod.h"
 #include "mesh_io.h"
 #include "metrics.h"
@@ -40,6 +43,7 @@ namespace {
 
 struct BuildOptions {
     std::string input, output, obj_dir, report;
+    std::string html;  // --html: the visual report (html_report.h)
     std::string memory;  // --memory: empty = no budget
     std::string scratch; // --scratch: where the out-of-core passes keep their files (default: beside OUT)
     std::shared_ptr<FeatureOptions> features;  // feature_options.h
@@ -163,6 +167,17 @@ Status run_build(const BuildOptions& o, BuildSummary& summary) {
     for (int q : {o.gltf.qp, o.gltf.qn, o.gltf.qt})
         if (q < 1 || q > 30) return Status::error(ErrorKind::usage, "build: --qp, --qn and --qt must be 1..30");
 
+    // Every file asked for goes into a directory that exists: checked before any work, so that a typo in
+    // the last option does not leave the first outputs written.
+    for (const std::string* p : {&o.output, &o.report, &o.html}) {
+        if (p->empty()) continue;
+        const std::filesystem::path parent = std::filesystem::path(*p).parent_path();
+        std::error_code ec;
+        if (parent.empty() || std::filesystem::is_directory(parent, ec)) continue;
+        const bool exists = std::filesystem::exists(parent, ec);
+        return Status::io(*p + ": cannot write: " + parent.string() + ": " + std::strerror(exists ? ENOTDIR : ENOENT));
+    }
+
     uint64_t budget = 0;
     if (!o.memory.empty())
         if (Status s = parse_size(o.memory, budget); !s)
@@ -270,7 +285,7 @@ Status run_build(const BuildOptions& o, BuildSummary& summary) {
     }
     // The measured error of every level (the glTF extras and the report).
     std::vector<HausdorffResult> hd(chain.levels.size());
-    if (gltf_out || !o.report.empty() || o.json) {
+    if (gltf_out || !o.report.empty() || o.json || !o.html.empty()) {
         HausdorffSettings hs;
         hs.face_samples = o.samples;
         Progress progress("measure", "levels");
@@ -294,6 +309,23 @@ Status run_build(const BuildOptions& o, BuildSummary& summary) {
         if (Status s = write_gltf_lods(o.output, out, gs, &written); !s) return s;
     } else if (Status s = write_mesh(o.output, chain.levels.back().mesh); !s) {
         return s;
+    }
+
+    // The visual report: the same levels, errors and bytes as the glTF file.
+    if (!o.html.empty()) {
+        HtmlReportInput hr;
+        hr.title = std::filesystem::path(o.input).filename().string();
+        hr.source = o.input + " -> " + o.output;
+        hr.figures_note = "Measured by qlod build on the levels it wrote (Hausdorff: symmetric, sampled, to the input).";
+        for (size_t i = 0; i < chain.levels.size(); ++i) {
+            HtmlReportLevel l;
+            l.soup = &chain.levels[i].mesh;
+            l.error_abs = hd[i].max;
+            l.error_rel = hd[i].max_rel;
+            if (i < written.level_bytes.size()) l.bytes = int64_t(written.level_bytes[i]);
+            hr.levels.push_back(l);
+        }
+        if (Status s = write_html_report(hr, o.html); !s) return s;
     }
 
     // Summary (printed by the caller with --json).
@@ -414,6 +446,8 @@ void add_build_command(CLI::App& app, Runner& run) {
     cmd->add_option("--hausdorff-samples", o->samples, "Face samples per direction for the report's Hausdorff")
         ->capture_default_str();
     o->features = add_feature_options(cmd);
+    cmd->add_option("--html", o->html, "Also write the visual report (as `qlod view` makes): per level table, "
+                                       "Fig. 7 histograms, an interactive viewer of the chain");
     cmd->add_flag("--json", o->json, "Print a JSON summary on stdout: per level quads, reached, Hausdorff, bytes, "
                                        "seconds; on failure {ok: false, exit, error}");
     cmd->add_flag("--strict", o->strict, "A level whose target cannot be reached is an error (exit 7, nothing "
@@ -423,6 +457,7 @@ void add_build_command(CLI::App& app, Runner& run) {
         "Examples:\n"
         "  qlod build spot_quadrangulated.obj -o spot.glb --report spot.json\n"
         "  qlod build spot_quadrangulated.obj -o spot_lod.obj --obj-dir lods\n"
+        "  qlod build scan.ply -o scan.glb --memory 2G --html scan.html --json > scan.json\n"
         "  qlod build bunny.ply -o bunny_lod.ply --quads 20000,5000,1200 --max-error 0.01\n"
         "Not reaching a target is not an error: the report says where and why the chain stopped.");
     cmd->callback([o, &run] {

@@ -55,7 +55,7 @@ TEST_CASE("build_lods: a quad torus to three levels", "[api]") {
     for (const qlod::ChainLevel& l : r.levels) CHECK(l.mesh.num_vertices() == l.mesh.num_faces());
 }
 
-TEST_CASE("build_lods: triangles are split into quads first; UVs follow", "[api]") {
+TEST_CASE("build_lods: triangles are split into quads first and UVs follow", "[api]") {
     // A tetrahedron: 4 triangles -> 12 quads after one Catmull-Clark split.
     qlod::LodMesh tet;
     tet.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};

@@ -79,7 +79,7 @@ TEST_CASE("build --strict makes an unreachable level an error and writes nothing
     CHECK(strict.err.find("--strict") != std::string::npos);
 }
 
-TEST_CASE("--log-format json writes one JSON object per stderr line", "[cli]") {
+TEST_CASE("log format json writes one JSON object per stderr line", "[cli]") {
     qlod::test::TempDir dir("cli-logjson");
     const std::string in = write_torus(dir);
     auto r = run_qlod({"--log-format", "json", "build", in, "-o", dir.file("t.obj"), "--quads", "100,1"});
@@ -102,7 +102,7 @@ TEST_CASE("--log-format json writes one JSON object per stderr line", "[cli]") {
     CHECK(bad.err.find("--log-format must be text or json") != std::string::npos);
 }
 
-TEST_CASE("--ratio takes a percentage; a ratio outside (0, 1) is a usage error", "[cli]") {
+TEST_CASE("ratio takes a percentage and a ratio outside (0 1) is a usage error", "[cli]") {
     qlod::test::TempDir dir("cli-ratio");
     const std::string in = write_torus(dir);
     auto a = run_qlod({"build", in, "-o", dir.file("a.obj"), "--ratio", "25%", "--levels", "2"});
@@ -119,7 +119,7 @@ TEST_CASE("--ratio takes a percentage; a ratio outside (0, 1) is a usage error",
     }
 }
 
-TEST_CASE("progress lines when stderr is not a terminal; --quiet silences everything but errors", "[cli]") {
+TEST_CASE("progress lines when stderr is not a terminal and quiet silences everything but errors", "[cli]") {
     qlod::test::TempDir dir("cli-progress");
     const std::string in = write_torus(dir);
     ::setenv("QLOD_PROGRESS_SECONDS", "0", 1);
@@ -139,7 +139,7 @@ TEST_CASE("progress lines when stderr is not a terminal; --quiet silences everyt
     CHECK(q.out.empty());
 }
 
-TEST_CASE("every command's --help shows an example; --version names the version", "[cli]") {
+TEST_CASE("every command's help shows an example and version names the version", "[cli]") {
     for (const char* cmd : {"build", "remesh", "stats", "demo"}) {
         auto r = run_qlod({cmd, "--help"});
         INFO(cmd);

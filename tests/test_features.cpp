@@ -51,7 +51,7 @@ TEST_CASE("features: dihedral angle on a cube", "[features]") {
     CHECK(r.input_edges == 12);
 }
 
-TEST_CASE("features: a flat grid has none; a UV seam and a material boundary are features", "[features]") {
+TEST_CASE("features: a flat grid has none, a UV seam and a material boundary are features", "[features]") {
     QuadStore s;
     make_grid(s, 3, 1);  // quads 0, 1, 2 in a row; vertices 0..3 bottom, 4..7 top
     FeatureSettings fs;

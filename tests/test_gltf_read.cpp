@@ -205,7 +205,7 @@ TEST_CASE("gltf: embedded quad as two triangles, exact coordinates", "[gltf]") {
     CHECK(soup.face_material.empty());
 }
 
-TEST_CASE("gltf: FB_ngon_encoding rebuilds the quad; the setting turns it off", "[gltf]") {
+TEST_CASE("gltf: FB_ngon_encoding rebuilds the quad, the setting turns it off", "[gltf]") {
     qlod::test::TempDir dir("gltf");
     Builder b = unit_quad();
     b.j["extensionsUsed"] = json::array({"FB_ngon_encoding"});

@@ -120,7 +120,7 @@ TEST_CASE("non-convex quad: negative sj, exact", "[metrics]") {
     CHECK(quad_scaled_jacobian({1.5, 0.5, 0}, {2, 2, 0}, {2, 0, 0}, {0, 0, 0}) == Approx(-0.8).epsilon(1e-15));
 }
 
-TEST_CASE("three collinear corners give sj 0; degenerate quads give 0", "[metrics]") {
+TEST_CASE("three collinear corners give sj 0, degenerate quads give 0", "[metrics]") {
     CHECK(quad_scaled_jacobian({0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {1, 1, 0}) == 0.0);
     CHECK(quad_scaled_jacobian({0, 0, 0}, {1, 0, 0}, {1, 0, 0}, {0, 1, 0}) == 0.0);  // zero-length edge
     // A rectangle 2 x 1 in 3D, tilted: 1.
@@ -189,7 +189,7 @@ TEST_CASE("quad torus: genus 1, 100% ideal", "[metrics]") {
     CHECK(s.sj_min < 1.0);
 }
 
-TEST_CASE("two disjoint cubes: two components; touching cubes: split fan", "[metrics]") {
+TEST_CASE("two disjoint cubes: two components, touching cubes: split fan", "[metrics]") {
     MeshStats s = compute_stats(cubes(2, 3));
     CHECK(s.components == 2);
     CHECK(s.euler == 4);

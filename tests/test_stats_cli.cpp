@@ -135,7 +135,7 @@ TEST_CASE("qlod stats --json agrees with independent counts on shared models", "
     }
 }
 
-TEST_CASE("qlod stats prints a table; --hausdorff against itself is 0", "[stats_cli][models]") {
+TEST_CASE("qlod stats prints a table, --hausdorff against itself is 0", "[stats_cli][models]") {
     const std::string path = test::model("quad/spot_quadrangulated.obj");
     if (path.empty()) return;
     Run t = run_qlod("stats '" + path + "'");

@@ -399,7 +399,7 @@ TEST_CASE("ingest: the shared models equal build_store's result up to the order"
     }
 }
 
-TEST_CASE("ingest: a tiny budget forces runs and merge passes; columns are identical for any budget and thread count",
+TEST_CASE("ingest: a tiny budget forces runs and merge passes, columns are identical for any budget and thread count",
           "[ingest]") {
     const std::string path = test::model("quad/spot_quadrangulated.obj");
     if (path.empty()) return;

@@ -3,7 +3,9 @@
 // --strict, ratios as percentages, progress lines, --quiet, --help examples and --version.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
@@ -180,4 +182,41 @@ TEST_CASE("build --html writes the visual report of the levels it built", "[cli]
     CHECK(bad.code == 4);
     CHECK(bad.err.find("no/such/dir/r.html: cannot write: " + dir.file("no/such/dir") + ": No such file or directory") != std::string::npos);
     CHECK(!std::filesystem::exists(dir.file("u.glb")));  // refused before anything was written
+}
+
+TEST_CASE("remesh --json and --strict", "[cli]") {
+    qlod::test::TempDir dir("cli-remesh");
+    // A 12 x 12 grid of triangle pairs: 288 triangles, 864 quads after the split.
+    const std::string in = dir.file("tris.obj");
+    {
+        std::ofstream f(in);
+        for (int j = 0; j <= 12; ++j)
+            for (int i = 0; i <= 12; ++i) f << "v " << i << ' ' << j << ' ' << 0.05 * ((i * 7 + j * 3) % 5) << '\n';
+        for (int j = 0; j < 12; ++j)
+            for (int i = 0; i < 12; ++i) {
+                const int a = j * 13 + i + 1;
+                f << "f " << a << ' ' << a + 1 << ' ' << a + 14 << "\nf " << a << ' ' << a + 14 << ' ' << a + 13 << '\n';
+            }
+    }
+    auto r = run_qlod({"remesh", in, "-o", dir.file("q.obj"), "--quads", "200", "--json"});
+    INFO(r.err);
+    REQUIRE(r.code == 0);
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    CHECK(j["ok"] == true);
+    CHECK(j["input_faces"] == 288);
+    CHECK(j["split_quads"] == 864);
+    PolygonSoup q;
+    REQUIRE(read_mesh(dir.file("q.obj"), q));
+    CHECK(j["quads"] == q.num_faces());
+    CHECK(j["within_5pct"] == (std::abs(double(q.num_faces()) - 200) <= 10));
+    CHECK(j["sj_min"].get<double>() > 0);
+
+    // 2000 quads cannot come from an 864-quad split: a warning, or with --strict exit 7 and no file.
+    auto lax = run_qlod({"remesh", in, "-o", dir.file("lax.obj"), "--quads", "2000"});
+    CHECK(lax.code == 0);
+    CHECK(lax.err.find("more than 5% from the 2000 requested") != std::string::npos);
+    auto strict = run_qlod({"remesh", in, "-o", dir.file("strict.obj"), "--quads", "2000", "--strict", "--json"});
+    CHECK(strict.code == 7);
+    CHECK(!std::filesystem::exists(dir.file("strict.obj")));
+    CHECK(nlohmann::json::parse(strict.out)["exit"] == 7);
 }

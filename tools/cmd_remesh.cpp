@@ -3,13 +3,17 @@
 // remeshing of any polygon mesh (remesh.h, Daniels et al. 2008 Sec. 4.1). Stages: read, remesh (split,
 // QMS, optional second split and projection, smoothing on the input), write, one summary line.
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <string>
 
 #include <spdlog/spdlog.h>
 
+#include <nlohmann/json.hpp>
+
 #include "commands.h"
 #include "mesh_io.h"
+#include "metrics.h"
 #include "remesh.h"
 
 namespace qlod::cli {
@@ -20,10 +24,12 @@ struct RemeshOptions {
     uint32_t quads = 0;
     double max_error = -1;  // < 0: none
     bool no_smooth = false;
+    bool json = false;    // --json: a summary object on stdout
+    bool strict = false;  // --strict: more than 5 % from --quads is an error (exit 7), nothing written
     uint32_t iterations = SmoothSettings{}.iterations;
 };
 
-Status run_remesh(const RemeshOptions& o) {
+Status run_remesh(const RemeshOptions& o, nlohmann::json& summary) {
     RemeshSettings rs;
     rs.quads = o.quads;
     if (o.max_error >= 0) rs.max_error = o.max_error;
@@ -42,10 +48,23 @@ Status run_remesh(const RemeshOptions& o) {
     if (Status s = read_mesh(o.input, in); !s) return s;
     RemeshResult r;
     if (Status s = remesh(in, out, rs, &r); !s) return s;
+    const bool off_target = o.quads > 0 && std::abs(double(r.quads) - o.quads) > 0.05 * o.quads;
+    if (off_target && o.strict)
+        return Status::error(ErrorKind::unreached, o.input + ": " + std::to_string(r.quads) + " quads, more than 5% from the " +
+                                                       std::to_string(o.quads) + " requested (QMS: " +
+                                                       stop_reason_name(r.reason) + "); nothing written (--strict)");
     if (Status s = write_mesh(o.output, out); !s) return s;
+    if (o.json) {
+        const MeshStats st = compute_stats(out);
+        summary = {{"input", o.input},       {"output", o.output},          {"input_faces", r.input_faces},
+                   {"split_quads", r.split_quads}, {"quads", r.quads},      {"requested", o.quads},
+                   {"within_5pct", !off_target}, {"reason", stop_reason_name(r.reason)},
+                   {"ideal_pct", st.ideal_pct}, {"worst_valence", st.worst_valence},
+                   {"sj_min", st.sj_min},     {"sj_mean", st.sj_mean},       {"seconds", r.seconds}};
+    }
     spdlog::info("{}: {} faces -> split {} quads -> {} quads ({} variant, QMS {}), {:.3f} s", o.input, r.input_faces,
                  r.split_quads, r.quads, o.variant, stop_reason_name(r.reason), r.seconds);
-    if (o.quads > 0 && std::abs(double(r.quads) - o.quads) > 0.05 * o.quads)
+    if (off_target)
         spdlog::warn("{} quads, more than 5% from the {} requested (QMS: {})", r.quads, o.quads,
                      stop_reason_name(r.reason));
     return Status::ok();
@@ -66,6 +85,9 @@ void add_remesh_command(CLI::App& app, Runner& run) {
         ->capture_default_str();
     cmd->add_flag("--no-smooth", o->no_smooth, "Skip the final smoothing on the input surface");
     cmd->add_option("--smooth-iterations", o->iterations, "Smoothing rounds")->capture_default_str();
+    cmd->add_flag("--json", o->json, "Print a JSON summary on stdout (quads, % ideal, scaled Jacobian, seconds); on "
+                                     "failure {ok: false, exit, error}");
+    cmd->add_flag("--strict", o->strict, "More than 5 % from --quads is an error (exit 7, nothing written)");
     cmd->footer(
         "Examples:\n"
         "  qlod remesh rocker-arm.obj -o rocker_quads.obj --quads 5000\n"
@@ -73,7 +95,15 @@ void add_remesh_command(CLI::App& app, Runner& run) {
         "  qlod remesh sword.obj -o sword_quads.obj --max-error 0.002");
     cmd->callback([o, &run] {
         run = [o] {
-            Status s = run_remesh(*o);
+            nlohmann::json summary = nlohmann::json::object();
+            Status s = run_remesh(*o, summary);
+            if (o->json) {
+                summary["ok"] = s.is_ok();
+                summary["exit"] = int(s.kind());
+                if (!s) summary["error"] = s.message();
+                std::printf("%s\n", summary.dump(2).c_str());
+                std::fflush(stdout);
+            }
             return s ? 0 : fail(s);
         };
     });

@@ -36,7 +36,8 @@ std::string write_torus(const qlod::test::TempDir& dir) {
 TEST_CASE("build --json prints one summary object whose levels match the files", "[cli]") {
     qlod::test::TempDir dir("cli-json");
     const std::string in = write_torus(dir);
-    auto r = run_qlod({"build", in, "-o", dir.file("t.glb"), "--levels", "3", "--obj-dir", dir.file("lods"), "--json"});
+    auto r = run_qlod({"build", in, "-o", dir.file("t.glb"), "--levels", "3", "--obj-dir", dir.file("lods"), "--json",
+                      "--hausdorff-samples", "20000"});
     INFO(r.err);
     REQUIRE(r.code == 0);
     const nlohmann::json j = nlohmann::json::parse(r.out);  // stdout holds the summary and nothing else
@@ -125,7 +126,7 @@ TEST_CASE("progress lines when stderr is not a terminal and quiet silences every
     qlod::test::TempDir dir("cli-progress");
     const std::string in = write_torus(dir);
     ::setenv("QLOD_PROGRESS_SECONDS", "0", 1);
-    auto r = run_qlod({"build", in, "-o", dir.file("t.obj"), "--json"});
+    auto r = run_qlod({"build", in, "-o", dir.file("t.obj"), "--levels", "2"});
     ::unsetenv("QLOD_PROGRESS_SECONDS");
     REQUIRE(r.code == 0);
     CHECK(r.err.find("qlod: info: simplify: ") != std::string::npos);
@@ -160,7 +161,8 @@ TEST_CASE("every command's help shows an example and version names the version",
 TEST_CASE("build --html writes the visual report of the levels it built", "[cli]") {
     qlod::test::TempDir dir("cli-html");
     const std::string in = write_torus(dir);
-    auto r = run_qlod({"build", in, "-o", dir.file("t.glb"), "--levels", "2", "--html", dir.file("r.html"), "--json"});
+    auto r = run_qlod({"build", in, "-o", dir.file("t.glb"), "--levels", "2", "--html", dir.file("r.html"), "--json",
+                      "--hausdorff-samples", "20000"});
     INFO(r.err);
     REQUIRE(r.code == 0);
     const nlohmann::json j = nlohmann::json::parse(r.out);

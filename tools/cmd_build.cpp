@@ -115,8 +115,8 @@ nlohmann::json rejects_json(const uint64_t* now, const uint64_t* before) {
     return j;
 }
 
-nlohmann::json level_json(const LodLevel& level, const LodLevel* prev, const HausdorffResult& hd) {
-    nlohmann::json j = stats_to_json(compute_stats(level.mesh));
+nlohmann::json level_json(const LodLevel& level, const LodLevel* prev, const MeshStats& stats, const HausdorffResult& hd) {
+    nlohmann::json j = stats_to_json(stats);
     const LevelInfo& i = level.info;
     j["level"] = i.index;
     j["target"] = i.target;
@@ -294,6 +294,10 @@ Status run_build(const BuildOptions& o, BuildSummary& summary) {
             progress.update(double(i + 1) / double(chain.levels.size()), i + 1);
         }
     }
+    // The figures of every level, once: the glTF extras, the report and the HTML page all show them.
+    std::vector<MeshStats> stats;
+    if (gltf_out || !o.report.empty() || !o.html.empty())
+        for (const LodLevel& l : chain.levels) stats.push_back(compute_stats(l.mesh));
     GltfWriteResult written;
     if (gltf_out) {
         std::vector<LodLevelOut> out(chain.levels.size());
@@ -301,7 +305,7 @@ Status run_build(const BuildOptions& o, BuildSummary& summary) {
             out[i].soup = &chain.levels[i].mesh;
             out[i].error_abs = hd[i].max;
             out[i].error_rel = hd[i].max_rel;
-            out[i].stats = stats_to_json(compute_stats(chain.levels[i].mesh));
+            out[i].stats = stats_to_json(stats[i]);
         }
         GltfWriteSettings gs = o.gltf;
         gs.draco = !o.no_draco;
@@ -320,6 +324,7 @@ Status run_build(const BuildOptions& o, BuildSummary& summary) {
         for (size_t i = 0; i < chain.levels.size(); ++i) {
             HtmlReportLevel l;
             l.soup = &chain.levels[i].mesh;
+            l.stats = &stats[i];
             l.error_abs = hd[i].max;
             l.error_rel = hd[i].max_rel;
             if (i < written.level_bytes.size()) l.bytes = int64_t(written.level_bytes[i]);
@@ -382,7 +387,7 @@ Status run_build(const BuildOptions& o, BuildSummary& summary) {
         r["queue_bytes"] = chain.result.peak_queue_bytes;
         nlohmann::json levels = nlohmann::json::array();
         for (size_t i = 0; i < chain.levels.size(); ++i)
-            levels.push_back(level_json(chain.levels[i], i > 1 ? &chain.levels[i - 1] : nullptr, hd[i]));
+            levels.push_back(level_json(chain.levels[i], i > 1 ? &chain.levels[i - 1] : nullptr, stats[i], hd[i]));
         r["levels"] = levels;
         if (Status s = write_text(o.report, r.dump(2) + "\n"); !s) return s;
     }

@@ -66,6 +66,7 @@ add_library(qlod
   src/api.cpp
   src/block_simplify.cpp
   src/scratch_dir.cpp
+  src/scratch_soup.cpp
   src/external_sort.cpp
   src/morton_order.cpp
   src/ply_stream.cpp

@@ -5,11 +5,12 @@
 // FB_ngon_encoding; GLTF-DRACO-NOTES.md for what clients and the validator expect.
 //
 // Stages: (1) every level becomes glTF primitives (gltf_level_mesh.h); (2) one quantization box
-// for positions and one for UVs over all levels; (3) every primitive is encoded, with Draco (and
-// decoded again: the accessors take their counts from the encoder, checked against the decoder,
-// and POSITION's min/max from the decoded values) or as plain accessors; (4) the JSON is assembled
-// with each level's buffer views contiguous, coarsest level first; (5) the files are written
-// through AtomicFile and committed only when every one of them was written.
+// for positions and one for UVs over all levels; (3) every primitive is encoded, the levels in
+// parallel (TBB), with Draco (and decoded again: the accessors take their counts from the encoder,
+// checked against the decoder, and POSITION's min/max from the decoded values) or as plain
+// accessors; (4) the JSON is assembled with each level's buffer views contiguous, coarsest level
+// first; (5) the files are written through AtomicFile and committed only when every one of them
+// was written.
 #include "gltf_write.h"
 
 #include <fcntl.h>
@@ -20,11 +21,13 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <mutex>
 
 #include <draco/compression/decode.h>
 #include <draco/compression/expert_encode.h>
 #include <draco/mesh/mesh.h>
 #include <spdlog/spdlog.h>
+#include <tbb/parallel_for.h>
 
 #include "atomic_file.h"
 #include "build_store.h"
@@ -618,9 +621,13 @@ Status write_gltf_lods(const std::string& path, const std::vector<LodLevelOut>& 
         }
     const Box pbox = make_box<Vec3f, 3>(pos_sets), tbox = make_box<Vec2f, 2>(uv_sets);
 
-    // Stage 3: encode.
+    // Stage 3: encode, one task per level (TBB; each writes only its own LevelOut, so the bytes do not depend
+    // on the thread count). Progress counts finished levels.
     std::vector<LevelOut> out(levels.size());
-    for (size_t l = 0; l < levels.size(); ++l) {
+    std::vector<Status> level_status(levels.size());
+    std::mutex progress_mutex;
+    size_t levels_done = 0;
+    auto encode_level = [&](size_t l) -> Status {
         LevelOut& L = out[l];
         L.quads = quads[l];
         L.polygons = polygons[l];
@@ -651,7 +658,7 @@ Status write_gltf_lods(const std::string& path, const std::vector<LodLevelOut>& 
             L.vertices = nv;
             L.triangles = sl->triangles;
             for (const ViewOut& v : L.views) L.bytes += v.size();
-            continue;
+            return Status::ok();
         }
         for (const GltfPrimitiveMesh& p : prims[l]) {
             if (p.indices.empty()) continue;
@@ -669,8 +676,16 @@ Status write_gltf_lods(const std::string& path, const std::vector<LodLevelOut>& 
         for (const ViewOut& v : L.views) L.bytes += v.size();
         prims[l].clear();
         prims[l].shrink_to_fit();
-        if (s.progress) s.progress(l + 1, levels.size());
-    }
+        return Status::ok();
+    };
+    tbb::parallel_for(size_t(0), levels.size(), [&](size_t l) {
+        level_status[l] = encode_level(l);
+        if (!s.progress) return;
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        s.progress(++levels_done, levels.size());
+    });
+    for (const Status& st : level_status)
+        if (!st) return st;
 
     std::vector<double> errors;
     for (const LodLevelOut& lv : levels) errors.push_back(lv.error_rel);

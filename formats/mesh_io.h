@@ -17,11 +17,19 @@
 
 namespace qlod {
 
+class ScratchDir;
+
 struct ReadSettings {
     bool allow_no_faces = false;  // accept a file that holds no faces (points, lines only)
     // OBJ, OFF and PLY: called after each chunk read (4 MiB) with the bytes read so far and the file's
     // size (a progress display; cheap).
     std::function<void(uint64_t done, uint64_t total)> progress;
+    // OBJ and OFF: when set, the soup's columns are files in this scratch directory, named
+    // SCRATCH_PREFIX.pos.col and so on (scratch_soup.h), so an input larger than RAM is read without being
+    // held in anonymous memory. A full scratch disk is an io Status naming the directory. Other formats
+    // ignore it and read in core.
+    ScratchDir* scratch = nullptr;
+    std::string scratch_prefix = "in";
 };
 
 // Reads PATH into out (replacing its contents). io: missing, unreadable, a directory; bad_input:

@@ -68,7 +68,7 @@ public:
         // Large ones: a fresh 2 MiB aligned mapping (over-allocate, trim both ends).
         const size_t raw = huge ? bytes + kHuge : bytes;
         void* m = ::mmap(nullptr, raw, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-        if (m == MAP_FAILED) column_out_of_memory();
+        if (m == MAP_FAILED) column_out_of_memory("", errno);
         void* p = m;
         if (huge) {
             const uintptr_t a = (reinterpret_cast<uintptr_t>(m) + kHuge - 1) & ~uintptr_t(kHuge - 1);

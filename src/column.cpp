@@ -37,10 +37,10 @@ std::string errno_text() { return std::strerror(errno); }
 
 }  // namespace
 
-[[noreturn]] void column_out_of_memory() {
-    spdlog::critical("out of memory or scratch disk space while growing a column");
-    std::fflush(nullptr);
-    std::abort();
+[[noreturn]] void column_out_of_memory(const std::string& path, int err) {
+    throw ColumnSpaceError(path.empty() ? "out of memory while growing a column (" + std::string(std::strerror(err)) + ")"
+                                        : path + ": cannot grow the column file: " + std::strerror(err),
+                           !path.empty(), err);
 }
 
 ColumnBuffer::~ColumnBuffer() { release(); }
@@ -53,7 +53,7 @@ void ColumnBuffer::release() {
     if (fd_ >= 0) close(fd_);
     base_ = nullptr;
     data_ = nullptr;
-    count_ = capacity_ = mapped_ = 0;
+    count_ = capacity_ = mapped_ = written_ = 0;
     fd_ = -1;
     path_.clear();
 }
@@ -70,7 +70,19 @@ bool ColumnBuffer::remap(size_t capacity) {
     const size_t header = fd_ >= 0 ? kHeaderBytes : 0;
     size_t bytes = page_round(header + capacity * elem_size_);
     if (bytes == 0) bytes = 4096;
-    if (fd_ >= 0 && ftruncate(fd_, off_t(bytes)) != 0) return false;
+    if (fd_ >= 0) {
+        // The new blocks are allocated now: a full disk fails here, not as a SIGBUS on a later store.
+        const size_t old = base_ ? mapped_ : 0;
+        if (ftruncate(fd_, off_t(bytes)) != 0) return false;
+        if (bytes > old) {
+            const int rc = posix_fallocate(fd_, off_t(old), off_t(bytes - old));
+            if (rc != 0 && rc != EOPNOTSUPP && rc != EINVAL) {
+                if (ftruncate(fd_, off_t(old)) != 0) {}  // give the blocks back; the error is rc
+                errno = rc;
+                return false;
+            }
+        }
+    }
     void* p;
     if (!base_) {
         p = fd_ >= 0 ? mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, 0)
@@ -83,6 +95,7 @@ bool ColumnBuffer::remap(size_t capacity) {
     mapped_ = bytes;
     data_ = base_ + header;
     capacity_ = (bytes - header) / elem_size_;
+    written_ = std::min(written_, capacity_);  // what a shrink cut off comes back as fresh zero pages
     return true;
 }
 
@@ -101,9 +114,13 @@ bool ColumnBuffer::resize(size_t count) {
         size_t want = count > capacity_ ? std::max(count, capacity_ + capacity_ / 2) : count;
         if (!reserve(want)) return false;
     }
-    // Elements between the old and new count may hold data from before a shrink: zero them.
-    if (count > count_) std::memset(static_cast<char*>(data_) + count_ * elem_size_, 0, (count - count_) * elem_size_);
+    // Elements between the old and new count may hold data from before a shrink: zero them. Those never
+    // used since they were mapped are fresh zero pages: left untouched, so growing a large column does not
+    // dirty (or, for a file, write back) pages nobody wrote.
+    const size_t stale = std::min(count, written_);
+    if (stale > count_) std::memset(static_cast<char*>(data_) + count_ * elem_size_, 0, (stale - count_) * elem_size_);
     count_ = count;
+    written_ = std::max(written_, count);
     return true;
 }
 
@@ -121,7 +138,7 @@ Status ColumnBuffer::create_file(const std::string& path, size_t elem_size, size
     auto* h = reinterpret_cast<FileHeader*>(base_);
     std::memset(h, 0, sizeof(FileHeader));
     std::snprintf(h->tag, sizeof(h->tag), "%s", tag ? tag : "");
-    count_ = count;
+    count_ = written_ = count;
     write_header();
     return Status::ok();
 }
@@ -163,6 +180,7 @@ Status ColumnBuffer::open_file(const std::string& path, size_t elem_size, const 
     data_ = base_ + kHeaderBytes;
     capacity_ = (mapped_ - kHeaderBytes) / elem_size_;
     count_ = h.count;
+    written_ = capacity_;  // the file may hold anything beyond its count
     return Status::ok();
 }
 

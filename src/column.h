@@ -3,7 +3,8 @@
 // memory-mapped file, so that the same store runs in core and out of core (STYLE.md rule 4).
 //
 // Method: the bytes live in one mmap. Anonymous columns grow with mremap; file columns grow with
-// ftruncate + mremap. A file column starts with a 4096-byte versioned header (magic, version,
+// ftruncate + posix_fallocate + mremap (blocks allocated as the file grows, so a full disk is an error
+// at the growth, never a SIGBUS at a later store). A file column starts with a 4096-byte versioned header (magic, version,
 // element size, count, a tag naming the column); the elements follow, page-aligned, so a column
 // reopened after a crash or by a later phase is checked before it is trusted. Capacity grows
 // geometrically, so push_back is amortised O(1). New elements are zero-filled (fresh pages).
@@ -13,6 +14,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -69,6 +71,7 @@ private:
         std::swap(base_, o.base_); std::swap(data_, o.data_); std::swap(count_, o.count_);
         std::swap(capacity_, o.capacity_); std::swap(elem_size_, o.elem_size_);
         std::swap(mapped_, o.mapped_); std::swap(fd_, o.fd_); std::swap(path_, o.path_);
+        std::swap(written_, o.written_);
     }
     bool remap(size_t capacity);
     void write_header();
@@ -79,6 +82,7 @@ private:
     size_t capacity_ = 0;
     size_t elem_size_ = 1;
     size_t mapped_ = 0;
+    size_t written_ = 0;     // elements at and above this were never in use since they were mapped: still zero
     int fd_ = -1;
     std::string path_;
 };
@@ -115,7 +119,7 @@ public:
     const T* end() const { return data() + size(); }
     T& back() { assert(!empty()); return data()[size() - 1]; }
 
-    // Aborts with a clear message when memory or disk runs out; use try_resize to handle it.
+    // Throw ColumnSpaceError when memory or disk runs out; use try_resize to handle it in place.
     void resize(size_t n) { check(buf_.resize(n)); }
     bool try_resize(size_t n) { return buf_.resize(n); }
     void reserve(size_t n) { check(buf_.reserve(n)); }
@@ -133,15 +137,31 @@ public:
     }
 
 private:
-    static void check(bool ok);
+    void check(bool ok) const;
     ColumnBuffer buf_;
 };
 
-[[noreturn]] void column_out_of_memory();
+// Thrown when a column cannot grow: anonymous memory exhausted, or a file column's disk full. Callers
+// that can report it (the readers filling file-backed soups, the command line) catch it and turn it into
+// a Status or an exit code; the message names the column file and the system's reason.
+class ColumnSpaceError : public std::runtime_error {
+public:
+    ColumnSpaceError(const std::string& what, bool on_disk, int err)
+        : std::runtime_error(what), on_disk_(on_disk), err_(err) {}
+    bool on_disk() const { return on_disk_; }  // a file column (disk full), not anonymous memory
+    int error() const { return err_; }         // the errno value
+
+private:
+    bool on_disk_;
+    int err_;
+};
+
+// Throws ColumnSpaceError for the column at path ("" for anonymous memory) with errno value err.
+[[noreturn]] void column_out_of_memory(const std::string& path, int err);
 
 template <class T>
-void Column<T>::check(bool ok) {
-    if (!ok) column_out_of_memory();
+void Column<T>::check(bool ok) const {
+    if (!ok) column_out_of_memory(buf_.path(), errno);
 }
 
 }  // namespace qlod

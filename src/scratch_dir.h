@@ -57,6 +57,8 @@ private:
 
 }  // namespace qlod
 
+#include <cerrno>
+
 #include "column.h"
 
 namespace qlod {
@@ -66,9 +68,12 @@ namespace qlod {
 template <class T>
 Status make_scratch_column(Column<T>& c, ScratchDir& dir, const std::string& name, size_t count) {
     const std::string path = dir.file(name + ".col");
-    Status s = c.create_file(path, count, name.c_str());
+    Status s = c.create_file(path, 0, name.c_str());
     if (!s) return s;
-    return dir.reserve_on_disk(path, "column " + name);
+    // File columns allocate their blocks as they grow (column.h); the new elements are fresh zero pages.
+    if (!c.try_resize(count))
+        return dir.write_error(errno, "column " + name + " (" + std::to_string(uint64_t(count) * sizeof(T)) + " bytes)");
+    return Status::ok();
 }
 
 }  // namespace qlod

@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <sys/stat.h>
 #include <unistd.h>
 #include <vector>
 
@@ -80,29 +81,48 @@ void drop(Column<T>& c, ScratchDir& dir, const std::string& name) {
     ::unlink(dir.file(name + ".col").c_str());
 }
 
-// OBJ, OFF (and anything read_mesh knows) through the in-core reader, copied into scratch columns.
-Status read_in_core(const std::string& path, ScratchDir& dir, StreamedQuads& out) {
-    spdlog::warn("{}: read in core (only PLY is streamed out of core)", path);
+// OBJ and OFF through their readers into a file-backed soup (ReadSettings::scratch): its position and
+// corner columns become the streamed columns as they are, the others are dropped. glTF is read in core.
+Status read_soup(const std::string& path, ScratchDir& dir, StreamedQuads& out) {
+    const std::string ext = mesh_extension(path);
+    const bool streamed = ext == ".obj" || ext == ".off";
+    if (!streamed) spdlog::warn("{}: read in core (PLY, OBJ and OFF are streamed out of core)", path);
     PolygonSoup soup;
-    Status st = read_mesh(path, soup);
+    ReadSettings rs;
+    if (streamed) rs.scratch = &dir;
+    rs.scratch_prefix = "in";
+    struct stat sb {};
+    const uint64_t size = ::stat(path.c_str(), &sb) == 0 ? uint64_t(sb.st_size) : 0;
+    ProgressLog progress("read " + path + " (bytes)", size);
+    rs.progress = [&](uint64_t done, uint64_t) { progress.report(done); };  // once per 4 MiB chunk
+    Status st = read_mesh(path, soup, rs);
     if (!st) return st;
+    if (soup.num_faces() >= (size_t(1) << 30)) return Status::bad_input(path + ": too many faces for 32-bit half-edges");
     for (size_t f = 0; f < soup.num_faces(); ++f)
         if (soup.face_size(f) != 4)
             return Status::bad_input(path + ": face " + std::to_string(f) + " has " + std::to_string(soup.face_size(f)) +
                                      " vertices; the out-of-core path needs quads (the in-core path splits other faces)");
-    if (soup.num_faces() >= (size_t(1) << 30)) return Status::bad_input(path + ": too many faces for 32-bit half-edges");
-    st = make_scratch_column(out.positions, dir, "in.pos", soup.num_vertices());
-    if (st) st = make_scratch_column(out.quads, dir, "in.quad", soup.num_corners());
-    if (!st) return st;
-    std::copy(soup.positions.begin(), soup.positions.end(), out.positions.begin());
-    std::copy(soup.corner_vert.begin(), soup.corner_vert.end(), out.quads.begin());
-    if (soup.num_vertices()) {
-        out.lo = out.hi = soup.positions[0];
-        for (const Vec3f& p : soup.positions) {
+    if (streamed) {
+        out.positions = std::move(soup.positions);
+        out.quads = std::move(soup.corner_vert);
+        for (const char* name : {"in.face_start", "in.corner_uv", "in.corner_nrm", "in.uv", "in.nrm", "in.material"})
+            ::unlink(dir.file(std::string(name) + ".col").c_str());
+        soup = PolygonSoup();
+    } else {
+        st = make_scratch_column(out.positions, dir, "in.pos", soup.num_vertices());
+        if (st) st = make_scratch_column(out.quads, dir, "in.quad", soup.num_corners());
+        if (!st) return st;
+        std::copy(soup.positions.begin(), soup.positions.end(), out.positions.begin());
+        std::copy(soup.corner_vert.begin(), soup.corner_vert.end(), out.quads.begin());
+    }
+    if (!out.positions.empty()) {
+        out.lo = out.hi = out.positions[0];
+        for (const Vec3f& p : out.positions) {
             out.lo = {std::min(out.lo.x, p.x), std::min(out.lo.y, p.y), std::min(out.lo.z, p.z)};
             out.hi = {std::max(out.hi.x, p.x), std::max(out.hi.y, p.y), std::max(out.hi.z, p.z)};
         }
     }
+    out.bytes_read = size;
     return Status::ok();
 }
 
@@ -121,7 +141,7 @@ Status ingest(const std::string& input, ScratchDir& dir, QuadStore& out, IngestR
 
     // 1. Read.
     StreamedQuads in;
-    Status st = mesh_extension(input) == ".ply" ? stream_read_ply_quads(input, dir, in) : read_in_core(input, dir, in);
+    Status st = mesh_extension(input) == ".ply" ? stream_read_ply_quads(input, dir, in) : read_soup(input, dir, in);
     if (!st) return st;
     const size_t nv_in = in.positions.size(), nf_in = in.quads.size() / 4;
     rep.input_vertices = nv_in;

@@ -4,8 +4,8 @@
 // (issue 6, the out-of-core ingest). The in-core path is build_store() (build_store.h).
 //
 // Method, one pass or one external sort (external_sort.h) per stage, each sized from the budget:
-//  1. read the input once, in order, into file-backed columns (ply_stream.h; OBJ and OFF go through
-//     the in-core readers, with a warning, until they can fill file-backed soups);
+//  1. read the input once, in order, into file-backed columns (PLY: ply_stream.h, sized from its
+//     header; OBJ and OFF: their readers filling a file-backed soup, scratch_soup.h; glTF in core);
 //  2. drop quads with a repeated vertex or zero area (as build_store), mark referenced vertices;
 //  3. order vertices along the Morton curve of their positions (morton_order.h): external sort of
 //     (code, index, position); unreferenced vertices are dropped;
@@ -51,7 +51,7 @@ struct IngestReport {
            seconds_twins = 0, seconds_links = 0;
 };
 
-// Reads INPUT (.ply streamed; .obj/.off in core) into out, whose columns become files of scratch
+// Reads INPUT (.ply, .obj, .off streamed; .gltf/.glb in core) into out, whose columns become files of scratch
 // (which must outlive out's use). bad_input: malformed input, a face that is not a quad (the
 // out-of-core path needs quads); io: unreadable input, or a full scratch disk ("DIR: no space left
 // on device ..."). On error out is left empty.

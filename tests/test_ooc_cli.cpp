@@ -25,7 +25,7 @@ using namespace qlod;
 
 namespace {
 
-// spot as a binary PLY in dir (the out-of-core path reads PLY only); "" when the model is absent.
+// spot as a binary PLY in dir; "" when the model is absent.
 std::string spot_ply(const test::TempDir& dir) {
     const std::string obj = test::model("quad/spot_quadrangulated.obj");
     if (obj.empty()) return "";
@@ -192,12 +192,18 @@ TEST_CASE("qlod build --memory, file-backed: errors remove the scratch directory
     CHECK_FALSE(std::filesystem::exists(out));
     CHECK(scratch_dirs(scratch) == 0);
 
-    // OBJ above the budget: one line naming the conversion.
-    const std::string obj = test::model("quad/spot_quadrangulated.obj");
-    r = test::run_qlod({"build", obj, "-o", out, "--memory", "100K", "--block-quads", "500"});
-    CHECK(r.code == 5);
-    CHECK(r.err.find(obj + ": out-of-core input must be PLY (convert with `qlod build") != std::string::npos);
+    // A triangle OBJ above the budget is streamed too, and refused at its first face that is not a quad.
+    const std::string tri = dir.file("tris.obj");
+    {
+        std::ofstream t(tri);
+        for (int i = 0; i < 2000; ++i) t << "v " << i << " " << (i % 7) << " 0\n";
+        for (int i = 1; i + 2 <= 2000; ++i) t << "f " << i << " " << i + 1 << " " << i + 2 << "\n";
+    }
+    r = test::run_qlod(ooc_args(tri, out, scratch));
+    CHECK(r.code == 3);
+    CHECK(r.err.find(tri + ": face 0 has 3 vertices; the out-of-core path needs quads") != std::string::npos);
     CHECK_FALSE(std::filesystem::exists(out));
+    CHECK(scratch_dirs(scratch) == 0);
 
     // --html is refused out of core before any work.
     args = ooc_args(in, out, scratch);
@@ -207,4 +213,49 @@ TEST_CASE("qlod build --memory, file-backed: errors remove the scratch directory
     CHECK(r.code == 2);
     CHECK_FALSE(std::filesystem::exists(out));
     CHECK(scratch_dirs(scratch) == 0);
+}
+
+TEST_CASE("qlod build --memory, file-backed: spot as OBJ and as OFF streams into the same chain as the PLY", "[ooc]") {
+    test::TempDir dir("ooc_text");
+    const std::string ply = spot_ply(dir);
+    if (ply.empty()) return;
+    PolygonSoup s;
+    REQUIRE(read_mesh(ply, s));
+    const std::string obj = dir.file("spot.obj"), off = dir.file("spot.off"), scratch = dir.file("scratch");
+    REQUIRE(write_mesh(obj, s));
+    {
+        std::ofstream o(off);
+        o << "OFF\n" << s.num_vertices() << " " << s.num_faces() << " 0\n";
+        o.precision(9);
+        for (const Vec3f& p : s.positions) o << p.x << " " << p.y << " " << p.z << "\n";
+        for (size_t f = 0; f < s.num_faces(); ++f) {
+            o << "4";
+            for (uint32_t c = s.face_start[f]; c < s.face_start[f + 1]; ++c) o << " " << s.corner_vert[c];
+            o << "\n";
+        }
+    }
+    std::filesystem::create_directories(scratch);
+    std::vector<std::string> chains;
+    for (const std::string& in : {ply, obj, off}) {
+        INFO(in);
+        const std::string out = dir.file(std::filesystem::path(in).extension().string().substr(1) + ".glb");
+        const test::CliResult r = test::run_qlod(ooc_args(in, out, scratch));
+        INFO(r.err);
+        REQUIRE(r.code == 0);
+        CHECK(r.err.find("streaming the input into scratch files") != std::string::npos);
+        CHECK(r.err.find("read in core") == std::string::npos);
+        CHECK(scratch_dirs(scratch) == 0);
+        const nlohmann::json j = nlohmann::json::parse(r.out);
+        CHECK(j["input_quads"] == 2928);
+        CHECK(j["out_of_core"]["block_passes"].get<int>() >= 2);
+        std::string levels;
+        for (const nlohmann::json& l : j["levels"]) levels += std::to_string(l["quads"].get<uint32_t>()) + " ";
+        chains.push_back(levels);
+        // The glTF buffers (the JSON names the input): the same bytes whatever the input format.
+        chains.push_back(std::to_string(test::gltf_json(out)["buffers"][0]["byteLength"].get<uint64_t>()));
+    }
+    CHECK(chains[0] == chains[2]);
+    CHECK(chains[0] == chains[4]);
+    CHECK(chains[1] == chains[3]);
+    CHECK(chains[1] == chains[5]);
 }

@@ -282,7 +282,7 @@ TEST_CASE("ingest: malformed and non-quad input give one clear error and leave n
         const uint64_t at = fs::file_size(in) - 13;  // the last face: 1 count byte, 3 indices
         CHECK_THAT(r.status.message(), Catch::StartsWith(in + ": byte " + std::to_string(at) + ": face 1: face is not a quad"));
     }
-    // Non-quads through the in-core reader (OBJ) too.
+    // Non-quads through the streamed OBJ reader too.
     const std::string obj = tmp.file("tri.obj");
     std::ofstream(obj) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
     Ingested r(obj, tmp.path.string());
@@ -453,6 +453,115 @@ TEST_CASE("ingest: a full scratch disk gives one clear error naming the scratch 
         CHECK_THAT(r.status.message(), Catch::Equals(scratch + ": no space left on device (scratch directory) while "
                                                                "writing sort run file vsort.runs0"));
     }
+    CHECK(fs::is_empty(mnt.path));
+    ::umount2(mnt.path.c_str(), MNT_DETACH);
+}
+
+namespace {
+
+// soup as ASCII OFF, written here (qlod writes OBJ and PLY only); the comment and blank line are legal.
+std::string off_text(const PolygonSoup& s) {
+    std::ostringstream o;
+    o << "OFF\n# drawn by test_stream_ingest\n\n" << s.num_vertices() << " " << s.num_faces() << " 0\n";
+    for (const Vec3f& p : s.positions) o << p.x << " " << p.y << " " << p.z << "\n";
+    for (size_t f = 0; f < s.num_faces(); ++f) {
+        o << s.face_size(f);
+        for (uint32_t c = s.face_start[f]; c < s.face_start[f + 1]; ++c) o << " " << s.corner_vert[c];
+        o << "\n";
+    }
+    return o.str();
+}
+
+}  // namespace
+
+TEST_CASE("ingest: OBJ and OFF stream through a file-backed soup into the same store as PLY", "[ingest]") {
+    test::TempDir tmp("ingest-text");
+    PolygonSoup g = grid(30, 20);
+    g.positions[40].z = 0.25f;  // not flat, so the Morton order sees three coordinates
+    const std::string ply = tmp.file("g.ply"), obj = tmp.file("g.obj"), off = tmp.file("g.off"),
+                      obj2 = tmp.file("g2.obj");
+    REQUIRE(write_mesh(ply, g));
+    REQUIRE(write_mesh(obj, g));
+    std::ofstream(off) << off_text(g);
+    {
+        // OBJ with texture coordinates, normals, negative (relative) indices and statements the ingest skips.
+        std::ofstream o(obj2);
+        o << "# relative indices\nmtllib m.mtl\no grid\n";
+        for (const Vec3f& p : g.positions) o << "v " << p.x << " " << p.y << " " << p.z << "\nvt 0.5 0.5\n";
+        o << "vn 0 0 1\nusemtl a\ns 1\n";
+        const int64_t nv = int64_t(g.num_vertices());
+        for (size_t f = 0; f < g.num_faces(); ++f) {
+            o << "f";
+            for (uint32_t c = g.face_start[f]; c < g.face_start[f + 1]; ++c)
+                o << " " << int64_t(g.corner_vert[c]) - nv << "/" << g.corner_vert[c] + 1 << "/1";
+            o << "\n";
+        }
+        o << "l 1 2\n";
+    }
+    Ingested a(ply, tmp.path.string());
+    REQUIRE(a.status);
+    REQUIRE(validate(a.store));
+    CHECK(a.store.num_faces() == 600);
+    for (const std::string& in : {obj, off, obj2}) {
+        CAPTURE(in);
+        Ingested b(in, tmp.path.string());
+        REQUIRE(b.status);
+        CHECK(b.report.input_faces == 600);
+        CHECK(b.report.input_vertices == 31 * 21);
+        CHECK(b.report.bytes_read == fs::file_size(in));
+        CHECK(b.store.v_pos.file_backed());
+        CHECK(same_store(a.store, b.store));
+        // Only the store's own files remain: the soup's other columns are gone.
+        for (const char* gone : {"in.face_start.col", "in.corner_uv.col", "in.uv.col", "in.nrm.col"})
+            CHECK_FALSE(fs::exists(b.dir.path() + "/" + gone));
+    }
+
+    // The readers themselves: every column of the soup is a file in the scratch directory.
+    ScratchDir dir;
+    REQUIRE(dir.create(tmp.path.string()));
+    for (const std::string& in : {obj2, off}) {
+        CAPTURE(in);
+        PolygonSoup soup;
+        ReadSettings rs;
+        rs.scratch = &dir;
+        rs.scratch_prefix = in == off ? "off" : "obj";
+        REQUIRE(read_mesh(in, soup, rs));
+        CHECK(soup.positions.file_backed());
+        CHECK(soup.corner_vert.file_backed());
+        CHECK(soup.face_start.file_backed());
+        CHECK(soup.num_faces() == 600);
+        CHECK(soup.corner_vert[4 * 599 + 2] == g.corner_vert[4 * 599 + 2]);
+        CHECK(soup.positions[40].z == 0.25f);
+        CHECK(fs::exists(dir.path() + "/" + rs.scratch_prefix + ".pos.col"));
+        if (in == obj2) {
+            CHECK(soup.uvs.file_backed());
+            CHECK(soup.corner_uv.size() == 2400);
+            CHECK(soup.corner_uv[7] == g.corner_vert[7]);
+            CHECK(soup.feature_edges == std::vector<uint32_t>{0, 1});
+        }
+    }
+}
+
+TEST_CASE("ingest: an OBJ filling the scratch disk gives one clear error, no SIGBUS, no scratch left", "[ingest]") {
+    test::TempDir mnt("ingest-objdisk");
+    if (::mount("tmpfs", mnt.path.c_str(), "tmpfs", 0, "size=262144") != 0) {
+        WARN("skipped: mount of a tmpfs not permitted: " << std::strerror(errno));
+        return;
+    }
+    test::TempDir src("ingest-objdisk-src");
+    const std::string in = src.file("grid.obj");
+    REQUIRE(write_mesh(in, grid(100, 100)));  // the soup's columns alone take 370 KB: more than the disk
+    std::string scratch;
+    {
+        Ingested r(in, mnt.path.string());
+        scratch = r.dir.path();
+        REQUIRE_FALSE(r.status);
+        CHECK(r.status.kind() == ErrorKind::io);
+        CHECK_THAT(r.status.message(), Catch::Equals(scratch + ": no space left on device (scratch directory) while "
+                                                               "writing the columns read from " + in));
+        CHECK(r.store.num_faces() == 0);
+    }
+    CHECK_FALSE(fs::exists(scratch));
     CHECK(fs::is_empty(mnt.path));
     ::umount2(mnt.path.c_str(), MNT_DETACH);
 }

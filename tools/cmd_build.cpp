@@ -184,7 +184,7 @@ Status write_chain_gltf(const BuildOptions& o, const std::vector<LodLevelOut>& o
     return write_gltf_lods(o.output, out, gs, &written);
 }
 
-// The file-backed path (cmd_build_ooc.h): a PLY input whose in-core working set is above --memory is never
+// The file-backed path (cmd_build_ooc.h): a PLY, OBJ or OFF quad input whose in-core working set is above --memory is never
 // read into memory. Levels too large for the budget go from scratch files into the glTF output; the others
 // are soups. Not on this path: Hausdorff (null in --json and --report: the input is not in memory; the glTF
 // extras carry the simplifier's error estimate, marked by error_source), smoothing, --html, --obj-dir and
@@ -362,11 +362,16 @@ Status run_build(const BuildOptions& o, BuildSummary& summary) {
         if (Status s = parse_size(o.memory, budget); !s)
             return Status::error(ErrorKind::usage, "build: --memory: " + s.message());
 
-    // A PLY input is sized from its header: above the budget it takes the file-backed path, unread.
-    if (budget > 0 && mesh_extension(o.input) == ".ply") {
+    // A PLY, OBJ or OFF input is sized from its header (PLY, OFF) or a counting pass (OBJ): above the budget it
+    // takes the file-backed path, which streams it (faces other than quads are refused there).
+    const std::string in_ext = mesh_extension(o.input);
+    if (budget > 0 && (in_ext == ".ply" || in_ext == ".obj" || in_ext == ".off")) {
         WorkingSetInput wi;
         bool uv = false;
-        if (Status s = read_ply_counts(o.input, wi.vertices, wi.quads, uv); !s) return s;
+        if (Status s = in_ext == ".ply" ? read_ply_counts(o.input, wi.vertices, wi.quads, uv)
+                                        : read_text_counts(o.input, wi.vertices, wi.quads, uv);
+            !s)
+            return s;
         wi.ratio = settings.target_ratio;
         const WorkingSet need = in_core_working_set(wi);
         const uint64_t in_core = need.total();
@@ -399,7 +404,8 @@ Status run_build(const BuildOptions& o, BuildSummary& summary) {
         spdlog::info("{}: not all quads: split into {} quads (Catmull-Clark)", o.input, split.num_faces());
     }
 
-    // Memory budget: a non-PLY input above it is refused (the file-backed path reads PLY only), stating the
+    // Memory budget: an input above it that is not quads, or is glTF, is refused (the file-backed path streams
+    // quads from PLY, OBJ and OFF), stating the
     // block path's minimum first when the budget is below even that.
     if (budget > 0) {
         const PolygonSoup& q = all_quads ? input : split;
@@ -414,7 +420,8 @@ Status run_build(const BuildOptions& o, BuildSummary& summary) {
             // Too big for the budget in core: block passes (block_simplify.h), or refused below their minimum.
             if (o.block_quads == 0)
                 if (Status s = check_out_of_core_budget(budget, wi, o.input); !s) return s;
-            return Status::error(ErrorKind::budget, o.input + ": out-of-core input must be PLY (convert with `qlod build " +
+            return Status::error(ErrorKind::budget, o.input + ": out-of-core input must be quads in PLY, OBJ or OFF (this one "
+                                                        "needs a split or is glTF: convert with `qlod build " +
                                                         o.input + " -o FILE.ply --levels 0` without --memory)");
         }
     }

@@ -8,13 +8,17 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <sstream>
+#include <string_view>
 
 #include <spdlog/spdlog.h>
 
 #include "build_store.h"
 #include "gltf_store_level.h"
+#include "line_reader.h"
+#include "mesh_io.h"
 #include "progress.h"
 #include "scratch_dir.h"
 
@@ -126,6 +130,80 @@ Status read_ply_counts(const std::string& path, uint64_t& vertices, uint64_t& fa
         if (n > 10000) break;
     }
     return Status::error(ErrorKind::bad_input, path + ": no end_header");
+}
+
+namespace {
+
+// Counts the OBJ statements that start a line with "v ", "f " (or "fo ") and "vt ".
+Status count_obj(LineReader& in, uint64_t& vertices, uint64_t& faces, bool& uv) {
+    const char* b;
+    const char* e;
+    bool line_start = true;
+    while (in.next_block(b, e)) {
+        for (const char* p = b; p < e;) {
+            if (line_start) {
+                while (p < e && (*p == ' ' || *p == '\t')) ++p;
+                if (e - p >= 2 && p[0] == 'v' && (p[1] == ' ' || p[1] == '\t')) ++vertices;
+                else if (e - p >= 2 && p[0] == 'f' && (p[1] == ' ' || p[1] == '\t' || p[1] == 'o')) ++faces;
+                else if (e - p >= 3 && p[0] == 'v' && p[1] == 't' && (p[2] == ' ' || p[2] == '\t')) uv = true;
+            }
+            const char* nl = static_cast<const char*>(std::memchr(p, '\n', size_t(e - p)));
+            if (!nl) break;  // a block ends after a newline, or at the end of the file
+            p = nl + 1;
+            line_start = true;
+        }
+    }
+    return in.status();
+}
+
+// The counts line of an OFF header: "[ST][C][N]OFF [nv nf ne]" then, if not on that line, "nv nf ne"
+// (comments and blank lines skipped); "OFF BINARY" puts them as big-endian 32-bit integers after it.
+Status count_off(LineReader& in, uint64_t& vertices, uint64_t& faces, bool& uv) {
+    std::string_view line;
+    bool keyword = false;
+    while (in.next_line(line)) {
+        const size_t hash = line.find('#');
+        if (hash != std::string_view::npos) line = line.substr(0, hash);
+        std::istringstream ls{std::string(line)};
+        std::string word;
+        if (!(ls >> word)) continue;
+        if (!keyword && word.size() >= 3 && word.compare(word.size() - 3, 3, "OFF") == 0) {
+            keyword = true;
+            uv = word.rfind("ST", 0) == 0;
+            std::string next;
+            if (ls >> next && next == "BINARY") {
+                const char* p = in.take(12);
+                if (!p) return in.status() ? Status::bad_input(in.path() + ": file ends inside the binary counts")
+                                           : in.status();
+                auto be = [](const char* q) {
+                    return uint32_t(uint8_t(q[0])) << 24 | uint32_t(uint8_t(q[1])) << 16 | uint32_t(uint8_t(q[2])) << 8 |
+                           uint32_t(uint8_t(q[3]));
+                };
+                vertices = be(p);
+                faces = be(p + 4);
+                return Status::ok();
+            }
+            if (next.empty()) continue;
+            std::istringstream rest(next + " " + std::string(std::istreambuf_iterator<char>(ls), {}));
+            if (rest >> vertices >> faces) return Status::ok();
+            return Status::bad_input(in.path() + ":" + std::to_string(in.line_number()) + ": bad OFF counts");
+        }
+        std::istringstream counts{std::string(line)};
+        if (counts >> vertices >> faces) return Status::ok();
+        return Status::bad_input(in.path() + ":" + std::to_string(in.line_number()) + ": expected the OFF counts");
+    }
+    if (!in.status()) return in.status();
+    return Status::bad_input(in.path() + ": no OFF header");
+}
+
+}  // namespace
+
+Status read_text_counts(const std::string& path, uint64_t& vertices, uint64_t& faces, bool& uv) {
+    vertices = faces = 0;
+    uv = false;
+    LineReader in;
+    if (Status s = in.open(path); !s) return s;
+    return mesh_extension(path) == ".off" ? count_off(in, vertices, faces, uv) : count_obj(in, vertices, faces, uv);
 }
 
 Status build_lod_chain_streamed(const SimplifySettings& settings, const StreamedBuildOptions& o, ScratchDir& scratch,

@@ -62,6 +62,11 @@ Status build_lod_chain_out_of_core(QuadStore& store, const SimplifySettings& set
 // header is malformed, io when unreadable.
 Status read_ply_counts(const std::string& path, uint64_t& vertices, uint64_t& faces, bool& uv);
 
+// The same for OBJ (one pass counting `v`, `f` and `vt` statements, about a second per gigabyte) and OFF
+// (the counts of its header, ASCII or binary). Used to choose the out-of-core path before reading; the
+// readers check the files in full later.
+Status read_text_counts(const std::string& path, uint64_t& vertices, uint64_t& faces, bool& uv);
+
 struct StreamedBuildOptions {
     uint64_t budget = 0;
     std::string input, output;

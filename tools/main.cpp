@@ -5,6 +5,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "column.h"
 #include "commands.h"
 #include "logging.h"
 
@@ -51,5 +52,12 @@ int main(int argc, char** argv) {
     ls.quiet = quiet;
     if (qlod::Status s = qlod::cli::parse_log_format(log_format, ls.format); !s) return qlod::cli::fail(s);
     qlod::cli::configure_logging(ls);
-    return run ? run() : int(qlod::ErrorKind::usage);
+    if (!run) return int(qlod::ErrorKind::usage);
+    try {
+        return run();
+    } catch (const qlod::ColumnSpaceError& e) {
+        // A column could not grow (disk full under a file-backed column, or memory exhausted). The stack has
+        // unwound: scratch directories and unfinished outputs are gone.
+        return qlod::cli::fail(qlod::Status::error(e.on_disk() ? qlod::ErrorKind::io : qlod::ErrorKind::budget, e.what()));
+    }
 }

@@ -146,6 +146,9 @@ Status read_feature_file(const std::string& path, size_t num_vertices, std::vect
 }
 
 Vec3f feature_constrained_position(const QuadStore& s, const uint32_t* group, uint32_t n, Vec3f proposed) {
+    // A corner (or lock) absorbs the others in place: corners never move.
+    for (uint32_t i = 0; i < n; ++i)
+        if (s.v_flags[group[i]] & (kVCorner | kVLocked)) return s.v_pos[group[i]];
     uint32_t f[2], nf = 0;
     for (uint32_t i = 0; i < n && nf < 2; ++i)
         if (s.v_flags[group[i]] & (kVFeature | kVCorner | kVLocked)) f[nf++] = group[i];

@@ -6,11 +6,13 @@
 // Sources of feature edges, or-ed: edges flagged in the input (OBJ `l` lines, `--features FILE`: the soup's
 // feature_edges, flagged by build_store), edges whose dihedral angle exceeds a threshold, UV seams (the
 // two sides carry different UVs: charts stay whole) and material boundaries. Vertices on a feature edge get
-// kVFeature; corners (kVCorner, never moved or merged) are the vertices whose feature valence (feature
-// edges at them) is not 2, and feature vertices on an open boundary. The operators then keep the feature
-// graph homeomorphic: corners never merge, feature vertices merge only with each other along a feature
-// edge (or with non-feature vertices, taking the feature vertex's place), two feature edges never become
-// one, and a doublet whose two edges are features goes by the synchronised collapse of its two quads.
+// kVFeature; corners (kVCorner, never moved) are the vertices whose feature valence (feature edges at
+// them) is not 2, and feature vertices on an open boundary. The operators then keep the feature graph
+// homeomorphic: two corners never merge, feature vertices merge only with each other along a feature
+// edge (or with non-feature vertices, taking the feature vertex's place; a corner absorbs non-feature
+// vertices so too, as the paper's degree-3 link condition allows), two feature edges never become one,
+// and a doublet whose two edges are features goes by the synchronised collapse of its two quads (a
+// collapse whose cascade would leave a doublet it cannot remove is refused).
 #pragma once
 
 #include <cstdint>
@@ -52,8 +54,9 @@ void mark_feature_vertices(QuadStore& store, FeatureReport* report = nullptr);
 // Errors: "FILE:LINE: what is wrong" (not two integers, an index past num_vertices).
 Status read_feature_file(const std::string& path, size_t num_vertices, std::vector<uint32_t>& pairs);
 
-// Where a merged vertex of the group goes, given the placement asked for: unchanged when no member is a
-// feature vertex; the feature vertex's position when one is; the point of the feature edge between two
+// Where a merged vertex of the group goes, given the placement asked for: a corner's (or locked
+// member's) position when the group holds one; unchanged when no member is a feature vertex; the
+// feature vertex's position when one is; the point of the feature edge between two
 // feature members nearest to `proposed` when two are (the operators allow no other case, corners never
 // merge). So feature curves never leave their place, they only lose vertices. Without feature members, a
 // group that holds open-boundary vertices goes to the position of the boundary member nearest to

@@ -229,19 +229,31 @@ bool uv_by_projection(const QuadStore& s, const std::vector<uint32_t>& corners, 
     return best < HUGE_VAL;
 }
 
+// Per-thread scratch for blend_uvs' choices (no allocation once grown).
+std::vector<uint32_t>& uv_pick_scratch() {
+    static thread_local std::vector<uint32_t> v;
+    return v;
+}
+
 // UVs of a merged vertex (see blend_corner_attributes).
 void blend_uvs(QuadStore& s, const std::vector<uint32_t>& corners, const std::vector<uint32_t>& member,
                const uint32_t* removed, uint32_t n_removed, Vec3f place) {
     if (s.he_uv.empty() || corners.empty()) return;
     // Per member run: one UV index, or several (a seam runs through the member).
-    uint32_t seam_members = 0, seam_member = kInvalid, first_index = kInvalid;
+    // The seam member is the one in most charts (a seam corner absorbing a curve vertex: the corner).
+    uint32_t seam_members = 0, seam_member = kInvalid, first_index = kInvalid, most_charts = 1;
     bool differ = false;
     for (size_t i = 0; i < corners.size();) {
         const uint32_t first = s.he_uv[corners[i]];
-        bool seam = false;
+        uint32_t charts = 1;  // distinct UV indices of the run (runs are short: quadratic is fine)
         size_t j = i;
-        for (; j < corners.size() && member[j] == member[i]; ++j) seam |= s.he_uv[corners[j]] != first;
-        if (seam) ++seam_members, seam_member = member[i];
+        for (; j < corners.size() && member[j] == member[i]; ++j) {
+            bool fresh = true;
+            for (size_t k = i; k < j && fresh; ++k) fresh = s.he_uv[corners[k]] != s.he_uv[corners[j]];
+            charts += fresh && j > i;
+        }
+        if (charts > 1) ++seam_members;
+        if (charts > most_charts) most_charts = charts, seam_member = member[i];
         if (first_index == kInvalid) first_index = first;
         else differ |= first != first_index;
         i = j;
@@ -265,7 +277,8 @@ void blend_uvs(QuadStore& s, const std::vector<uint32_t>& corners, const std::ve
     uint32_t seam_vertex = kInvalid;
     for (size_t i = 0; i < corners.size() && seam_vertex == kInvalid; ++i)
         if (member[i] == seam_member) seam_vertex = s.he_vert[corners[i]];
-    auto uv_in_shared_quad = [&](uint32_t u) {
+    // The seam member's UV in the chart of u's UV `mine`: from a quad holding both with `mine` at u.
+    auto uv_in_shared_quad = [&](uint32_t u, uint32_t mine) {
         const size_t n = corners.size() + n_removed;
         for (size_t i = 0; i < n; ++i) {
             const uint32_t f = i < corners.size() ? he_face(corners[i]) : removed[i - corners.size()];
@@ -274,38 +287,37 @@ void blend_uvs(QuadStore& s, const std::vector<uint32_t>& corners, const std::ve
             for (uint32_t k = 0; k < 4; ++k) {
                 const uint32_t v = s.he_vert[4 * f + k];
                 if (v == seam_vertex) at_seam = s.he_uv[4 * f + k];
-                has_u |= v == u;
+                has_u |= v == u && s.he_uv[4 * f + k] == mine;
             }
             if (has_u && at_seam != kInvalid) return at_seam;
         }
         return kInvalid;
     };
-    for (size_t i = 0; i < corners.size();) {
-        size_t j = i;
-        bool own_seam = false;  // a second seam member: its corners lie in several charts, matched one by one below
-        for (; j < corners.size() && member[j] == member[i]; ++j) own_seam |= s.he_uv[corners[j]] != s.he_uv[corners[i]];
-        if (member[i] != seam_member && !own_seam) {
-            const uint32_t t = uv_in_shared_quad(s.he_vert[corners[i]]);
-            if (t != kInvalid)
-                for (size_t k = i; k < j; ++k) s.he_uv[corners[k]] = t;
-        }
-        i = j;
-    }
+    // Every corner of another member takes the seam member's UV of its own chart, found through a shared
+    // quad (a second seam member, in several charts, is matched corner by corner), else the seam
+    // member's UV nearest to its own in UV space. Decided first, written after (the search reads UVs).
+    std::vector<uint32_t>& pick = uv_pick_scratch();
+    pick.assign(corners.size(), kInvalid);
     for (size_t i = 0; i < corners.size(); ++i) {
         if (member[i] == seam_member) continue;
         const uint32_t mine = s.he_uv[corners[i]];
         if (mine == kInvalid) continue;
-        uint32_t best = mine;
-        double best_d = HUGE_VAL;
-        for (size_t j = 0; j < corners.size(); ++j) {
-            if (member[j] != seam_member) continue;
-            const uint32_t t = s.he_uv[corners[j]];
-            if (t == kInvalid) continue;
-            const double dx = double(s.uv[t].x) - s.uv[mine].x, dy = double(s.uv[t].y) - s.uv[mine].y;
-            if (dx * dx + dy * dy < best_d) best_d = dx * dx + dy * dy, best = t;
+        uint32_t best = uv_in_shared_quad(s.he_vert[corners[i]], mine);
+        if (best == kInvalid) {
+            best = mine;
+            double best_d = HUGE_VAL;
+            for (size_t j = 0; j < corners.size(); ++j) {
+                if (member[j] != seam_member) continue;
+                const uint32_t t = s.he_uv[corners[j]];
+                if (t == kInvalid) continue;
+                const double dx = double(s.uv[t].x) - s.uv[mine].x, dy = double(s.uv[t].y) - s.uv[mine].y;
+                if (dx * dx + dy * dy < best_d) best_d = dx * dx + dy * dy, best = t;
+            }
         }
-        s.he_uv[corners[i]] = best;
+        pick[i] = best;
     }
+    for (size_t i = 0; i < corners.size(); ++i)
+        if (pick[i] != kInvalid) s.he_uv[corners[i]] = pick[i];
 }
 
 // Normals: when every member carries one index and they differ, all corners get their renormalised mean.

@@ -199,11 +199,11 @@ Reject check_polychord_collapse(QuadStore& s, const PolyChord& chord, OpScratch&
     }
     auto removed = [&](uint32_t q) { return sc.f_mark[q] == m.face_stamp; };
 
-    // Locks and feature corners never merge.
-    for (uint32_t v : chord.group_vert) {
+    // Locks never merge; a feature corner absorbs its group in place (feature_constrained_position), so
+    // two corners never share a group (the feature rule below keeps other feature members off it unless
+    // a crossed feature edge joins them: the curve then loses its edge at the corner).
+    for (uint32_t v : chord.group_vert)
         if (s.v_flags[v] & kVLocked) return Reject::locked;
-        if (s.v_flags[v] & kVCorner) return Reject::feature;
-    }
 
     // V - E + F changes by cycle_rank - self_intersections.
     if (chord.cycle_rank != chord.self_intersections) return Reject::link_condition;
@@ -218,6 +218,11 @@ Reject check_polychord_collapse(QuadStore& s, const PolyChord& chord, OpScratch&
         const uint32_t g = sc.v_val[v];
         if (s.v_flags[v] & kVBoundary) ++nb[g];
         if (s.v_flags[v] & kVFeature) ++nfeat[g];
+    }
+    for (uint32_t g = 0; g < ng; ++g) {  // two corners in one group
+        uint32_t corners = 0;
+        for (uint32_t i = 0; i < chord.group_size(g); ++i) corners += (s.v_flags[chord.group(g)[i]] & kVCorner) != 0;
+        if (corners > 1) return Reject::feature;
     }
     for (uint32_t e : chord.edges) {
         const uint32_t g = sc.v_val[s.he_vert[e]];
@@ -291,7 +296,10 @@ Reject check_polychord_collapse(QuadStore& s, const PolyChord& chord, OpScratch&
         Touched& t = sc.trial.touched;
         apply_polychord_collapse(s, chord, pos, t, sc);
         collapse_doublets(s, t.vertices.data(), uint32_t(t.vertices.size()), t, sc);
-        return trial_end(s, sc);
+        bool doublet_left = false;  // one the cascade could not remove (a refused feature doublet) stays: refused
+        for (uint32_t v : t.vertices) doublet_left = doublet_left || is_doublet(s, v);
+        const Reject verdict = trial_end(s, sc);
+        return verdict == Reject::none && doublet_left ? Reject::feature : verdict;
     }
     return Reject::none;
 }

@@ -24,7 +24,7 @@ bool trace_polychord(const QuadStore& store, uint32_t h, PolyChord& out, OpScrat
 
 // Is the collapse of a freshly traced chord legal? Reject::none when it is. In order:
 //  stale          a quad is dead or the chord / its groups no longer match the store;
-//  locked/feature a group holds a kVLocked / kVCorner vertex; a group joins two feature vertices not
+//  locked/feature a group holds a kVLocked vertex or two kVCorner ones; a group joins two feature vertices not
 //                 joined by crossed feature edges; two feature edges would become one;
 //  link_condition V - E + F would change (cycle_rank != self_intersections);
 //  boundary       a group holds boundary vertices not joined along the boundary by crossed boundary

@@ -20,7 +20,8 @@ Reject check_quad_collapse(QuadStore& s, uint32_t f, uint32_t diag, Vec3f target
     target = feature_constrained_position(s, ac, 2, target);
     const uint8_t fa = s.v_flags[q.a], fc = s.v_flags[q.c];
     if ((fa | fc) & kVLocked) return Reject::locked;
-    if ((fa | fc) & kVCorner) return Reject::feature;
+    // Two feature vertices (corners are feature vertices too) are never joined by the diagonal, so they
+    // never merge; a corner absorbs a non-feature vertex in place (feature_constrained_position).
     if ((fa & kVFeature) && (fc & kVFeature)) return Reject::feature;
     const bool ba = fa & kVBoundary, bc = fc & kVBoundary;
     if (ba && bc) return Reject::boundary;
@@ -80,7 +81,12 @@ Reject check_quad_collapse(QuadStore& s, uint32_t f, uint32_t diag, Vec3f target
     Touched& t = sc.trial.touched;
     apply_quad_collapse(s, f, diag, asked, t, sc);
     collapse_doublets(s, t.vertices.data(), uint32_t(t.vertices.size()), t, sc);
-    return trial_end(s, sc);
+    // A doublet the cascade could not remove (along a feature whose synchronised collapse is refused)
+    // would stay in the level: refused.
+    bool doublet_left = false;
+    for (uint32_t v : t.vertices) doublet_left = doublet_left || is_doublet(s, v);
+    const Reject verdict = trial_end(s, sc);
+    return verdict == Reject::none && doublet_left ? Reject::feature : verdict;
 }
 
 void apply_quad_collapse(QuadStore& s, uint32_t f, uint32_t diag, Vec3f target, Touched& touched, OpScratch& sc) {
@@ -122,7 +128,7 @@ void apply_quad_collapse(QuadStore& s, uint32_t f, uint32_t diag, Vec3f target, 
 
     // 3. Kill f and c; a takes c's feature flags and goes to target.
     s.kill_face(f);
-    s.v_flags[q.a] |= uint8_t(s.v_flags[q.c] & kVFeature);
+    s.v_flags[q.a] |= uint8_t(s.v_flags[q.c] & (kVFeature | kVCorner));
     s.kill_vertex(q.c);
     s.v_pos[q.a] = target;
     ++touched.removed_quads;

@@ -25,7 +25,8 @@ inline QuadCorners quad_collapse_corners(const QuadStore& s, uint32_t f, uint32_
 
 // Is the collapse of f along diag, with the merged vertex at `target`, legal? Reject::none when it is.
 //  stale          f is dead or diag is not 0 or 1;
-//  locked/feature a or c is kVLocked / kVCorner, or both are feature vertices;
+//  locked/feature a or c is kVLocked, or both are feature vertices (a corner is one; a corner absorbs a
+//                 non-feature vertex in place);
 //  boundary       a and c both lie on a boundary (the diagonal would pinch, or ab/cb are both borders);
 //  link_condition link_condition_diagonal() (a common neighbour besides b, d; a and c joined by an edge
 //                 or in another common quad), or the merged vertex would end at interior valence 2 or

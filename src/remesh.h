@@ -34,6 +34,7 @@ struct RemeshSettings {
         s.reproject = SmoothSettings::Reproject::surface;
         s.keep_distance = false;  // the vertices start on the input: the guard would refuse nearly every move
         s.crease_angle_deg = 60;  // measured: on rocker-arm at 5000 mean SJ 0.77 at 40 degrees, 0.82 at 60
+        s.untangle = true;        // the quarter variant's split leaves inverted children of folded quads
         return s;
     }();
 };

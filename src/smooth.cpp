@@ -20,6 +20,7 @@ struct Topology {
     std::vector<uint32_t> vv_start, vv;  // edge neighbours of each vertex
     std::vector<uint8_t> kind;
     std::vector<uint32_t> curve;         // 2 per vertex: the far ends of its two constraint edges
+    std::vector<uint8_t> pinned;         // on an open (boundary, non-manifold) edge or a given feature edge
     bool closed = true;                  // no boundary or non-manifold edge
 };
 
@@ -92,6 +93,8 @@ Topology build_topology(const PolygonSoup& m, double crease_angle_deg) {
     std::sort(features.begin(), features.end());
     std::vector<uint32_t> ccount(nv, 0);
     t.curve.assign(2 * nv, kInvalid);
+    t.pinned.assign(nv, 0);
+    for (uint32_t v : m.feature_edges) t.pinned[v] = 1;
     std::vector<std::pair<uint32_t, uint32_t>> edges;
     for (size_t i = 0; i < sides.size();) {
         size_t j = i;
@@ -99,7 +102,7 @@ Topology build_topology(const PolygonSoup& m, double crease_angle_deg) {
         const uint32_t a = uint32_t(sides[i] >> 32), b = uint32_t(sides[i]);
         edges.push_back({a, b});
         const bool open = j - i != 2;
-        if (open) t.closed = false;
+        if (open) t.closed = false, t.pinned[a] = t.pinned[b] = 1;
         if (open || std::binary_search(features.begin(), features.end(), sides[i])) {
             for (auto [x, y] : {std::pair{a, b}, std::pair{b, a}}) {
                 if (ccount[x] < 2) t.curve[2 * x + ccount[x]] = y;
@@ -292,6 +295,88 @@ struct Smoother {
         }
     }
 
+    // Untangling: every vertex of a quad with a negative scaled Jacobian (but those on an open edge or a
+    // given feature edge; crease corners may move) goes by compass search (six axis directions, steps from half its mean edge length
+    // halved eight times) to where its quads' worst scaled Jacobian is highest; rounds until no quad is
+    // inverted or a round moves nothing. Off the reference surface by a fraction of an edge at most.
+    uint32_t inverted_quads(std::vector<uint32_t>* verts) const {
+        uint32_t n = 0;
+        for (size_t f = 0; f < m.num_faces(); ++f) {
+            if (m.face_size(f) != 4) continue;
+            const uint32_t* q = m.face(f);
+            if (!(quad_scaled_jacobian(p[q[0]], p[q[1]], p[q[2]], p[q[3]]) < 0)) continue;
+            ++n;
+            if (verts) verts->insert(verts->end(), q, q + 4);
+        }
+        return n;
+    }
+
+    void untangle() {
+        std::vector<uint32_t> verts;
+        for (int round = 0; round < 8; ++round) {
+            verts.clear();
+            if (inverted_quads(&verts) == 0) return;
+            std::sort(verts.begin(), verts.end());
+            verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+            uint64_t moved = 0;
+            for (uint32_t v : verts) {
+                if (t.pinned[v] || t.vf_start[v] == t.vf_start[v + 1]) continue;
+                double len = 0;
+                for (uint32_t i = t.vv_start[v]; i < t.vv_start[v + 1]; ++i) len += norm(p[t.vv[i]] - p[v]);
+                len /= t.vv_start[v + 1] - t.vv_start[v];
+                // The normals of v's quads that are not inverted must not turn over.
+                Vec3d normals[64];
+                const uint32_t nf = t.vf_start[v + 1] - t.vf_start[v];
+                if (nf > 64) continue;
+                for (uint32_t i = 0; i < nf; ++i) {
+                    const uint32_t f = t.vf[t.vf_start[v] + i];
+                    normals[i] = {0, 0, 0};
+                    if (m.face_size(f) != 4) continue;
+                    const uint32_t* q = m.face(f);
+                    if (quad_scaled_jacobian(p[q[0]], p[q[1]], p[q[2]], p[q[3]]) >= 0)
+                        normals[i] = cross(p[q[2]] - p[q[0]], p[q[3]] - p[q[1]]);
+                }
+                auto judge = [&](Vec3d y, double& sum) {
+                    bool flipped = false;
+                    const double w = worst_sj(v, y, nullptr, flipped, sum);
+                    for (uint32_t i = 0; i < nf; ++i) {
+                        const uint32_t f = t.vf[t.vf_start[v] + i];
+                        if (normals[i].x == 0 && normals[i].y == 0 && normals[i].z == 0) continue;
+                        const uint32_t* q = m.face(f);
+                        Vec3d c[4];
+                        for (int k = 0; k < 4; ++k) c[k] = q[k] == v ? y : p[q[k]];
+                        if (dot(cross(c[2] - c[0], c[3] - c[1]), normals[i]) <= 0) return -2.0;
+                    }
+                    return w;
+                };
+                double best_sum;
+                double best = judge(p[v], best_sum);
+                const double start = best;
+                Vec3d x = p[v];
+                for (double step = 0.5 * len; step > len / 512; step *= 0.5) {
+                    for (int tries = 0; tries < 16; ++tries) {
+                        Vec3d best_x = x;
+                        for (int d = 0; d < 6; ++d) {
+                            Vec3d y = x;
+                            (d / 2 == 0 ? y.x : d / 2 == 1 ? y.y : y.z) += d % 2 ? -step : step;
+                            double sum;
+                            const double w = judge(y, sum);
+                            if (w > best || (w == best && sum > best_sum)) best = w, best_sum = sum, best_x = y;
+                        }
+                        if (best_x.x == x.x && best_x.y == x.y && best_x.z == x.z) break;
+                        x = best_x;
+                    }
+                }
+                if (best > start) {
+                    p[v] = x;
+                    ++moved;
+                }
+            }
+            r.untangled += moved;
+            if (!moved) return;
+        }
+    }
+
     void quad_sj(double& mean, double& worst) const {
         double sum = 0;
         uint64_t n = 0;
@@ -351,6 +436,7 @@ Status smooth_quads(PolygonSoup& mesh, const SurfaceProjector* reference, const 
     if (s.project_first && reference)
         for (uint32_t v = 0; v < sm.p.size(); ++v)
             if (t.kind[v] == kFree) sm.try_move(v, reference->closest(sm.p[v]) - sm.p[v], false, [](Vec3d x) { return x; });
+    if (s.untangle) sm.untangle();
     for (uint32_t it = 0; it < s.iterations; ++it) {
         // 1. Normal step: noise removal, then the volume back (closed meshes).
         if (s.normal_lambda != 0) {
@@ -370,8 +456,11 @@ Status smooth_quads(PolygonSoup& mesh, const SurfaceProjector* reference, const 
         if (s.progress) s.progress(it + 1, s.iterations);
     }
 
+    if (s.untangle) sm.untangle();
     sm.quad_sj(r.sj_mean_after, r.sj_min_after);
     for (size_t v = 0; v < sm.p.size(); ++v) mesh.positions[v] = to_f(sm.p[v]);
+    for (size_t v = 0; v < sm.p.size(); ++v) sm.p[v] = to_d(mesh.positions[v]);  // counted as stored
+    r.inverted_after = sm.inverted_quads(nullptr);
     return Status::ok();
 }
 

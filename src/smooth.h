@@ -53,6 +53,10 @@ struct SmoothSettings {
     double distance_slack = 1.0;        // ... times this (so the Hausdorff distance barely moves)
     bool project_first = false;         // before the iterations, put every free vertex on the reference
                                         // surface (checked like every move; remesh.h's quarter variant)
+    bool untangle = false;              // before and after the iterations, move the vertices of quads with a
+                                        // negative scaled Jacobian (not those on an open edge or a given
+                                        // feature edge) by compass search to raise their quads' worst
+                                        // scaled Jacobian, their other quads' normals kept
     // Constraints.
     double min_sj = 0.2;                // a move may not take a quad's scaled Jacobian below min(this, before)
     double corner_angle_deg = 40;       // a boundary/feature vertex whose curve turns more than this is fixed
@@ -69,6 +73,8 @@ struct SmoothResult {
     uint64_t moves = 0;             // moves applied (all steps, all iterations)
     uint64_t halved = 0;            // moves shortened by the quality check
     uint64_t dropped = 0;           // moves left out by the quality check
+    uint64_t untangled = 0;         // vertex moves of the untangling step
+    uint64_t inverted_after = 0;    // quads with a negative scaled Jacobian at the end
     double sj_mean_before = 0, sj_mean_after = 0;  // mean scaled Jacobian over the quads
     double sj_min_before = 0, sj_min_after = 0;
 };

@@ -268,7 +268,7 @@ void first_use_order(QuadStore& s) {
 
 // One QMS pass at 1/4, 1/16, 1/64 with validate() at every level; the feature graph and the boundary
 // checked at every level. Returns the quads per level.
-std::string run_levels(QuadStore& s, const char* rel) {
+std::string run_levels(QuadStore& s, const char* rel, std::vector<LevelInfo>* levels = nullptr) {
     SimplifySettings cfg;
     cfg.levels = 3;
     cfg.check_levels = true;
@@ -340,6 +340,7 @@ std::string run_levels(QuadStore& s, const char* rel) {
     SimplifyResult res;
     REQUIRE(simplify(s, cfg, sink, res));
     CHECK(res.levels.size() >= 1);
+    if (levels) *levels = res.levels;
     std::printf("%s\n", line.c_str());
     return line;
 }
@@ -347,11 +348,21 @@ std::string run_levels(QuadStore& s, const char* rel) {
 }  // namespace
 
 TEST_CASE("features: every level keeps the feature curves, corners and loops", "[features][models]") {
+    // Levels must reach their targets within 5 %, but the last one of a pass that stops: `reached` levels
+    // are checked against the 5 %, the one after them (if any) only against the floor and a measured
+    // bound. Floor: a closed quad mesh has F = V - chi quads, and every corner stays a vertex, so a level
+    // has at least corners - chi quads (gear: 240 corners, genus 1, so 240 quads: its 1/64 target 155 is
+    // out of reach; the pass stops at 630 for 621 at 1/16, within 5 %, and the test ends there).
+    // Measured: gear 2484, 630 (621); fandisk 191, 119 (48); rocker-arm 15066, 3767, 1551 (942). Before
+    // corners could absorb non-feature vertices: gear stuck at 980 for 621, fandisk at 206 for 191.
     struct Case {
         const char* rel;
         double angle;
+        uint32_t reached;     // levels that reach their target within 5 %
+        uint32_t last_bound;  // quads the level after them may have at most (measured + 5 %)
     };
-    for (const Case& c : {Case{"quad/gear.obj", 40}, Case{"quad/fandisk_quads.off", 40}, Case{"tri/rocker-arm.obj", 40}}) {
+    for (const Case& c : {Case{"quad/gear.obj", 40, 2, 0}, Case{"quad/fandisk_quads.off", 40, 1, 125},
+                          Case{"tri/rocker-arm.obj", 40, 2, 1630}}) {
         QuadStore s;
         if (!load(c.rel, s)) continue;
         FeatureSettings fs;
@@ -359,7 +370,17 @@ TEST_CASE("features: every level keeps the feature curves, corners and loops", "
         FeatureReport r;
         annotate_features(s, fs, &r);
         REQUIRE(r.edges > 100);
-        run_levels(s, c.rel);
+        const int64_t chi = topology(s).euler();
+        std::vector<LevelInfo> levels;
+        run_levels(s, c.rel, &levels);
+        INFO(c.rel);
+        REQUIRE(levels.size() >= c.reached);
+        for (uint32_t i = 0; i < c.reached; ++i) CHECK(levels[i].quads <= 1.05 * levels[i].target);
+        if (c.last_bound) {
+            REQUIRE(levels.size() == c.reached + 1);
+            CHECK(levels.back().quads <= c.last_bound);
+            CHECK(int64_t(levels.back().quads) >= int64_t(r.corners) - chi);
+        }
     }
 }
 
@@ -458,9 +479,11 @@ TEST_CASE("features: no UV flips, spot", "[features][models][uv]") {
     check_uv_levels("quad/spot_quadrangulated.obj", false);
 }
 
-// Known to fail: on spot the chart count goes 13 -> 13 -> 12 -> 13 over the levels (a chart is lost and
-// one split off near a seam corner at 1/16); not yet found which operation does it.
-TEST_CASE("features: UV charts stay whole, spot", "[features][models][uv][!mayfail]") {
+// spot's chart count went 13 -> 13 -> 12 -> 13: a poly-chord group held two seam vertices, and the
+// second one's corners took the first one's UV nearest in UV space, which lay in the other chart, so a
+// seam's two sides got the same UVs and two charts became one. Now each corner takes the UV of its own
+// chart through a quad that holds both, and the member in most charts (a corner) is the reference.
+TEST_CASE("features: UV charts stay whole, spot", "[features][models][uv]") {
     check_uv_levels("quad/spot_quadrangulated.obj", true);
 }
 
@@ -496,7 +519,10 @@ TEST_CASE("features: the synchronised doublet collapse keeps a feature line", "[
     // Quad (3, 2) = (v(3,2), v(4,2), v(4,3), v(3,3)) along v(3,2)-v(4,3): v(3,3) loses its edge down and
     // is a doublet on the line; the cascade removes it by the synchronised collapse.
     t.clear();
-    REQUIRE(check_quad_collapse(s, q_down, 0, s.v_pos[v(4, 3)], sc) == Reject::none);
+    // The check refuses it: the cascade of synchronised collapses zips the line towards v(0,3) and ends
+    // in a doublet at v(1,3) whose w or z lies on the boundary (refused: boundary), which would stay in
+    // the level. Applied anyway, to see the synchronised collapse itself.
+    REQUIRE(check_quad_collapse(s, q_down, 0, s.v_pos[v(4, 3)], sc) == Reject::feature);
     apply_quad_collapse(s, q_down, 0, s.v_pos[v(4, 3)], t, sc);
     REQUIRE(is_doublet(s, v(3, 3)));
     REQUIRE(check_doublet_collapse(s, v(3, 3)) == Reject::feature);

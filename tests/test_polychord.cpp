@@ -287,7 +287,15 @@ TEST_CASE("polychord: stuck chords are refused with their reason", "[polychord]"
         s.v_flags[12] |= kVLocked;
         CHECK(check_polychord_collapse(s, c, sc) == Reject::locked);
         s.v_flags[12] &= uint8_t(~kVLocked);
-        s.v_flags[12] |= kVCorner;
+        // A corner absorbs the rest of its group (non-feature vertices) in place; two corners never merge.
+        s.v_flags[12] |= kVCorner | kVFeature;
+        CHECK(check_polychord_collapse(s, c, sc) == Reject::none);
+        uint32_t partner = kInvalid;
+        for (uint32_t g = 0; g < c.num_groups(); ++g)
+            for (uint32_t i = 0; i < c.group_size(g); ++i)
+                if (c.group(g)[i] == 12) partner = c.group(g)[i == 0 ? 1 : 0];
+        REQUIRE(partner != kInvalid);
+        s.v_flags[partner] |= kVCorner | kVFeature;
         CHECK(check_polychord_collapse(s, c, sc) == Reject::feature);
     }
     SECTION("a fold is a normal flip") {

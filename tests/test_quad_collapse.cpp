@@ -136,8 +136,24 @@ TEST_CASE("quad collapse: refused cases", "[quad_collapse]") {
         make_grid(s, 4, 4);
         s.v_flags[12] |= kVLocked;
         CHECK(check_quad_collapse(s, 5, 0, {1.5f, 1.5f, 0}, sc) == Reject::locked);
-        s.v_flags[12] = kVCorner;
+        // A corner absorbs a non-feature vertex in place (quad 5 = v6, v7, v12, v11; diagonal 0 is v6-v12),
+        // but never another feature vertex.
+        s.v_flags[12] = kVFeature | kVCorner;
+        CHECK(check_quad_collapse(s, 5, 0, {1.5f, 1.5f, 0}, sc) == Reject::none);
+        s.v_flags[6] = kVFeature;
         CHECK(check_quad_collapse(s, 5, 0, {1.5f, 1.5f, 0}, sc) == Reject::feature);
+        s.v_flags[6] = kVFeature | kVCorner;
+        CHECK(check_quad_collapse(s, 5, 0, {1.5f, 1.5f, 0}, sc) == Reject::feature);
+        s.v_flags[6] = 0;
+        {
+            Touched t;
+            apply_quad_collapse(s, 5, 0, {1.5f, 1.5f, 0}, t, sc);
+            const uint32_t kept = s.vertex_dead(6) ? 12 : 6;
+            CHECK(s.v_pos[kept].x == 2.0f);  // at v12's place (2, 2), not at the asked (1.5, 1.5)
+            CHECK(s.v_pos[kept].y == 2.0f);
+            CHECK((s.v_flags[kept] & (kVFeature | kVCorner)) == (kVFeature | kVCorner));
+            make_grid(s, 4, 4);
+        }
         s.v_flags[12] = kVFeature;
         CHECK(check_quad_collapse(s, 5, 0, {1.5f, 1.5f, 0}, sc) == Reject::none);
         s.v_flags[6] = kVFeature;

@@ -12,6 +12,7 @@
 #include "hausdorff.h"
 #include "mesh_io.h"
 #include "metrics.h"
+#include "remesh.h"
 #include "run_cli.h"
 #include "support.h"
 
@@ -49,10 +50,10 @@ TEST_CASE("remesh CLI: rocker-arm to 5000 quads, direct and quarter", "[remesh][
         const MeshStats st = compute_stats(m);
         CHECK(st.quads == st.faces);
         CHECK(std::abs(double(st.quads) - 5000) <= 250);
-        // Direct: no inverted quad. The quarter variant's projection of the second split onto the input
-        // leaves a few (known weakness, README "Remeshing"): at most 0.2 % of the quads.
-        if (std::string(variant) == "direct") CHECK(st.sj_min >= 0);
-        else CHECK(negative_quads(m) <= 10);
+        // No inverted quad in either variant (the quarter variant's second split made 5 of folded coarse
+        // quads; the untangling step repairs them, smooth.h).
+        CHECK(st.sj_min >= 0);
+        CHECK(negative_quads(m) == 0);
         CHECK(st.nonmanifold_edges == 0);
         CHECK(st.genus == compute_stats(in).genus);
         HausdorffSettings hs;
@@ -128,4 +129,32 @@ TEST_CASE("build CLI: levels are smoothed unless --no-smooth", "[remesh][models]
     CHECK(same_faces);
     CHECK(moved > 0);
     CHECK(compute_stats(a).sj_mean > compute_stats(b).sj_mean);
+}
+
+// The quarter variant on the other models of issue 5: the second split of a nearly folded coarse quad
+// (its two triangles' normals some 160 degrees apart, scaled Jacobian 0.00 to 0.04) has inverted
+// children: measured 5 on rocker-arm at 5000, 3 on amo at 2000, 2 on sword at 5000 before the
+// untangling step. None now; amo's input has none, sword's has 3 (its split 2), the output none.
+// (amo: 180k triangles, the slowest remesh test, ~10 s.)
+TEST_CASE("remesh: the quarter variant leaves no inverted quad (amo, sword)", "[remesh][models]") {
+    struct Case {
+        const char* rel;
+        uint32_t quads;
+    };
+    for (const Case& c : {Case{"tri/amo_ascii.off", 2000}, Case{"quad_dominant/sword-quad-dominant.obj", 5000}}) {
+        const std::string path = test::model(c.rel);
+        if (path.empty()) continue;
+        PolygonSoup in, out;
+        REQUIRE(read_mesh(path, in));
+        RemeshSettings rs;
+        rs.quads = c.quads;
+        rs.variant = RemeshSettings::Variant::quarter;
+        RemeshResult rr;
+        REQUIRE(remesh(in, out, rs, &rr));
+        INFO(c.rel << ": " << rr.smooth.untangled << " untangling moves");
+        CHECK(std::abs(double(out.num_faces()) - c.quads) <= 0.05 * c.quads);
+        CHECK(negative_quads(out) == 0);
+        CHECK(rr.smooth.inverted_after == 0);
+        CHECK(rr.smooth.untangled > 0);  // there was something to repair
+    }
 }

@@ -270,3 +270,37 @@ TEST_CASE("smooth: at 1/4 and 1/16 on shared models SJ mean rises, Hausdorff ris
         }
     }
 }
+
+// Untangling (SmoothSettings::untangle): on a 2 x 2 grid the centre vertex pulled past the corner
+// (0, 0) to (-0.3, -0.2) inverts quads (0, 0), (1, 0) and (0, 1) (measured: 3); the centre
+// is the only vertex not on the boundary, so only it moves, and the compass search puts it where all four
+// quads are convex again. No iterations: only the untangling acts. Boundary vertices stay exactly.
+TEST_CASE("smooth: untangling repairs an inverted quad, boundary kept", "[smooth]") {
+    PolygonSoup m = grid(2);
+    m.positions[vid(2, 1, 1)] = {-0.3f, -0.2f, 0};
+    REQUIRE(min_sj(m) < 0);
+    SmoothSettings s;
+    s.iterations = 0;
+    s.reproject = SmoothSettings::Reproject::none;
+    for (const bool on : {false, true}) {
+        PolygonSoup c = clone(m);
+        s.untangle = on;
+        SmoothResult r;
+        REQUIRE(smooth_quads(c, nullptr, s, &r));
+        INFO("untangle " << on);
+        if (!on) {
+            CHECK(r.untangled == 0);
+            CHECK(r.inverted_after == 3);
+            continue;
+        }
+        CHECK(r.untangled >= 1);
+        CHECK(r.inverted_after == 0);
+        CHECK(min_sj(c) > 0.5);  // the search reaches a near-regular spot, not just barely convex
+        for (uint32_t v = 0; v < c.num_vertices(); ++v)
+            if (v != vid(2, 1, 1)) {
+                CHECK(c.positions[v].x == m.positions[v].x);
+                CHECK(c.positions[v].y == m.positions[v].y);
+                CHECK(c.positions[v].z == m.positions[v].z);
+            }
+    }
+}

@@ -10,6 +10,7 @@
 #include "build_store.h"
 #include "catmull_clark.h"
 #include "closest_point.h"
+#include "valence_improve.h"
 
 namespace qlod {
 namespace {
@@ -85,6 +86,25 @@ Status remesh(const PolygonSoup& in, PolygonSoup& out, const RemeshSettings& rs,
         sm.project_first = quarter;
         if (!rs.smooth) sm.iterations = 0;
         if (Status s = smooth_quads(out, &input_surface, sm, &r.smooth); !s) return s;
+        if (rs.smooth && rs.improve_after_smooth) {
+            QuadStore fine;
+            if (Status s = fine.init(); !s) return s;
+            if (Status s = build_store(out, fine, br); !s) return s;
+            OpScratch scratch;
+            Touched touched;
+            ValenceImproveStats vs;
+            r.late_rotations = improve_valences_all(fine, rs.simplify.improve, scratch, touched, &vs);
+            if (r.late_rotations > 0) {
+                store_to_soup(fine, out);
+                sm.project_first = false;
+                SmoothResult again;
+                if (Status s = smooth_quads(out, &input_surface, sm, &again); !s) return s;
+                r.smooth.sj_mean_after = again.sj_mean_after;
+                r.smooth.sj_min_after = again.sj_min_after;
+                r.smooth.inverted_after = again.inverted_after;
+                r.smooth.untangled += again.untangled;
+            }
+        }
     }
     r.quads = uint32_t(out.num_faces());
     r.finish_seconds = since(t2);

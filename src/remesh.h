@@ -7,7 +7,9 @@
 // subdivide the results via Catmull-Clark ... may necessitate a projection of the final vertices to the
 // original surface mesh"): simplify to N/4, split once more with the smooth Catmull-Clark rules, put
 // every vertex on the closest point of the input, then smooth. The split regularises the new vertices
-// (edge and face points are valence 4), which raises the share of ideal vertices.
+// (edge and face points are valence 4), which raises the share of ideal vertices. After the smoothing,
+// one more pass of the rotations (valence_improve.h) over the output, which the smoothed quads let more
+// of pass, and the smoothing again (improve_after_smooth; measured +1.1 points ideal on rocker-arm direct).
 #pragma once
 
 #include <cstdint>
@@ -29,6 +31,9 @@ struct RemeshSettings {
     } variant = Variant::direct;
     SimplifySettings simplify;  // weights and thresholds; its targets and max_error are set from the above
     bool smooth = true;         // smoothing at the end, reprojected onto the input
+    bool improve_after_smooth = true;  // with smooth: one more pass of edge and vertex rotations over the
+                                       // smoothed output (better shaped quads let more rotations pass their
+                                       // scaled Jacobian floor), then the smoothing once more
     SmoothSettings smoothing = [] {
         SmoothSettings s;
         s.reproject = SmoothSettings::Reproject::surface;
@@ -45,6 +50,7 @@ struct RemeshResult {
     uint32_t simplified_quads = 0;  // after QMS (the quarter variant: before its second split)
     uint32_t quads = 0;             // in the output
     StopReason reason = StopReason::reached;  // why QMS stopped
+    uint64_t late_rotations = 0;    // rotations of the pass after the smoothing (improve_after_smooth)
     double error = 0;               // QMS's largest E_q (simplify.h LevelInfo::error)
     double split_seconds = 0, simplify_seconds = 0, finish_seconds = 0;  // finish: second split, projection, smoothing
     double seconds = 0;

@@ -4,9 +4,10 @@
 // on QMS levels at 1/16. Prints two markdown tables; one thread is not forced (the split, the store and
 // Hausdorff use TBB; QMS and smoothing are serial).
 //   qlod_bench_remesh [--models DIR] [--remesh-only | --smooth-only] [--samples N] [--divisor D]
-//                     [--set key=value ...]   keys: iterations, tangential, lambda, mu, min_sj, crease, corner,
+//                     [--set key=value ...]   keys: iterations, tangential, lambda, mu, min_sj, crease, corner, untangle,
 //                                             reproject (none|surface|offset), target (mass|parallelogram)
-//                     [--qms key=value ...]   QMS keys: improve_levels, improve_interleaved, improve_vertex, improve_min_sj
+//                     [--qms key=value ...]   QMS keys: improve_levels, improve_interleaved, improve_vertex, improve_min_sj,
+//                                             improve_after_smooth (remesh: rotations after the smoothing)
 //                     [--only SUBSTR]         remesh runs whose model path contains SUBSTR
 #include <cstdio>
 #include <cstdlib>
@@ -38,6 +39,7 @@ bool apply_set(SmoothSettings& s, const std::string& kv) {
     else if (k == "min_sj") s.min_sj = std::atof(v.c_str());
     else if (k == "crease") s.crease_angle_deg = std::atof(v.c_str());
     else if (k == "corner") s.corner_angle_deg = std::atof(v.c_str());
+    else if (k == "untangle") s.untangle = std::atoi(v.c_str()) != 0;
     else if (k == "reproject")
         s.reproject = v == "none" ? SmoothSettings::Reproject::none
                       : v == "surface" ? SmoothSettings::Reproject::surface : SmoothSettings::Reproject::offset;
@@ -85,6 +87,7 @@ int main(int argc, char** argv) {
             else if (k == "improve_interleaved") base.simplify.improve_interleaved = v != 0;
             else if (k == "improve_vertex") base.simplify.improve.vertex_rotations = v != 0;
             else if (k == "improve_min_sj") base.simplify.improve.min_sj = v;
+            else if (k == "improve_after_smooth") base.improve_after_smooth = v != 0;
             else {
                 std::fprintf(stderr, "bench_remesh: bad --qms %s\n", kv.c_str());
                 return 2;

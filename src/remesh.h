@@ -9,7 +9,7 @@
 // every vertex on the closest point of the input, then smooth. The split regularises the new vertices
 // (edge and face points are valence 4), which raises the share of ideal vertices. After the smoothing,
 // one more pass of the rotations (valence_improve.h) over the output, which the smoothed quads let more
-// of pass, and the smoothing again (improve_after_smooth; measured +1.1 points ideal on rocker-arm direct).
+// of pass, and the smoothing again (improve_after_smooth, off by default: it costs distance).
 #pragma once
 
 #include <cstdint>
@@ -31,9 +31,11 @@ struct RemeshSettings {
     } variant = Variant::direct;
     SimplifySettings simplify;  // weights and thresholds; its targets and max_error are set from the above
     bool smooth = true;         // smoothing at the end, reprojected onto the input
-    bool improve_after_smooth = true;  // with smooth: one more pass of edge and vertex rotations over the
-                                       // smoothed output (better shaped quads let more rotations pass their
-                                       // scaled Jacobian floor), then the smoothing once more
+    bool improve_after_smooth = false;  // with smooth: one more pass of edge and vertex rotations over the
+                                        // smoothed output (better shaped quads let more rotations pass their
+                                        // scaled Jacobian floor), then the smoothing once more. Off: measured
+                                        // +0.6 to +1.1 points ideal (rocker-arm, amo, sword direct) but amo's
+                                        // Hausdorff at 8000 0.67 -> 1.02 % (QuadriFlow 0.87)
     SmoothSettings smoothing = [] {
         SmoothSettings s;
         s.reproject = SmoothSettings::Reproject::surface;

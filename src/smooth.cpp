@@ -296,9 +296,10 @@ struct Smoother {
     }
 
     // Untangling: every vertex of a quad with a negative scaled Jacobian (but those on an open edge or a
-    // given feature edge; crease corners may move) goes by compass search (six axis directions, steps from half its mean edge length
-    // halved eight times) to where its quads' worst scaled Jacobian is highest; rounds until no quad is
-    // inverted or a round moves nothing. Off the reference surface by a fraction of an edge at most.
+    // given feature edge; crease corners may move) looks by compass search (six axis directions, steps
+    // from half its mean edge length, halved) for where its quads' worst scaled Jacobian is highest, its
+    // other quads' normals kept, and goes the shortest part of the way there that lifts the worst to
+    // min(that, 0.1); rounds until no quad is inverted or a round moves nothing.
     uint32_t inverted_quads(std::vector<uint32_t>* verts) const {
         uint32_t n = 0;
         for (size_t f = 0; f < m.num_faces(); ++f) {
@@ -368,7 +369,16 @@ struct Smoother {
                     }
                 }
                 if (best > start) {
-                    p[v] = x;
+                    // The shortest part of the way p[v] -> x that reaches min(best, 0.1) (bisection): the
+                    // vertex leaves the surface no farther than untangling needs.
+                    const double goal = std::min(best, 0.1);
+                    double lo = 0, hi = 1;
+                    for (int it = 0; it < 24; ++it) {
+                        const double mid = 0.5 * (lo + hi);
+                        double sum;
+                        (judge(p[v] + (x - p[v]) * mid, sum) >= goal ? hi : lo) = mid;
+                    }
+                    p[v] = p[v] + (x - p[v]) * hi;
                     ++moved;
                 }
             }

@@ -295,7 +295,9 @@ TEST_CASE("smooth: untangling repairs an inverted quad, boundary kept", "[smooth
         }
         CHECK(r.untangled >= 1);
         CHECK(r.inverted_after == 0);
-        CHECK(min_sj(c) > 0.5);  // the search reaches a near-regular spot, not just barely convex
+        // The shortest move that lifts the worst quad to 0.1 (bisection towards the search's best spot).
+        CHECK(min_sj(c) >= 0.0999);
+        CHECK(min_sj(c) < 0.11);
         for (uint32_t v = 0; v < c.num_vertices(); ++v)
             if (v != vid(2, 1, 1)) {
                 CHECK(c.positions[v].x == m.positions[v].x);

@@ -132,7 +132,7 @@ TEST_CASE("build CLI: levels are smoothed unless --no-smooth", "[remesh][models]
 }
 
 // The quarter variant on the other models of issue 5: the second split of a nearly folded coarse quad
-// (its two triangles' normals some 160 degrees apart, scaled Jacobian 0.00 to 0.04) has inverted
+// (its triangle pairs' normals 100 to 160 degrees apart, scaled Jacobian 0.00 to 0.04) has inverted
 // children: measured 5 on rocker-arm at 5000, 3 on amo at 2000, 2 on sword at 5000 before the
 // untangling step. None now; amo's input has none, sword's has 3 (its split 2), the output none.
 // (amo: 180k triangles, the slowest remesh test, ~10 s.)

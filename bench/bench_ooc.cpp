@@ -3,10 +3,11 @@
 // faults (getrusage) of each run, and then the quality of both chains (% ideal vertices, Hausdorff to the
 // input, hausdorff.h) level by level. Four modes, so that the block run can go under
 // `/work/shared/tools/memcap LIMIT` alone:
-//   qlod_bench_ooc blocks IN.ply OUT --memory M [--scratch PARENT] [--levels L]
-//                                               stream_ingest() (half of M for its runs) into a scratch
-//                                               directory, then block_simplify() with budget M; every
-//                                               level written to OUT_lodK.ply straight from the store
+//   qlod_bench_ooc blocks IN.ply OUT --memory M [--scratch PARENT] [--levels L] [--block-quads Q]
+//                                               stream_ingest() (M less the process allowance) into a
+//                                               scratch directory, then block_simplify() with budget M
+//                                               (blocks of Q quads when given: a small model forced into
+//                                               blocks); every level written to OUT_lodK.ply from the store
 //   qlod_bench_ooc incore IN OUT [--levels L]   build_store + simplify() in core, levels to OUT_lodK.ply
 //   qlod_bench_ooc compare IN A B [--levels L] [--samples N]
 //                                               per level: quads, % ideal, Hausdorff (relative to the
@@ -127,7 +128,9 @@ int main(int argc, char** argv) {
         QuadStore s;
         IngestReport ir;
         IngestSettings is;
-        is.memory_budget = size_t(bs.budget / 2);
+        // The data's share (the process's own kProcessBytes left out), as qlod build gives it.
+        is.memory_budget = size_t(bs.budget > 2 * kProcessBytes ? bs.budget - kProcessBytes : bs.budget / 2);
+        bs.block_quads = uint32_t(std::atoi(arg(argc, argv, "--block-quads", "0").c_str()));
         if (Status st = stream_ingest(argv[2], scratch, s, ir, is); !st) return fail(st);
         std::printf("ingest: %u quads, %u vertices, %.2f s\n", s.live_faces, s.live_vertices, wall());
         std::fflush(stdout);

@@ -485,11 +485,13 @@ uint64_t block_bytes_per_quad(bool uvs, bool normals) {
 }
 
 uint64_t block_fixed_bytes(const WorkingSetInput& in, bool file_backed) {
-    if (file_backed) return uint64_t(16) << 20;  // heap, TBB and the cut-edge list: a flat allowance
+    // The process (memory_budget.h kProcessBytes: code, libraries, TBB, the allocator's slack; the cut-edge
+    // list of a pass fits in it too).
+    if (file_backed) return kProcessBytes;
     // Without scratch files the pass maps (Morton pairs, rank, order, vertex map) and the next store are
     // in anonymous memory too.
     const WorkingSet w = in_core_working_set(in);
-    return w.store + in.quads * (16 + 4 + 4) + in.vertices * 4 + (uint64_t(16) << 20);
+    return w.store + in.quads * (16 + 4 + 4) + in.vertices * 4 + kProcessBytes;
 }
 
 uint32_t block_quads_for_budget(uint64_t budget, const WorkingSetInput& in, const BlockSettings& settings) {
@@ -518,6 +520,10 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
     const std::vector<uint32_t> targets = level_targets(settings, store.live_faces);
     const double diag = compute_quadric_frame(store).scale;
 
+    // The whole process's footprint (in_core_working_set counts the process itself too) against the budget:
+    // the in-core phase runs on the mapped store, so its working set must fit or every page fault evicts a
+    // page still needed (the run under memcap 32M at --memory 32M thrashed from 163k quads when the 16 MiB
+    // of the process were left out).
     auto fits = [&](const QuadStore& s) {
         return bs.budget == 0 || in_core_working_set(level_input(s, settings.target_ratio)).total() <= bs.budget;
     };

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdio>
 
-#include "indexed_heap.h"
 #include "store.h"
 #include "vec.h"
 
@@ -79,15 +78,18 @@ WorkingSet in_core_working_set(const WorkingSetInput& in) {
     if (in.uvs) w.store += corners * sizeof(uint32_t);
     if (in.normals) w.store += corners * sizeof(uint32_t);
     w.quadrics = v * sizeof(Quadric);
-    // Quad heap: an entry and a position per quad, and a state byte per quad.
-    w.queues = q * (sizeof(IndexedHeap::Entry) + sizeof(uint32_t) + sizeof(uint8_t));
-    // OpScratch: v_mark, v_val, v_mark2 and f_mark, f_val, f_mark2.
-    w.scratch = (v + q) * 3 * sizeof(uint32_t);
+    // Quad queue (TournamentQueue: 4 B of key and 8 B of tree per 16 quads), a state byte per quad, the
+    // poly-chord heap (1 B per quad allowed: an 8-byte entry per chord, chords of 16 quads or more on
+    // average), a valence byte per vertex.
+    w.queues = q * sizeof(float) + q / 2 + q * sizeof(uint8_t) + q + v * sizeof(uint8_t);
+    // OpScratch: ScratchMaps sized to one operation, not to the mesh (counted in the process allowance).
+    w.scratch = 0;
     // A level soup: positions, face offsets, corner vertices (and corner attribute indices).
     const uint64_t soup = v * sizeof(Vec3f) + q * sizeof(uint32_t) + corners * sizeof(uint32_t) +
                           (in.uvs ? corners * sizeof(uint32_t) : 0) + (in.normals ? corners * sizeof(uint32_t) : 0);
     const double r = in.ratio > 0 && in.ratio < 1 ? in.ratio : 0.25;
     w.snapshots = soup + uint64_t(double(soup) * r / (1 - r));
+    w.process = kProcessBytes;
     return w;
 }
 
@@ -98,7 +100,8 @@ Status check_memory_budget(uint64_t budget, const WorkingSet& need, uint64_t qua
                              format_size(need.total()) + " for " + std::to_string(quads) + " quads (store " +
                              format_size(need.store) + ", quadrics " + format_size(need.quadrics) + ", queues " +
                              format_size(need.queues) + ", scratch " + format_size(need.scratch) +
-                             ", level snapshots " + format_size(need.snapshots) + ")");
+                             ", level snapshots " + format_size(need.snapshots) +
+                             ", process " + format_size(need.process) + ")");
 }
 
 }  // namespace qlod

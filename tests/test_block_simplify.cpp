@@ -125,7 +125,10 @@ TEST_CASE("block_simplify: torus, blocks sized from the budget, several levels i
     wi.vertices = s.live_vertices;
     bs.scratch_dir = "";
     CHECK(block_quads_for_budget(bs.budget, wi, bs) == 0);  // the 16 MiB fixed allowance does not fit
-    CHECK(block_minimum_budget(wi, bs) == in_core_working_set(wi).total());  // in core is cheaper then
+    // Its minimum: the store, the pass maps and the process, and two blocks of 64 quads (in anonymous memory
+    // without scratch files), below the in-core working set (which counts the process too).
+    CHECK(block_minimum_budget(wi, bs) == block_fixed_bytes(wi, false) + 2 * 64 * 227);
+    CHECK(block_minimum_budget(wi, bs) < in_core_working_set(wi).total());
     bs.block_quads = 500;
     BlockResult r;
     const std::vector<Level> levels = run_checked(s, cfg, bs, r);
@@ -164,19 +167,20 @@ TEST_CASE("block_simplify: scratch files, and a budget below the block minimum i
 }
 
 TEST_CASE("block_simplify: the block path's minimum budget", "[blocks]") {
-    // Per quad of a block (V = 1.125 F): store 4 * 9 + 1.125 * 17, quadrics 1.125 * 40, quad heap 8 + 4 + 1,
-    // operator scratch 2.125 * 12, copy maps 1.125 * 53: 198.25, rounded down; survivors 52; face map 8.
-    CHECK(block_bytes_per_quad(false, false) == 258);
+    // Per quad of a block (V = 1.125 F): store 4 * 9 + 1.125 * 17, quadrics 1.125 * 40, queues 4 + 0.5 + 1 + 1
+    // + 1.125 (keys, tree, state, poly-chord heap, valence), no operator scratch (in the process allowance),
+    // copy maps 1.125 * 53: 167.375, rounded down; survivors 52; face map 8.
+    CHECK(block_bytes_per_quad(false, false) == 227);
     WorkingSetInput wi;
     wi.quads = 2600000;
     wi.vertices = 2600000;
     BlockSettings bs;
     bs.scratch_dir = "scratch";  // pass stores in files: the fixed part is the 16 MiB allowance
     CHECK(block_fixed_bytes(wi, true) == (uint64_t(16) << 20));
-    CHECK(block_minimum_budget(wi, bs) == (uint64_t(16) << 20) + 2 * 4096 * 258);
+    CHECK(block_minimum_budget(wi, bs) == (uint64_t(16) << 20) + 2 * 4096 * 227);
     CHECK(block_quads_for_budget(block_minimum_budget(wi, bs), wi, bs) == 4096);
     CHECK(block_quads_for_budget(block_minimum_budget(wi, bs) - 1, wi, bs) == 0);
-    CHECK(block_quads_for_budget((uint64_t(16) << 20) + 2 * 100000 * 258, wi, bs) == 100000);
+    CHECK(block_quads_for_budget((uint64_t(16) << 20) + 2 * 100000 * 227, wi, bs) == 100000);
     CHECK(block_minimum_budget(wi, bs) < in_core_working_set(wi).total() / 10);
 }
 

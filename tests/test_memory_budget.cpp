@@ -48,10 +48,11 @@ TEST_CASE("in-core working set from the column layouts", "[budget]") {
     const WorkingSet w = in_core_working_set(in);
     CHECK(w.store == 4000 * 9 + 1000 * 17);   // he_vert + he_twin + he_flags; v_pos + v_out + v_flags
     CHECK(w.quadrics == 1000 * 40);
-    CHECK(w.queues == 1000 * 13);
-    CHECK(w.scratch == 2000 * 12);
+    CHECK(w.queues == 1000 * 4 + 500 + 1000 + 1000 + 1000);  // keys, tree, state, poly-chord heap, valence
+    CHECK(w.scratch == 0);
     CHECK(w.snapshots == 2 * (1000 * 12 + 1000 * 4 + 4000 * 4));  // level 0 plus r / (1 - r) = 1 of it
-    CHECK(w.total() == w.store + w.quadrics + w.queues + w.scratch + w.snapshots);
+    CHECK(w.process == 16u << 20);
+    CHECK(w.total() == w.store + w.quadrics + w.queues + w.scratch + w.snapshots + w.process);
     in.uvs = true;
     CHECK(in_core_working_set(in).store == w.store + 16000);
     const Status s = check_memory_budget(1000, w, 1000, "m.obj");

@@ -45,7 +45,8 @@ int scratch_dirs(const std::string& dir) {
 }
 
 std::vector<std::string> ooc_args(const std::string& in, const std::string& out, const std::string& scratch) {
-    return {"build", in, "-o", out, "--memory", "100K", "--block-quads", "500", "--scratch", scratch, "--json"};
+    // 16.1M: the process's own 16 MiB (memory_budget.h kProcessBytes) and 100K for the data.
+    return {"build", in, "-o", out, "--memory", "16.1M", "--block-quads", "500", "--scratch", scratch, "--json"};
 }
 
 }  // namespace
@@ -76,8 +77,9 @@ TEST_CASE("qlod build --memory, file-backed: spot PLY through blocks, every leve
     REQUIRE(n <= 5);
     CHECK(j["out_of_core"]["block_passes"].get<int>() >= 2);
     CHECK(j["out_of_core"]["block_levels"] == 1);
-    // In memory only when the in-core working set (494K for the input) and 1 KiB per quad fit 100K: the
-    // input, 1/4 and 1/16 levels are streamed, the levels of 100 quads or fewer are soups.
+    // In memory only when the in-core working set (410K for the input, besides the process's 16M) and 1 KiB
+    // per quad fit the 100K above the 16M: the input, 1/4 and 1/16 levels are streamed, the levels of 100
+    // quads or fewer are soups.
     const uint32_t targets[5] = {2928, 732, 183, 46, 11};
     for (size_t k = 0; k < n; ++k) {
         const nlohmann::json& l = j["levels"][k];

@@ -189,6 +189,13 @@ Status write_chain_gltf(const BuildOptions& o, const std::vector<LodLevelOut>& o
 // are soups. Not on this path: Hausdorff (null in --json and --report: the input is not in memory; the glTF
 // extras carry the simplifier's error estimate, marked by error_source), smoothing, --html, --obj-dir and
 // feature options.
+// Seconds of the block passes (the in-core phase and the level writes excluded).
+double block_seconds(const BlockResult& r) {
+    double t = 0;
+    for (const BlockPassInfo& p : r.passes) t += p.seconds;
+    return t;
+}
+
 Status run_build_streamed(const BuildOptions& o, const SimplifySettings& settings, uint64_t budget, bool gltf_out,
                           const WorkingSet& in_core, BuildSummary& summary, Clock::time_point t0) {
     if (!o.html.empty() || !o.obj_dir.empty())
@@ -286,6 +293,9 @@ Status run_build_streamed(const BuildOptions& o, const SimplifySettings& setting
                                 {"block_levels", chain.blocks.block_levels},
                                 {"in_core_from_quads", chain.blocks.in_core_from_quads},
                                 {"scratch_bytes_written", ir.bytes_written},
+                                {"ingest_seconds", ir.seconds_read + ir.seconds_clean + ir.seconds_vertex_order +
+                                                       ir.seconds_face_order + ir.seconds_twins + ir.seconds_links},
+                                {"block_seconds", block_seconds(chain.blocks)},
                                 {"hausdorff", "not measured: the input is not held in memory"},
                                 {"smoothing", "off"}};
     nlohmann::json& j = summary.j;

@@ -133,7 +133,8 @@ Status build_lod_chain_streamed(const SimplifySettings& settings, const Streamed
     out = StreamedChain{};
     QuadStore store;
     IngestSettings is;
-    is.memory_budget = size_t(o.budget / 2);
+    // The data's share of the budget (the process's own kProcessBytes left out).
+    is.memory_budget = size_t(o.budget > 2 * kProcessBytes ? o.budget - kProcessBytes : o.budget / 2);
     is.threads = o.threads;
     if (Status s = stream_ingest(o.input, scratch, store, out.ingest, is); !s) return s;
     {
@@ -161,7 +162,9 @@ Status build_lod_chain_streamed(const SimplifySettings& settings, const Streamed
         wi.ratio = ratio;
         // Kept in memory only when the level's soup, its stats and its Draco encoding fit too (the run under
         // memcap 128M was killed writing a 653k-quad level kept as a soup).
-        if (in_core_working_set(wi).total() <= o.budget && uint64_t(s.live_faces) * kEncodeBytesPerQuad <= o.budget) {
+        // Both figures include the process itself (memory_budget.h kProcessBytes).
+        if (in_core_working_set(wi).total() <= o.budget &&
+            uint64_t(s.live_faces) * kEncodeBytesPerQuad + kProcessBytes <= o.budget) {
             store_to_soup(s, level.mesh);
             level.in_memory = true;
         } else if (o.want_streamed) {

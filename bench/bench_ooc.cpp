@@ -9,6 +9,7 @@
 //                                               (blocks of Q quads when given: a small model forced into
 //                                               blocks); every level written to OUT_lodK.ply from the store
 //   qlod_bench_ooc incore IN OUT [--levels L]   build_store + simplify() in core, levels to OUT_lodK.ply
+//                                               (positions and quads only, as stream_ingest reads them)
 //   qlod_bench_ooc compare IN A B [--levels L] [--samples N]
 //                                               per level: quads, % ideal, Hausdorff (relative to the
 //                                               input's diagonal) of A_lodK.ply and B_lodK.ply
@@ -157,6 +158,12 @@ int main(int argc, char** argv) {
     if (mode == "incore") {
         PolygonSoup soup;
         if (!read_quads(argv[2], soup)) return 1;
+        // Like stream_ingest (positions and quads only): no UV seams or normals to keep.
+        soup.corner_uv = Column<uint32_t>();
+        soup.uvs = Column<Vec2f>();
+        soup.corner_nrm = Column<uint32_t>();
+        soup.normals = Column<Vec3f>();
+        soup.face_material = Column<uint16_t>();
         const double read_s = wall();
         QuadStore s;
         BuildReport br;

@@ -379,12 +379,14 @@ Status run_build(const BuildOptions& o, BuildSummary& summary) {
         if (Status s = read_ply_counts(o.input, wi.vertices, wi.quads, uv); !s) return s;
         wi.ratio = settings.target_ratio;
         const WorkingSet need = in_core_working_set(wi);
-        const uint64_t in_core = need.total();
+        const uint64_t in_core = in_core_command_bytes(wi);
         if (in_core > budget) {
             if (o.block_quads == 0)
                 if (Status s = check_out_of_core_budget(budget, wi, o.input); !s) return s;
-            spdlog::info("{}: the in-core working set {} is above --memory {}: streaming the input into scratch files, "
-                         "simplifying in blocks first", o.input, format_size(in_core), format_size(budget));
+            spdlog::info("{}: the in-core build needs {} (working set {}, then 1 KiB per quad to measure and write), "
+                         "above --memory {}: streaming the input into scratch files, simplifying in blocks while a "
+                         "level does not fit", o.input, format_size(in_core), format_size(need.total()),
+                         format_size(budget));
             if (uv) spdlog::warn("{}: out of core: texture coordinates are not kept", o.input);
             return run_build_streamed(o, settings, budget, gltf_out, need, summary, t0);
         }
@@ -419,7 +421,7 @@ Status run_build(const BuildOptions& o, BuildSummary& summary) {
         wi.uvs = !q.corner_uv.empty();
         wi.normals = !q.corner_nrm.empty();
         wi.ratio = settings.target_ratio;
-        const uint64_t in_core = in_core_working_set(wi).total();
+        const uint64_t in_core = in_core_command_bytes(wi);
         if (in_core > budget) {
             // Too big for the budget in core: block passes (block_simplify.h), or refused below their minimum.
             if (o.block_quads == 0)

@@ -37,6 +37,10 @@ BlockSettings block_settings(uint64_t budget, const std::string& scratch) {
 
 }  // namespace
 
+uint64_t in_core_command_bytes(const WorkingSetInput& in) {
+    return in_core_working_set(in).total() + in.quads * kEncodeBytesPerQuad;
+}
+
 uint64_t out_of_core_minimum(const WorkingSetInput& in) {
     return block_minimum_budget(in, block_settings(0, "scratch"));
 }

@@ -32,6 +32,14 @@ struct OutOfCoreOptions {
     bool check = false;       // --check: validate() after every block pass
 };
 
+// What the whole in-core command needs for an input (`qlod build` without the file-backed path): the
+// in-core working set (memory_budget.h, the process included) and 1 KiB per quad for what comes after the
+// simplification (the levels' stats, glTF primitives, Draco encoding and the Hausdorff measure: an
+// allowance; `memcap 128M qlod build` of a 113,664-quad input whose working set, 35 MiB, fits, was killed
+// measuring and writing with the working set alone as the test). Above the budget, a PLY input takes the
+// file-backed path.
+uint64_t in_core_command_bytes(const WorkingSetInput& in);
+
 // The least --memory the build runs in: the block path's minimum (its fixed allowance plus two blocks of
 // the smallest size, with the pass stores in scratch files), or the in-core working set when smaller.
 uint64_t out_of_core_minimum(const WorkingSetInput& in);

@@ -5,9 +5,11 @@
 # 4e7 quads, one table row per input:
 #   input quads wall_s cpu_s wall_us_per_quad cpu_us_per_quad peak major_faults store/cap path ingest_s
 #   ingest_MB/s cat_MB/s ingest/cat
-# The same budget for every size (default 128M): the small inputs fit it and run in core (path "in core":
-# read, simplify in memory; like the out-of-core path, no smoothing and a light Hausdorff of 1000
-# samples: --no-smooth --hausdorff-samples 1000 on every run), the others stream into scratch files and go through block passes ("blocks").
+# The same budget for every size (default 128M). Path: "in core" when the whole in-core command fits
+# (read, simplify in memory; like the out-of-core path no smoothing, and a light Hausdorff of 1000 samples:
+# --no-smooth --hausdorff-samples 1000 on every run); else the input streams into scratch files, and
+# "mapped" when its working set fits (simplify() in core on the mapped store from the start), "blocks"
+# when block passes run first.
 # store/cap is the in-core store's bytes (--json out_of_core.in_core_store_bytes) over the cap. Ingest
 # throughput: stream_ingest's seconds in that same capped build (--json out_of_core.ingest_seconds)
 # against `cat FILE > /dev/null` on the same file, warm in the page cache (the median of 3; the input
@@ -98,7 +100,7 @@ if ooc:
     ing = ooc["ingest_seconds"]
     ing_s, ing_r = "%.2f" % ing, "%.1f" % (float(mb) / ing)
     rel = "%.3f" % (float(cs) / ing)
-    path = "blocks"
+    path = "blocks" if ooc["block_passes"] > 0 else "mapped"
 else:
     ratio, ing_s, ing_r, rel, path = "-", "-", "-", "-", "in core"
 print("%-15s %10d %8.1f %8.1f %8.2f %8.2f %7s %8d %8s %-7s %8s %8s %8.1f %6s" % (

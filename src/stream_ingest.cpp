@@ -38,6 +38,14 @@ struct VertexLess {
     }
 };
 
+// (input index, Morton rank): sorted by input index, the inverse of the vertex order written in sequence.
+struct RankRec {
+    uint32_t old, rank;
+};
+struct RankLess {
+    bool operator()(const RankRec& a, const RankRec& b) const { return a.old < b.old; }
+};
+
 struct FaceRec {
     uint64_t key;  // (smallest new vertex index << 32) | input face index
     uint32_t v[4];
@@ -179,7 +187,8 @@ Status ingest(const std::string& input, ScratchDir& dir, QuadStore& out, IngestR
         st = make_scratch_column(vmap, dir, "vmap", nv_in);
         if (!st) return st;
         const MortonFrame frame = morton_frame(in.lo, in.hi);
-        ExternalSorter<VertexRec, VertexLess> vsort(dir, "vsort", sort_budget);
+        // Two sorts at once during the merge below: half the sort budget each.
+        ExternalSorter<VertexRec, VertexLess> vsort(dir, "vsort", sort_budget / 2);
         std::vector<VertexRec> block(kBlock);
         ProgressLog progress_v("ingest: vertex order (vertices)", 2 * uint64_t(nv_in));
         for (size_t b = 0; b < nv_in; b += kBlock) {
@@ -195,13 +204,20 @@ Status ingest(const std::string& input, ScratchDir& dir, QuadStore& out, IngestR
         uint32_t rank = 0;
         Vec3f* vpos = out.v_pos.data();
         uint32_t* vm = vmap.data();
+        // The old -> new map is sorted back into input order and written in sequence: scattered writes
+        // vm[old] = rank in Morton order thrashed once vmap outgrew the budget (41.8M vertices, 160 MiB of
+        // vmap under memcap 128M: 0.5M vertices in 5 minutes).
+        ExternalSorter<RankRec, RankLess> rsort(dir, "rsort", sort_budget / 2);
         st = vsort.merge([&](const VertexRec& r) {
             vpos[rank] = r.pos;
-            vm[r.old] = rank++;
+            rsort.push({r.old, rank++});
             progress_v.tick(nv_in + rank);
         });
         if (!st) return st;
         add_sort_stats(rep, vsort);
+        st = rsort.merge([&](const RankRec& r) { vm[r.old] = r.rank; });
+        if (!st) return st;
+        add_sort_stats(rep, rsort);
         rep.bytes_written += out.v_pos.mapped_bytes() + vmap.mapped_bytes();
         drop(in.positions, dir, "in.pos");
         rep.seconds_vertex_order = seconds_since(t0);

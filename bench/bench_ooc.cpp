@@ -129,8 +129,8 @@ int main(int argc, char** argv) {
         QuadStore s;
         IngestReport ir;
         IngestSettings is;
-        // The data's share (the process's own kProcessBytes left out), as qlod build gives it.
-        is.memory_budget = size_t(bs.budget > 2 * kProcessBytes ? bs.budget - kProcessBytes : bs.budget / 2);
+        // As qlod build gives it (cmd_build_ooc.cpp): half the data's share.
+        is.memory_budget = size_t(bs.budget > 2 * kProcessBytes ? (bs.budget - kProcessBytes) / 2 : bs.budget / 4);
         bs.block_quads = uint32_t(std::atoi(arg(argc, argv, "--block-quads", "0").c_str()));
         if (Status st = stream_ingest(argv[2], scratch, s, ir, is); !st) return fail(st);
         std::printf("ingest: %u quads, %u vertices, %.2f s\n", s.live_faces, s.live_vertices, wall());

@@ -2,6 +2,8 @@
 // The out-of-core ingest: input -> file-backed QuadStore in sorted passes. See stream_ingest.h.
 #include "stream_ingest.h"
 
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
@@ -70,6 +72,16 @@ struct Bits {
     void set(size_t i) { w[i >> 6] |= uint64_t(1) << (i & 63); }
     void clear() { std::fill(w.begin(), w.end(), 0); }
 };
+
+// madvise() over a mapped column file (no-op in anonymous memory). MADV_RANDOM while a column is read by
+// input vertex index: a page fault then reads that page, not the readahead window (dragon_split3 under
+// memcap 128M read 165 GB back in four minutes of the clean phase without it); MADV_SEQUENTIAL again for the
+// in-order scans after.
+template <class T>
+void advise(const Column<T>& c, int advice) {
+    if (!c.file_backed() || c.mapped_bytes() <= ColumnBuffer::kHeaderBytes) return;
+    madvise(const_cast<T*>(c.data()), c.mapped_bytes() - ColumnBuffer::kHeaderBytes, advice);
+}
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -145,6 +157,7 @@ Status ingest(const std::string& input, ScratchDir& dir, QuadStore& out, IngestR
     const double min_area2 = diag2 * 1e-24;
     uint32_t* quads = in.quads.data();
     const Vec3f* pos = in.positions.data();
+    advise(in.positions, MADV_RANDOM);
     rep.degenerate_faces = tbb::parallel_reduce(
         tbb::blocked_range<size_t>(0, nf_in, kBlock), uint32_t(0),
         [&](const tbb::blocked_range<size_t>& r, uint32_t n) {
@@ -170,6 +183,7 @@ Status ingest(const std::string& input, ScratchDir& dir, QuadStore& out, IngestR
             for (int k = 0; k < 4; ++k) used.set(q[k]);
             progress.tick(f);
         }
+        advise(in.positions, MADV_SEQUENTIAL);  // read in order from here on
         for (const uint64_t w : used.w) nv += uint32_t(__builtin_popcountll(w));
         rep.unreferenced_vertices = uint32_t(nv_in - nv);
         rep.seconds_clean = seconds_since(t0);
@@ -228,6 +242,7 @@ Status ingest(const std::string& input, ScratchDir& dir, QuadStore& out, IngestR
         if (!st) return st;
         ExternalSorter<FaceRec, FaceLess> fsort(dir, "fsort", sort_budget);
         ProgressLog progress_f("ingest: quad order (quads)", 2 * uint64_t(nf_in));
+        advise(vmap, MADV_RANDOM);  // looked up by input vertex index
         for (size_t f = 0; f < nf_in; ++f) {
             const uint32_t* q = quads + 4 * f;
             if (q[0] == kInvalid) continue;

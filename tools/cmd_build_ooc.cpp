@@ -137,8 +137,11 @@ Status build_lod_chain_streamed(const SimplifySettings& settings, const Streamed
     out = StreamedChain{};
     QuadStore store;
     IngestSettings is;
-    // The data's share of the budget (the process's own kProcessBytes left out).
-    is.memory_budget = size_t(o.budget > 2 * kProcessBytes ? o.budget - kProcessBytes : o.budget / 2);
+    // Half the data's share of the budget (the process's own kProcessBytes left out): stream_ingest gives half
+    // of that to a sort run, whose spill then is as many dirty page-cache bytes again (a memory cgroup cannot
+    // drop them until written back); the rest is for the bitmaps and the mapped columns. With the whole share
+    // (runs of 56M at --memory 128M) dragon_split3 was OOM-killed under memcap 128M sorting its quads.
+    is.memory_budget = size_t(o.budget > 2 * kProcessBytes ? (o.budget - kProcessBytes) / 2 : o.budget / 4);
     is.threads = o.threads;
     if (Status s = stream_ingest(o.input, scratch, store, out.ingest, is); !s) return s;
     {

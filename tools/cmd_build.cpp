@@ -189,6 +189,13 @@ Status write_chain_gltf(const BuildOptions& o, const std::vector<LodLevelOut>& o
 // are soups. Not on this path: Hausdorff (null in --json and --report: the input is not in memory; the glTF
 // extras carry the simplifier's error estimate, marked by error_source), smoothing, --html, --obj-dir and
 // feature options.
+// Seconds of the block passes (the in-core phase and the level writes excluded).
+double block_seconds(const BlockResult& r) {
+    double t = 0;
+    for (const BlockPassInfo& p : r.passes) t += p.seconds;
+    return t;
+}
+
 Status run_build_streamed(const BuildOptions& o, const SimplifySettings& settings, uint64_t budget, bool gltf_out,
                           const WorkingSet& in_core, BuildSummary& summary, Clock::time_point t0) {
     if (!o.html.empty() || !o.obj_dir.empty())
@@ -286,6 +293,9 @@ Status run_build_streamed(const BuildOptions& o, const SimplifySettings& setting
                                 {"block_levels", chain.blocks.block_levels},
                                 {"in_core_from_quads", chain.blocks.in_core_from_quads},
                                 {"scratch_bytes_written", ir.bytes_written},
+                                {"ingest_seconds", ir.seconds_read + ir.seconds_clean + ir.seconds_vertex_order +
+                                                       ir.seconds_face_order + ir.seconds_twins + ir.seconds_links},
+                                {"block_seconds", block_seconds(chain.blocks)},
                                 {"hausdorff", "not measured: the input is not held in memory"},
                                 {"smoothing", "off"}};
     nlohmann::json& j = summary.j;
@@ -374,12 +384,14 @@ Status run_build(const BuildOptions& o, BuildSummary& summary) {
             return s;
         wi.ratio = settings.target_ratio;
         const WorkingSet need = in_core_working_set(wi);
-        const uint64_t in_core = need.total();
+        const uint64_t in_core = in_core_command_bytes(wi);
         if (in_core > budget) {
             if (o.block_quads == 0)
                 if (Status s = check_out_of_core_budget(budget, wi, o.input); !s) return s;
-            spdlog::info("{}: the in-core working set {} is above --memory {}: streaming the input into scratch files, "
-                         "simplifying in blocks first", o.input, format_size(in_core), format_size(budget));
+            spdlog::info("{}: the in-core build needs {} (working set {}, then 1 KiB per quad to measure and write), "
+                         "above --memory {}: streaming the input into scratch files, simplifying in blocks while a "
+                         "level does not fit", o.input, format_size(in_core), format_size(need.total()),
+                         format_size(budget));
             if (uv) spdlog::warn("{}: out of core: texture coordinates are not kept", o.input);
             return run_build_streamed(o, settings, budget, gltf_out, need, summary, t0);
         }
@@ -415,7 +427,7 @@ Status run_build(const BuildOptions& o, BuildSummary& summary) {
         wi.uvs = !q.corner_uv.empty();
         wi.normals = !q.corner_nrm.empty();
         wi.ratio = settings.target_ratio;
-        const uint64_t in_core = in_core_working_set(wi).total();
+        const uint64_t in_core = in_core_command_bytes(wi);
         if (in_core > budget) {
             // Too big for the budget in core: block passes (block_simplify.h), or refused below their minimum.
             if (o.block_quads == 0)

@@ -41,6 +41,10 @@ BlockSettings block_settings(uint64_t budget, const std::string& scratch) {
 
 }  // namespace
 
+uint64_t in_core_command_bytes(const WorkingSetInput& in) {
+    return in_core_working_set(in).total() + in.quads * kEncodeBytesPerQuad;
+}
+
 uint64_t out_of_core_minimum(const WorkingSetInput& in) {
     return block_minimum_budget(in, block_settings(0, "scratch"));
 }
@@ -211,7 +215,11 @@ Status build_lod_chain_streamed(const SimplifySettings& settings, const Streamed
     out = StreamedChain{};
     QuadStore store;
     IngestSettings is;
-    is.memory_budget = size_t(o.budget / 2);
+    // Half the data's share of the budget (the process's own kProcessBytes left out): stream_ingest gives half
+    // of that to a sort run, whose spill then is as many dirty page-cache bytes again (a memory cgroup cannot
+    // drop them until written back); the rest is for the bitmaps and the mapped columns. With the whole share
+    // (runs of 56M at --memory 128M) dragon_split3 was OOM-killed under memcap 128M sorting its quads.
+    is.memory_budget = size_t(o.budget > 2 * kProcessBytes ? (o.budget - kProcessBytes) / 2 : o.budget / 4);
     is.threads = o.threads;
     if (Status s = stream_ingest(o.input, scratch, store, out.ingest, is); !s) return s;
     {
@@ -239,7 +247,9 @@ Status build_lod_chain_streamed(const SimplifySettings& settings, const Streamed
         wi.ratio = ratio;
         // Kept in memory only when the level's soup, its stats and its Draco encoding fit too (the run under
         // memcap 128M was killed writing a 653k-quad level kept as a soup).
-        if (in_core_working_set(wi).total() <= o.budget && uint64_t(s.live_faces) * kEncodeBytesPerQuad <= o.budget) {
+        // Both figures include the process itself (memory_budget.h kProcessBytes).
+        if (in_core_working_set(wi).total() <= o.budget &&
+            uint64_t(s.live_faces) * kEncodeBytesPerQuad + kProcessBytes <= o.budget) {
             store_to_soup(s, level.mesh);
             level.in_memory = true;
         } else if (o.want_streamed) {

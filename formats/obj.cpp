@@ -358,17 +358,7 @@ Status read_obj(const std::string& path, PolygonSoup& out, const ReadSettings& s
     Status st = in.open(path);
     if (!st) return st;
     in.on_progress(settings.progress);
-    if (settings.scratch) {
-        st = make_file_backed_soup(out, *settings.scratch, settings.scratch_prefix);
-        if (!st) return st;
-    }
-    try {
-        st = ObjReader(in, out).run();
-    } catch (const ColumnSpaceError& e) {
-        // Only file-backed soups are caught here: in memory a column that cannot grow ends the program.
-        if (!settings.scratch) throw;
-        st = soup_space_error(*settings.scratch, path, e);
-    }
+    st = fill_soup(settings.scratch, settings.scratch_prefix, path, out, [&] { return ObjReader(in, out).run(); });
     if (!st) out = PolygonSoup();
     return st;
 }

@@ -24,4 +24,18 @@ Status make_file_backed_soup(PolygonSoup& soup, ScratchDir& dir, const std::stri
 // "no space left" line for a full disk, else the error's own message.
 Status soup_space_error(const ScratchDir& dir, const std::string& path, const ColumnSpaceError& e);
 
+// What a reader does with ReadSettings::scratch: with a directory, soup's columns are made file-backed
+// there and a column that cannot grow while read() fills them becomes soup_space_error's Status; without
+// one, read() runs as it is (in memory, a column that cannot grow ends the program).
+template <class Read>
+Status fill_soup(ScratchDir* dir, const std::string& prefix, const std::string& path, PolygonSoup& soup, Read&& read) {
+    if (!dir) return read();
+    if (Status s = make_file_backed_soup(soup, *dir, prefix); !s) return s;
+    try {
+        return read();
+    } catch (const ColumnSpaceError& e) {
+        return soup_space_error(*dir, path, e);
+    }
+}
+
 }  // namespace qlod

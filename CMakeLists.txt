@@ -42,6 +42,7 @@ add_library(qlod
   src/feature_curves.cpp
   src/quad_collapse.cpp
   src/doublet_collapse.cpp
+  src/doublet_loss.cpp
   src/edge_rotate.cpp
   src/vertex_rotate.cpp
   src/valence_improve.cpp

@@ -19,6 +19,10 @@
 //        simplifier takes (the store / index buffer + positions), reset VmHWM (/proc/self/clear_refs),
 //        simplify the chain (no snapshots), read VmHWM. Bytes per input quad: input = VmRSS before -
 //        VmRSS at start of main, work = VmHWM - VmRSS before, core = input + work.
+//   --only NAME                              --quality on the models whose file name contains NAME only.
+//   --trace NAME [--samples N]               diagnosis: the chain on that shared model, and after every
+//        collapse the two one-sided Hausdorff maxima (level -> input, input -> level; N samples, default
+//        20000); one line per collapse that raises either by more than 5 % (op, merged vertex, E_q, key).
 //   --set KEY=VALUE (repeatable)             override one SimplifySettings field (tuning runs only; the
 //        issue's figures use none; the tables' commands show them).
 //   --split IN OUT [--times N]               N Catmull-Clark splits (on-surface points), written by
@@ -68,6 +72,7 @@ std::string command_line(int argc, char** argv) {
 // only; the figures use none).
 SimplifySettings g_settings;
 std::string g_overrides;  // "default settings", or the --set list
+std::string g_only;       // --only: a substring of the model file names to run
 
 SimplifySettings chain_settings() { return g_settings; }
 
@@ -95,6 +100,7 @@ bool set_option(const std::string& kv) {
     else if (k == "polychord_vs_quad") s.polychord_vs_quad = v != 0;
     else if (k == "polychord_margin") s.polychord_margin = v;
     else if (k == "max_valence") s.max_valence = uint32_t(v);
+    else if (k == "doublet_loss") s.doublet_loss = v;
     else if (k == "polychords") s.polychords = v != 0;
     else if (k == "quad_collapses") s.quad_collapses = v != 0;
     else if (k == "improve_levels") s.improve_levels = v != 0;
@@ -184,6 +190,7 @@ int run_quality(const std::string& models, uint64_t samples, const std::string& 
     std::vector<QualityRow> rows;
     std::vector<uint64_t> neg_in;
     for (const PaperRow& m : kModels) {
+        if (!g_only.empty() && std::string(m.file).find(g_only) == std::string::npos) continue;
         const std::string path = models + "/" + m.file;
         PolygonSoup quads;
         load_quads(path, quads);
@@ -297,6 +304,60 @@ int run_quality(const std::string& models, uint64_t samples, const std::string& 
                     1u << (2 * r.level), r.quads, r.mo_tris, 100 * r.hd_max, 100 * r.hd_mean, 100 * r.mo_max,
                     100 * r.mo_mean, r.hd_max / r.mo_max, r.hd_mean / r.mo_mean);
     }
+    return 0;
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Trace: which collapses raise the Hausdorff distance (diagnosis, not a figure).
+
+int run_trace(const std::string& models, const std::string& name, uint64_t samples) {
+    std::string path;
+    for (const PaperRow& m : kModels)
+        if (std::string(m.file).find(name) != std::string::npos) path = models + "/" + m.file;
+    if (path.empty()) {
+        std::fprintf(stderr, "error: --trace %s: no such shared model\n", name.c_str());
+        return 2;
+    }
+    PolygonSoup quads;
+    load_quads(path, quads);
+    QuadStore store;
+    make_store(quads, store);
+    PolygonSoup in0;
+    store_to_soup(store, in0);
+    HausdorffSettings hs;
+    hs.face_samples = samples;
+    double a_max = 0, b_max = 0;
+    uint64_t n = 0;
+    SimplifySettings cfg = chain_settings();
+    cfg.on_op = [&](const QuadStore& st, const SimplifySettings::OpEvent& e) {
+        ++n;
+        PolygonSoup cur;
+        store_to_soup(st, cur);
+        const HausdorffResult h = hausdorff(in0, cur, hs);
+        const double a = h.a_to_b_max / h.diagonal, b = h.b_to_a_max / h.diagonal;
+        if (a > 1.05 * a_max || b > 1.05 * b_max) {
+            const Vec3f p = st.v_pos[e.vertex];
+            std::printf("trace op=%" PRIu64 " kind=%s live=%u v=%u val=%u pos=(%.4g,%.4g,%.4g) eq=%.3g move=%.3g "
+                        "key=%.4g gate=%.3g move_limit=%.3g coherence=%.2f doublets=%u in_to_level=%.4f level_to_in=%.4f (%% diag)\n",
+                        n, e.polychord ? "polychord" : "quad", e.live, e.vertex, st.valence(e.vertex), p.x, p.y, p.z,
+                        e.eq, e.move, e.key, e.gate, e.move_limit, normal_coherence(st, e.vertex), e.doublets, 100 * a, 100 * b);
+        }
+        a_max = std::max(a_max, a);
+        b_max = std::max(b_max, b);
+    };
+    SimplifyResult res;
+    const Status s = simplify(store, cfg,
+                              [&](const QuadStore& st, const LevelInfo& info) {
+                                  PolygonSoup cur;
+                                  store_to_soup(st, cur);
+                                  const HausdorffResult h = hausdorff(in0, cur, hs);
+                                  std::printf("trace level=%u quads=%u in_to_level=%.4f level_to_in=%.4f\n", info.index,
+                                              info.quads, 100 * h.a_to_b_max / h.diagonal,
+                                              100 * h.b_to_a_max / h.diagonal);
+                                  a_max = b_max = 0;  // report the next level's growth afresh
+                              },
+                              res);
+    if (!s) die(s);
     return 0;
 }
 
@@ -520,6 +581,8 @@ int main(int argc, char** argv) {
             return argv[++i];
         };
         if (a == "--quality") mode = a;
+        else if (a == "--trace") mode = a, file = next();
+        else if (a == "--only") g_only = next();
         else if (a == "--speed" || a == "--memory" || a == "--memory-meshopt") mode = a, file = next();
         else if (a == "--split") mode = a, file = next(), out = next();
         else if (a == "--models") models = next();
@@ -545,6 +608,7 @@ int main(int argc, char** argv) {
         }
     }
     if (mode == "--quality") return run_quality(models, samples_set ? samples : 1000000, cmd);
+    if (mode == "--trace") return run_trace(models, file, samples_set ? samples : 20000);
     if (mode == "--speed") return run_speed(file, runs < 1 ? 1 : runs, samples, cmd);
     if (mode == "--memory") return run_memory(file);
     if (mode == "--memory-meshopt") return run_memory_meshopt(file);

@@ -15,6 +15,7 @@
 #include <spdlog/spdlog.h>
 
 #include "doublet_collapse.h"
+#include "doublet_loss.h"
 #include "tournament_queue.h"
 #include "polychord_collapse.h"
 #include "quad_collapse.h"
@@ -240,6 +241,13 @@ QuadEval Driver::eval_quad(uint32_t f, uint32_t diag, const int val[4], const bo
     const uint32_t g[2] = {s_.he_vert[4 * f + ka], s_.he_vert[4 * f + kc]};
     const MergeResult m = evaluate_merge(s_, frame_, g, 2, cfg_.placement, cfg_.quadric);
     e.eq = std::sqrt(m.mean_sq);
+    double gated_eq = e.eq;  // what the error gate sees: E_q, or the loss of a doublet the collapse deletes
+    if (cfg_.doublet_loss > 0 && gate_ > 0) {
+        const Vec3d t = to_d(m.position);
+        for (uint32_t k : {kb, kd})
+            if (val[k] == 3 && !bnd[k])
+                gated_eq = std::max(gated_eq, cfg_.doublet_loss * doublet_loss(s_, f, k, t) * frame_.inv_scale);
+    }
     if (e.eq > cfg_.max_error) {
         e.over_error = true;
         return e;
@@ -250,7 +258,7 @@ QuadEval Driver::eval_quad(uint32_t f, uint32_t diag, const int val[4], const bo
     // The farther corner's move to the merged position (Sec. 3.2's merge distance, per corner).
     const Vec3d p = to_d(m.position);
     const double move = std::max(gated_move(g[0], p), gated_move(g[1], p));
-    e.key = make_key(e.eq, move, combine(w_, {e.eq, ed, ev}), capped);
+    e.key = make_key(gated_eq, move, combine(w_, {e.eq, ed, ev}), capped);
     e.target = m.position;
     e.ok = true;
     return e;
@@ -359,12 +367,17 @@ bool Driver::try_quad() {
 void Driver::apply_quad(uint32_t f, uint32_t diag, const QuadEval& e) {
     const QuadCorners q = quad_collapse_corners(s_, f, diag);
     last_ = q;
+    const double moved = cfg_.on_op ? std::max(norm(to_d(s_.v_pos[q.a]) - to_d(e.target)),
+                                               norm(to_d(s_.v_pos[q.c]) - to_d(e.target))) * frame_.inv_scale : 0.0;
     add(s_.v_quadric[q.a], s_.v_quadric[q.c]);
     touched_.clear();
     apply_quad_collapse(s_, f, diag, e.target, touched_, scratch_);
+    const uint64_t doublets0 = ops_.doublet;
     ++ops_.quad;
     error_ = std::max(error_, e.eq);
     check_ = after_op(OpKind::quad);
+    if (cfg_.on_op)
+        cfg_.on_op(s_, {false, q.a, live(), e.eq, moved, e.key, gate_, move_limit_, uint32_t(ops_.doublet - doublets0)});
 }
 
 // Keys every live quad afresh (the gate changes per level) and heapifies in O(n).
@@ -631,7 +644,11 @@ bool Driver::try_polychord() {
         ++ops_.polychord;
         ops_.polychord_quads += before - live();
         error_ = std::max(error_, eq);
+        const uint32_t survivor = pc_.group(0)[0];  // pc_ is re-used by after_op's traces
+        const uint64_t doublets0 = ops_.doublet;
         check_ = after_op(OpKind::polychord);
+        if (cfg_.on_op)
+            cfg_.on_op(s_, {true, survivor, live(), eq, 0, key, gate_, move_limit_, uint32_t(ops_.doublet - doublets0)});
         return true;
     }
     return false;

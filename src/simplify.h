@@ -92,6 +92,17 @@ struct SimplifySettings {
     // valence 6 instead of 7 but its 1/64 level falls from 46 to 26 % ideal and bigguyhalf stops at 26
     // quads instead of 18).
     uint32_t max_valence = 0;
+    // Doublet loss (not in the paper; doublet_loss.h): a quad collapse that leaves a doublet deletes that
+    // vertex, and no quadric sees it. The error gate sees the larger of E_q and doublet_loss times the
+    // doublet vertex's distance to the quad that replaces it (diagonal units); E itself and max_error keep
+    // E_q, so collapses below the gate keep their order. Found on blub 1/16 -> 1/64: a collapse with E_q
+    // 0.44 of the gate deleted a doublet on the fin's rim, Hausdorff 1.0 -> 5.0 % of the diagonal.
+    // Measured with qlod_bench_qms --quality --samples 200000 (12 levels: geometric-mean Hausdorff ratio
+    // against meshopt / worst ratio / mean % ideal): 0 (off) 2.34 / 4.75 / 68.9; 1 (the default) 2.10 /
+    // 3.02 / 67.4 (spot 1/16 4.75 -> 2.12, blub 1/64 4.10 -> 2.83; horse 1/64 now stuck at 71 quads for 37).
+    // Adding the loss to E as well gave 1.86 / 3.02 / 68.8 but reordered rocker-arm's remesh below the
+    // gate (direct: 0.90 -> 1.23 % of the diagonal); with the gate alone rocker-arm is unchanged.
+    double doublet_loss = 1.0;
     double polychord_gate_factor = 1.0;      // a poly-chord's gate is this times the quads' (its E_q is a worst case)
     // Valence improvement (Tarini et al. 2010; valence_improve.h): edge and vertex rotations that lower
     // the valence energy, over the whole mesh at the end of every level (before the sink: every level and
@@ -115,6 +126,17 @@ struct SimplifySettings {
     // Called from the simplifying thread about every 4096 collapse attempts and at the end of each level
     // with the live quad count and the current level's target (a progress display; must be cheap).
     std::function<void(uint32_t live, uint32_t target)> progress;
+    // Called after every applied collapse (doublets and checks done) when set: tuning and diagnosis tools
+    // (bench_qms --trace). `vertex` is the merged vertex (a poly-chord: its first group's survivor).
+    struct OpEvent {
+        bool polychord = false;
+        uint32_t vertex = 0;
+        uint32_t live = 0;     // quads after the operation
+        double eq = 0, move = 0, key = 0;  // E_q, farthest move of a merged vertex (diagonal units), heap key
+        double gate = 0, move_limit = 0;   // the level's error and move gates (diagonal units)
+        uint32_t doublets = 0;             // doublets the operation's cascade removed
+    };
+    std::function<void(const QuadStore&, const OpEvent&)> on_op;
 };
 
 // |sum of the normals of the quads at v (length: twice the area)| / sum of their lengths: 1 where those quads

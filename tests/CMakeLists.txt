@@ -12,6 +12,7 @@ add_executable(qlod_tests
   test_polychord.cpp
   test_quad_collapse.cpp
   test_doublet.cpp
+  test_doublet_loss.cpp
   test_rotate.cpp
   test_ops_corpus.cpp
   test_features.cpp

@@ -1,0 +1,54 @@
+// SPDX-License-Identifier: MIT
+// The geometric loss of the doublet a quadrilateral collapse creates; see doublet_loss.h.
+#include "doublet_loss.h"
+
+#include <algorithm>
+
+namespace qlod {
+
+Vec3d closest_on_triangle(Vec3d p, Vec3d a, Vec3d b, Vec3d c) {
+    // Voronoi regions of the vertices, then of the edges, else the face (Ericson 2005, 5.1.5).
+    const Vec3d ab = b - a, ac = c - a, ap = p - a;
+    const double d1 = dot(ab, ap), d2 = dot(ac, ap);
+    if (d1 <= 0 && d2 <= 0) return a;
+    const Vec3d bp = p - b;
+    const double d3 = dot(ab, bp), d4 = dot(ac, bp);
+    if (d3 >= 0 && d4 <= d3) return b;
+    const double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+    const Vec3d cp = p - c;
+    const double d5 = dot(ab, cp), d6 = dot(ac, cp);
+    if (d6 >= 0 && d5 <= d6) return c;
+    const double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+    const double va = d3 * d6 - d5 * d4;
+    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    const double den = va + vb + vc;
+    if (!(den > 0)) return a;  // degenerate triangle
+    return a + ab * (vb / den) + ac * (vc / den);
+}
+
+double doublet_loss(const QuadStore& s, uint32_t f, uint32_t kb, Vec3d merged) {
+    const uint32_t b = s.he_vert[4 * f + kb];
+    if (s.is_boundary_vertex(b)) return 0;
+    // A doublet on a feature curve is refused or goes by the synchronised collapse, which keeps b's place.
+    if (s.v_flags[b] & (kVFeature | kVCorner | kVLocked)) return 0;
+    const uint32_t a = s.he_vert[4 * f + ((kb + 3) & 3)], c = s.he_vert[4 * f + ((kb + 1) & 3)];
+    // b's other quads and neighbours: valence 3 means two quads besides f and one neighbour e besides a, c.
+    uint32_t n = 0, k = 0, opp[2] = {kInvalid, kInvalid}, e = kInvalid;
+    s.for_each_outgoing(b, [&](uint32_t h) {
+        ++n;
+        const uint32_t w = s.head(h);
+        if (w != a && w != c) e = w;
+        if (he_face(h) != f && k < 2) opp[k++] = s.he_vert[h ^ 2];
+    });
+    if (n != 3 || k != 2 || e == kInvalid) return 0;
+    const Vec3d pb = to_d(s.v_pos[b]), pe = to_d(s.v_pos[e]), p = to_d(s.v_pos[opp[0]]), q = to_d(s.v_pos[opp[1]]);
+    // The quad (v~, p, e, q) in its two triangulations; b's distance to the nearer surface.
+    auto dist = [&](Vec3d x, Vec3d y, Vec3d z) { return norm(closest_on_triangle(pb, x, y, z) - pb); };
+    const double split_e = std::min(dist(merged, p, pe), dist(merged, pe, q));
+    const double split_pq = std::min(dist(merged, p, q), dist(p, pe, q));
+    return std::min(split_e, split_pq);
+}
+
+}  // namespace qlod

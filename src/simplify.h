@@ -98,11 +98,13 @@ struct SimplifySettings {
     // E_q, so collapses below the gate keep their order. Found on blub 1/16 -> 1/64: a collapse with E_q
     // 0.44 of the gate deleted a doublet on the fin's rim, Hausdorff 1.0 -> 5.0 % of the diagonal.
     // Measured with qlod_bench_qms --quality --samples 200000 (12 levels: geometric-mean Hausdorff ratio
-    // against meshopt / worst ratio / mean % ideal): 0 (off) 2.34 / 4.75 / 68.9; 1 (the default) 2.10 /
-    // 3.02 / 67.4 (spot 1/16 4.75 -> 2.12, blub 1/64 4.10 -> 2.83; horse 1/64 now stuck at 71 quads for 37).
+    // against meshopt / worst ratio / mean % ideal): 0 (off) 2.34 / 4.75 / 68.9; 0.8 (the default) 2.05 /
+    // 3.02 / 67.5 (spot 1/16 4.75 -> 2.12, blub 1/64 4.10 -> 2.83; horse 1/64 stuck at 45 quads for 37,
+    // bigguyhalf at 32 for 11); 1: 2.10 / 3.02 / 67.4, but horse 1/64 stops at 71 and spot's fourth level
+    // (target 11, qlod build's default chain) makes no collapse at all from 46.
     // Adding the loss to E as well gave 1.86 / 3.02 / 68.8 but reordered rocker-arm's remesh below the
     // gate (direct: 0.90 -> 1.23 % of the diagonal); with the gate alone rocker-arm is unchanged.
-    double doublet_loss = 1.0;
+    double doublet_loss = 0.8;
     double polychord_gate_factor = 1.0;      // a poly-chord's gate is this times the quads' (its E_q is a worst case)
     // Valence improvement (Tarini et al. 2010; valence_improve.h): edge and vertex rotations that lower
     // the valence energy, over the whole mesh at the end of every level (before the sink: every level and

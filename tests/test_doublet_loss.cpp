@@ -57,7 +57,7 @@ TEST_CASE("doublet loss: the deleted vertex's distance to the quad that replaces
 
 TEST_CASE("doublet loss: the default E_q floor", "[doublet_loss]") {
     const SimplifySettings def;
-    CHECK(def.doublet_loss == 1.0);
+    CHECK(def.doublet_loss == 0.8);
 }
 
 TEST_CASE("closest point on a triangle, region by region", "[doublet_loss]") {

@@ -7,7 +7,6 @@
 #include <numeric>
 
 namespace qlod {
-namespace {
 
 // Ericson 2005, 5.1.5: the Voronoi region of p among the triangle's vertices, edges and face.
 Vec3d closest_on_triangle(Vec3d p, Vec3d a, Vec3d b, Vec3d c) {
@@ -31,6 +30,8 @@ Vec3d closest_on_triangle(Vec3d p, Vec3d a, Vec3d b, Vec3d c) {
     const double v = vb / denom, w = vc / denom;
     return a + ab * v + ac * w;
 }
+
+namespace {
 
 double box_dist2(const double lo[3], const double hi[3], Vec3d p) {
     const double q[3] = {p.x, p.y, p.z};

@@ -17,6 +17,9 @@
 
 namespace qlod {
 
+// The point of triangle (a, b, c) nearest to p (Ericson 2005, 5.1.5); a degenerate triangle gives a.
+Vec3d closest_on_triangle(Vec3d p, Vec3d a, Vec3d b, Vec3d c);
+
 class SurfaceProjector {
 public:
     // Builds the hierarchy over the faces of `mesh` (copies the triangles; `mesh` may go away).

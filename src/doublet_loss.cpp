@@ -4,29 +4,9 @@
 
 #include <algorithm>
 
-namespace qlod {
+#include "closest_point.h"
 
-Vec3d closest_on_triangle(Vec3d p, Vec3d a, Vec3d b, Vec3d c) {
-    // Voronoi regions of the vertices, then of the edges, else the face (Ericson 2005, 5.1.5).
-    const Vec3d ab = b - a, ac = c - a, ap = p - a;
-    const double d1 = dot(ab, ap), d2 = dot(ac, ap);
-    if (d1 <= 0 && d2 <= 0) return a;
-    const Vec3d bp = p - b;
-    const double d3 = dot(ab, bp), d4 = dot(ac, bp);
-    if (d3 >= 0 && d4 <= d3) return b;
-    const double vc = d1 * d4 - d3 * d2;
-    if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
-    const Vec3d cp = p - c;
-    const double d5 = dot(ab, cp), d6 = dot(ac, cp);
-    if (d6 >= 0 && d5 <= d6) return c;
-    const double vb = d5 * d2 - d1 * d6;
-    if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
-    const double va = d3 * d6 - d5 * d4;
-    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
-    const double den = va + vb + vc;
-    if (!(den > 0)) return a;  // degenerate triangle
-    return a + ab * (vb / den) + ac * (vc / den);
-}
+namespace qlod {
 
 double doublet_loss(const QuadStore& s, uint32_t f, uint32_t kb, Vec3d merged) {
     const uint32_t b = s.he_vert[4 * f + kb];

@@ -25,7 +25,4 @@ namespace qlod {
 // locked vertex (that doublet is refused or collapsed at b's place: doublet_collapse.h).
 double doublet_loss(const QuadStore& store, uint32_t f, uint32_t kb, Vec3d merged);
 
-// Closest point to p on triangle (a, b, c).
-Vec3d closest_on_triangle(Vec3d p, Vec3d a, Vec3d b, Vec3d c);
-
 }  // namespace qlod

@@ -7,6 +7,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "closest_point.h"
 #include "doublet_loss.h"
 #include "fixtures.h"
 #include "simplify.h"

@@ -43,6 +43,7 @@ add_library(qlod
   src/quad_collapse.cpp
   src/doublet_collapse.cpp
   src/doublet_loss.cpp
+  src/merge_deviation.cpp
   src/edge_rotate.cpp
   src/vertex_rotate.cpp
   src/valence_improve.cpp

@@ -101,6 +101,10 @@ bool set_option(const std::string& kv) {
     else if (k == "polychord_margin") s.polychord_margin = v;
     else if (k == "max_valence") s.max_valence = uint32_t(v);
     else if (k == "doublet_loss") s.doublet_loss = v;
+    else if (k == "deviation") s.deviation = v;
+    else if (k == "crease_weight") s.quadric.crease_weight = v;
+    else if (k == "crease_min") s.quadric.crease_min = v;
+    else if (k == "boundary_weight") s.quadric.boundary_weight = v;
     else if (k == "levels") s.levels = uint32_t(v);
     else if (k == "polychords") s.polychords = v != 0;
     else if (k == "quad_collapses") s.quad_collapses = v != 0;

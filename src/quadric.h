@@ -8,9 +8,14 @@
 // of a unit-size problem whatever the model's units. Each live quad is cut into four triangles
 // (v_k, v_k+1, centroid); each triangle's plane, weighted by its area, is added to its two mesh
 // corners. Open boundary edges add a plane through the edge, perpendicular to the quad, weighted by
-// boundary_weight * edge length^2, so boundaries do not shrink. Because every plane normal is a unit
-// vector, trace(A) of a quadric is its total weight: Q(p) / trace(A) is the area-weighted mean squared
-// distance to the planes, in units of the diagonal squared, with no extra column.
+// boundary_weight * edge length^2, so boundaries do not shrink. Interior edges add a crease plane (through
+// the edge and the difference n1 - n2 of its quads' unit normals), weighted by crease_weight * (1 - cos
+// theta) / 2 * edge length^2 with theta the angle between the normals: nothing on a flat part, theta^2/4
+// on a smooth one, a boundary plane on a thin sheet's rim (theta 180 degrees, where the two sides give
+// the same plane and nothing else stops the rim from sliding inwards; issue 3, blub's fin). Because
+// every plane normal is a unit vector, trace(A) of a quadric is its total weight: Q(p) / trace(A) is the
+// area-weighted mean squared distance to the planes, in units of the diagonal squared, with no extra
+// column.
 // A merge of a vertex group is placed at the quadric's minimiser, found relative to the group's centroid
 // with a small Tikhonov term (A + eps I, eps = regularization * trace A; solved by Cramer's rule): where A
 // is rank-deficient (a plane, a crease) this picks the optimum closest to the centroid, like the
@@ -56,6 +61,13 @@ double weight(const QuadricD& q);  // trace(A): the summed plane weights
 
 struct QuadricSettings {
     double boundary_weight = 1.0;   // boundary planes: this * edge length^2 (local units)
+    // Crease planes: this * (1 - cos theta) / 2 * edge length^2 (see above), on edges whose (1 - cos theta)
+    // / 2 exceeds crease_min and that are not feature edges. Off by default: 1 meets issue 3's fidelity
+    // bound on the four bench models with deviation 0.6 (simplify.h) but changes the collapse order on the
+    // feature models enough that spot keeps 12 of its 13 UV charts and gear / rocker-arm stop above the
+    // bounds of tests/test_features.cpp (crease_min 0.5, sharp creases only: still fails, and bench worse).
+    double crease_weight = 0.0;
+    double crease_min = 1e-6;
     double regularization = 1e-3;   // pull towards the centroid, relative to trace(A)
     double max_offset = 2.0;        // a minimiser farther than this * group radius from the centroid is refused
 };

@@ -16,6 +16,7 @@
 
 #include "doublet_collapse.h"
 #include "doublet_loss.h"
+#include "merge_deviation.h"
 #include "tournament_queue.h"
 #include "polychord_collapse.h"
 #include "quad_collapse.h"
@@ -122,13 +123,23 @@ private:
     }
     static uint32_t key_tier(float key) { return uint32_t(std::max(0.0f, std::floor((key + 3.0f) / kTierSpan))); }
     uint32_t best_quad_tier();
+    // What the error gate sees of a merge's deviation (merge_deviation.h): the weighted value in diagonal
+    // units, compared with gate_ * scale. Without tiers above the gate only "past it or not" counts: then
+    // twice the gate stands for any value past it, and the early-exit test decides which.
+    double gated_deviation(const uint32_t* group, uint32_t n, Vec3d p, double scale = 1.0) const {
+        const double to_world = 1.0 / (cfg_.deviation * frame_.inv_scale);
+        if (tier_log_ > 0) return merge_deviation(s_, group, n, p) / to_world;
+        return merge_deviation_exceeds(s_, group, n, p, gate_ * scale * to_world) ? 2 * gate_ * scale : 0.0;
+    }
     // The move of vertex v to p (diagonal units) as the move gate sees it (0 when the gate is off).
     double gated_move(uint32_t v, Vec3d p) const {
         return move_limit_ > 0 ? folded_move(s_, v, p, cfg_.move_fold) * frame_.inv_scale : 0.0;
     }
 
     // Quad candidates.
-    QuadEval eval_quad(uint32_t f, uint32_t diag, const int val[4], const bool bnd[4]) const;
+    // with_deviation: the gate also sees the merge deviation (costly: only for the candidate at the top;
+    // heap keys without it are lower bounds, corrected when they come to the top).
+    QuadEval eval_quad(uint32_t f, uint32_t diag, const int val[4], const bool bnd[4], bool with_deviation = false) const;
     void corner_valences(uint32_t f, int val[4], bool bnd[4]) const;
     QuadEval best_diagonal(uint32_t f, const int val[4], const bool bnd[4], uint32_t& diag) const;
     void rekey_quad(uint32_t f);
@@ -153,7 +164,7 @@ private:
         walk_credit_ -= int64_t(steps);
     }
     bool prefilter(uint32_t h, uint32_t budget);
-    bool eval_polychord(float& key, double& eq);
+    bool eval_polychord(float& key, double& eq, bool with_deviation = false);
     void trace_and_push(uint32_t h);
     void process_dirty();
     void rescan_polychords();
@@ -234,7 +245,7 @@ void Driver::corner_valences(uint32_t f, int val[4], bool bnd[4]) const {
     }
 }
 
-QuadEval Driver::eval_quad(uint32_t f, uint32_t diag, const int val[4], const bool bnd[4]) const {
+QuadEval Driver::eval_quad(uint32_t f, uint32_t diag, const int val[4], const bool bnd[4], bool with_deviation) const {
     QuadEval e;
     const uint32_t ka = diag, kb = (diag + 1) & 3, kc = (diag + 2) & 3, kd = (diag + 3) & 3;
     const double ev = quad_valence_term(val[ka], val[kb], val[kc], val[kd], bnd[ka], bnd[kb], bnd[kc], bnd[kd], w_.rule);
@@ -247,6 +258,15 @@ QuadEval Driver::eval_quad(uint32_t f, uint32_t diag, const int val[4], const bo
         for (uint32_t k : {kb, kd})
             if (val[k] == 3 && !bnd[k])
                 gated_eq = std::max(gated_eq, cfg_.doublet_loss * doublet_loss(s_, f, k, t) * frame_.inv_scale);
+    }
+    if (with_deviation && cfg_.deviation > 0 && gate_ > 0 && (tier_log_ > 0 || !(gated_eq > gate_))) {
+        // The deviation is at most the farther member's move: below the gate then, it changes no tier;
+        // past the gate already, only tiers above it (error_tier_base) could tell a larger one.
+        const Vec3d t = to_d(m.position);
+        const double reach = std::max(norm(to_d(s_.v_pos[g[0]]) - t), norm(to_d(s_.v_pos[g[1]]) - t));
+        if (cfg_.deviation * reach * frame_.inv_scale > gate_ &&
+            (tier_log_ > 0 || !quad_merge_surely_within(s_, f, diag, t, gate_ / (cfg_.deviation * frame_.inv_scale))))
+            gated_eq = std::max(gated_eq, gated_deviation(g, 2, t));
     }
     if (e.eq > cfg_.max_error) {
         e.over_error = true;
@@ -321,10 +341,22 @@ bool Driver::try_quad() {
             int val[4];
             bool bnd[4];
             corner_valences(f, val, bnd);
-            const QuadEval e = eval_quad(f, diag, val, bnd);
+            const QuadEval e = eval_quad(f, diag, val, bnd, /*with_deviation=*/true);
             if (!e.ok) {  // keyed before, so only beyond max_error: leave it out
                 qheap_.pop();
                 ++rejects_.over_max_error;
+                continue;
+            }
+            if (e.key > qheap_.top().key) {  // the merge deviation put it past the gate: back at its true key,
+                float key = e.key;             // or at the other diagonal's if that is now the better one
+                if (!(fstate_[f] & kOtherTried)) {
+                    const QuadEval o = eval_quad(f, diag ^ 1, val, bnd, /*with_deviation=*/true);
+                    if (o.ok && o.key < key) {
+                        fstate_[f] = uint8_t((fstate_[f] & ~kDiag) | (diag ^ 1));
+                        key = o.key;
+                    }
+                }
+                qheap_.push_or_update(f, key);
                 continue;
             }
             // Doublets the collapse will create at b and d (interior valence 3 -> 2).
@@ -441,7 +473,7 @@ bool Driver::prefilter(uint32_t h, uint32_t budget) {
 }
 
 // Exact terms of the freshly traced pc_; fills group_pos_. False when beyond the thresholds.
-bool Driver::eval_polychord(float& key, double& eq) {
+bool Driver::eval_polychord(float& key, double& eq, bool with_deviation) {
     const uint32_t ng = pc_.num_groups();
     PolychordValence pv(w_.rule);
     double ed = 0;
@@ -465,12 +497,21 @@ bool Driver::eval_polychord(float& key, double& eq) {
     group_pos_.resize(ng);
     eq = 0;
     double move = 0;  // the farthest any group member moves to its group's merged position
+    double dev = 0;   // the largest merge deviation (merge_deviation.h), weighted, diagonal units
     for (uint32_t g = 0; g < ng; ++g) {
         const MergeResult m = evaluate_merge(s_, frame_, pc_.group(g), pc_.group_size(g), cfg_.placement, cfg_.quadric);
         group_pos_[g] = m.position;
         eq = std::max(eq, std::sqrt(m.mean_sq));
         const Vec3d p = to_d(m.position);
         for (uint32_t i = 0; i < pc_.group_size(g); ++i) move = std::max(move, gated_move(pc_.group(g)[i], p));
+        if (with_deviation && cfg_.deviation > 0 && gate_ > 0 &&
+            (tier_log_ > 0 || !(dev > gate_ * cfg_.polychord_gate_factor))) {
+            double reach = 0;
+            for (uint32_t i = 0; i < pc_.group_size(g); ++i)
+                reach = std::max(reach, norm(to_d(s_.v_pos[pc_.group(g)[i]]) - p));
+            if (cfg_.deviation * reach * frame_.inv_scale > gate_ * cfg_.polychord_gate_factor)
+                dev = std::max(dev, gated_deviation(pc_.group(g), pc_.group_size(g), p, cfg_.polychord_gate_factor));
+        }
     }
     if (eq > cfg_.max_error) {
         ++rejects_.over_max_error;
@@ -479,7 +520,7 @@ bool Driver::eval_polychord(float& key, double& eq) {
     if (eq > cfg_.polychord_max_error) return false;
     const double e = combine(w_, {eq, ed, ev});
     if (e > cfg_.polychord_max_priority) return false;
-    key = make_key(eq / cfg_.polychord_gate_factor, move / cfg_.polychord_gate_factor, e);
+    key = make_key(std::max(eq, dev) / cfg_.polychord_gate_factor, move / cfg_.polychord_gate_factor, e);
     return true;
 }
 
@@ -603,7 +644,7 @@ bool Driver::try_polychord() {
         }
         float key;
         double eq;
-        if (!eval_polychord(key, eq)) {
+        if (!eval_polychord(key, eq, /*with_deviation=*/true)) {
             fstate_[f] &= uint8_t(~(kRep0 << d));
             ++rejects_.polychord_ineligible;
             continue;

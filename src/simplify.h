@@ -105,6 +105,25 @@ struct SimplifySettings {
     // Adding the loss to E as well gave 1.86 / 3.02 / 68.8 but reordered rocker-arm's remesh below the
     // gate (direct: 0.90 -> 1.23 % of the diagonal); with the gate alone rocker-arm is unchanged.
     double doublet_loss = 0.8;
+    // Merge deviation (not in the paper; merge_deviation.h): the error gate also sees `deviation` times the
+    // local two-sided distance between the surface before and after a merge (diagonal units; a poly-chord:
+    // its worst group). Like the doublet loss it only moves collapses past the gate (E and max_error keep
+    // E_q). It is costly, so heap keys leave it out (they are lower bounds) and it is added when a
+    // candidate comes to the top (a quad collapse that it puts past the gate goes back at its true key, or
+    // at its other diagonal's; a poly-chord as any that got worse), and only where it can count: the
+    // farthest member's move bounds it, a quad collapse's corners near the edges p-b, p-d it leaves and p
+    // on the quad settle it (quad_merge_surely_within), and past the gate only "past or not" is decided
+    // (early exits) unless error_tier_base makes tiers. Measured with qlod_bench_qms --quality --samples
+    // 100000 (12 levels: geometric-mean Hausdorff ratio against meshopt / worst / levels above 3 / mean %
+    // ideal): main (deviation 0, no crease planes) 2.00 / 5.05 / 4 / 68.9; deviation 0.6 (the default)
+    // 1.86 / 5.36 / 3 / 68.5 (blub 1/64 3.80 -> 2.30; horse 1/64 stops at 70 for 37). With the crease
+    // planes (QuadricSettings::crease_weight 1, off by default: see quadric.h) and the rotations' SJ floor
+    // 0.1: deviation 0 1.83 / 4.06 / 1 (blub 1/64) / 70.6 (floor 0.2); 0.5 1.88 / 4.06 / 1 / 68.7; 0.6
+    // 1.80 / 2.96 / 0 / 67.6; 0.7 1.66 / 4.46 / 1 / 71.4; 0.75 1.67 / 4.46 / 1 / 71.0; 0.9 2.02 / 7.74 / 1;
+    // 1.0 1.96 / 4.67 / 2. Blub 1/64 (111 quads: the error gate, 0.022 of the diagonal, is above meshopt's
+    // whole error there, 0.016) swings between 2.3 and 7.7 with it: the level is decided by a few
+    // collapses, and any of these settings can be on either side of 3.
+    double deviation = 0.6;
     double polychord_gate_factor = 1.0;      // a poly-chord's gate is this times the quads' (its E_q is a worst case)
     // Valence improvement (Tarini et al. 2010; valence_improve.h): edge and vertex rotations that lower
     // the valence energy, over the whole mesh at the end of every level (before the sink: every level and
@@ -112,10 +131,14 @@ struct SimplifySettings {
     // re-keyed and their poly-chords re-traced like a collapse's). Measured with qlod_bench_qms --quality
     // (blub, spot, horse, bigguyhalf at 1/4, 1/16, 1/64: mean % ideal / geometric mean Hausdorff ratio
     // against meshopt) and qlod_bench_remesh on rocker-arm to 5000 (direct / quarter % ideal): none
-    // 65.3 / 2.66, 72.4 / 89.8; levels, SJ floor 0 70.6 / 3.05, 75.9 / 91.9; levels, floor 0.2 (the
-    // default) 68.5 / 2.68, 74.8 / 91.0; interleaved too 72.3 / 2.34 on the quality models, but on the
-    // remesh runs its rotations leave thin quads that later collapses refuse (rocker direct 67.9 %, SJ
-    // mean 0.82 -> 0.61, Hausdorff 0.76 -> 2.47 % of the diagonal; amo to 2000 stuck at 2207): off.
+    // 65.3 / 2.66, 72.4 / 89.8; levels, SJ floor 0 70.6 / 3.05, 75.9 / 91.9; levels, floor 0.2 68.5 /
+    // 2.68, 74.8 / 91.0; interleaved too 72.3 / 2.34 on the quality models, but on the remesh runs its
+    // rotations leave thin quads that later collapses refuse (rocker direct 67.9 %, SJ mean 0.82 -> 0.61,
+    // Hausdorff 0.76 -> 2.47 % of the diagonal; amo to 2000 stuck at 2207): off. With the crease planes
+    // and the merge deviation (session 6, --samples 100000; mean % ideal / geometric-mean ratio / worst):
+    // floor 0.2 66.3 / 1.89 / 2.96, 0.15 66.5 / 1.89 / 2.96, 0.1 67.5 / 1.76 / 2.96, 0.05 69.0 / 1.85 /
+    // 2.96; interleaved 68.0 / 1.94 / 3.34. The floor stays 0.2: with 0.1 (and deviation 0.6, no crease
+    // planes) rocker-arm's last level in tests/test_features.cpp stops at 1689 quads, above its bound 1630.
     bool improve_levels = true;
     bool improve_interleaved = false;
     ValenceImproveSettings improve;

@@ -13,6 +13,7 @@ add_executable(qlod_tests
   test_quad_collapse.cpp
   test_doublet.cpp
   test_doublet_loss.cpp
+  test_merge_deviation.cpp
   test_rotate.cpp
   test_ops_corpus.cpp
   test_features.cpp

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "build_store.h"
+#include "fixtures.h"
 #include "quadric.h"
 #include "support.h"
 #include "validate.h"
@@ -46,6 +47,7 @@ TEST_CASE("quadrics of a plane and of a fold, exact", "[quadric]") {
     QuadricFrame fr = compute_quadric_frame(s);
     QuadricSettings qs;
     qs.boundary_weight = 0;
+    qs.crease_weight = 0;  // the crease planes have their own test below
     compute_vertex_quadrics(s, fr, qs);
     const double k = 1.0 / 6.0;  // local units per world unit: 1 / sqrt(6)^2 for areas
     // v1 (1,0,0) lies in quads 0 and 1 (both on z = 0), two centroid triangles each, triangle area 1/4
@@ -76,6 +78,7 @@ TEST_CASE("merge placement: crease minimiser, midpoint, mean squared distance", 
     QuadricFrame fr = compute_quadric_frame(s);
     QuadricSettings qs;
     qs.boundary_weight = 0;
+    qs.crease_weight = 0;
     qs.regularization = 1e-12;  // (the default 1e-3 pulls 0.1% of the way back to the centroid)
     compute_vertex_quadrics(s, fr, qs);
     const uint32_t g[2] = {0, 1};  // crease vertex + plane vertex
@@ -136,4 +139,45 @@ TEST_CASE("boundary planes keep an open edge in place", "[quadric]") {
     CHECK(q.a11 > 0);
     CHECK(evaluate(q, fr.to_local(s.v_pos[2])) == Approx(0).margin(1e-7));
     CHECK(evaluate(q, fr.to_local({2.5f, 0, 0})) > 0);
+}
+
+TEST_CASE("crease planes: exact on a right-angle fold, a boundary plane on a thin sheet's rim", "[quadric]") {
+    QuadStore s;
+    make_fold(s);
+    QuadricFrame fr = compute_quadric_frame(s);
+    QuadricSettings qs;
+    qs.boundary_weight = 0;
+    qs.crease_weight = 1;
+    compute_vertex_quadrics(s, fr, qs);
+    // Crease v0-v3 (along y) between quad 0 (normal +z) and quad 2 (+x): theta 90 degrees, (1 - cos) / 2 =
+    // 1/2, length^2 1/6 in local units: weight 1/12 on the plane of normal (1, 0, 1) / sqrt 2 through the
+    // edge; the planes of the quads alone gave v0 a00 = a22 = 1/12 and a02 = 0.
+    for (uint32_t v : {0u, 3u}) {
+        const Quadric& q = s.v_quadric[v];
+        CHECK(q.a00 == Approx(1.0 / 12 + 1.0 / 24));
+        CHECK(q.a22 == Approx(1.0 / 12 + 1.0 / 24));
+        CHECK(q.a02 == Approx(1.0 / 24));
+        CHECK(q.a11 == Approx(0).margin(1e-7));
+        CHECK(evaluate(to_double(q), fr.to_local(s.v_pos[v])) == Approx(0).margin(1e-7));
+    }
+    // The flat edge v1-v4 adds nothing: v1 has its plane z = 0 only.
+    CHECK(s.v_quadric[1].a00 == Approx(0).margin(1e-7));
+    CHECK(s.v_quadric[1].a02 == Approx(0).margin(1e-7));
+
+    // A sheet of no thickness: two unit quads back to back along the edge v0-v3 (normals +z and -z). Both
+    // quads give the plane z = 0, so moving the rim inwards along x costs nothing without crease planes;
+    // with them the edge is a boundary plane x = 0 of weight 1 * 1 * length^2 (1/2 in local units, the
+    // diagonal being sqrt 2): moving v0 by 0.5 costs 1/2 * (0.5 / sqrt 2)^2 = 1/16.
+    QuadStore sheet;
+    make_store(sheet, {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {1, 1, 0}, {1, 0, 0}}, {{0, 1, 2, 3}, {0, 3, 4, 5}});
+    REQUIRE(validate(sheet));
+    QuadricFrame fs = compute_quadric_frame(sheet);
+    const Vec3f inwards{0.5f, 0, 0};
+    qs.crease_weight = 0;
+    compute_vertex_quadrics(sheet, fs, qs);
+    CHECK(evaluate(to_double(sheet.v_quadric[0]), fs.to_local(inwards)) == Approx(0).margin(1e-7));
+    qs.crease_weight = 1;
+    compute_vertex_quadrics(sheet, fs, qs);
+    CHECK(evaluate(to_double(sheet.v_quadric[0]), fs.to_local(inwards)) == Approx(1.0 / 16));
+    CHECK(evaluate(to_double(sheet.v_quadric[0]), fs.to_local(sheet.v_pos[0])) == Approx(0).margin(1e-7));
 }

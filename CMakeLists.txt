@@ -63,6 +63,7 @@ add_library(qlod
   src/closest_point.cpp
   src/smooth.cpp
   src/remesh.cpp
+  src/tri_decimate.cpp
   src/demo_model.cpp
   src/api.cpp
   src/block_simplify.cpp

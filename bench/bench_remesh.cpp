@@ -7,7 +7,8 @@
 //                     [--set key=value ...]   keys: iterations, tangential, lambda, mu, min_sj, crease, corner, untangle,
 //                                             reproject (none|surface|offset), target (mass|parallelogram)
 //                     [--qms key=value ...]   QMS keys: improve_levels, improve_interleaved, improve_vertex, improve_min_sj,
-//                                             improve_after_smooth (remesh: rotations after the smoothing)
+//                                             improve_after_smooth (remesh: rotations after the smoothing),
+//                                             predecimate (remesh: split quads per QMS target quad; 0: off)
 //                     [--only SUBSTR]         remesh runs whose model path contains SUBSTR
 #include <cstdio>
 #include <cstdlib>
@@ -88,6 +89,7 @@ int main(int argc, char** argv) {
             else if (k == "improve_vertex") base.simplify.improve.vertex_rotations = v != 0;
             else if (k == "improve_min_sj") base.simplify.improve.min_sj = v;
             else if (k == "improve_after_smooth") base.improve_after_smooth = v != 0;
+            else if (k == "predecimate") base.predecimate = v;
             else {
                 std::fprintf(stderr, "bench_remesh: bad --qms %s\n", kv.c_str());
                 return 2;
@@ -120,8 +122,8 @@ int main(int argc, char** argv) {
             {"tri/amo_ascii.off", 2000, "1810 quads, 97.7 %, 2.4 %, 8.3 s"},
             {"quad_dominant/sword-quad-dominant.obj", 5000, "-"},
         };
-        std::printf("| input | input faces (tri) | variant | requested | quads | %% ideal | worst valence | SJ min | SJ mean | SJ < 0 | Hausdorff max (%% diag) | seconds (split + QMS + finish) | QuadriFlow (issue 5) |\n");
-        std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+        std::printf("| input | input faces (tri) | decimated to | variant | requested | quads | %% ideal | worst valence | SJ min | SJ mean | SJ < 0 | Hausdorff max (%% diag) | wall s | CPU s (decimate + split + QMS + finish) | QuadriFlow (issue 5) |\n");
+        std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
         for (const Run& run : runs) {
             if (!only.empty() && std::string(run.model).find(only) == std::string::npos) continue;
             PolygonSoup in;
@@ -144,11 +146,12 @@ int main(int argc, char** argv) {
                 const double secs = clock.wall();
                 const MeshStats st = compute_stats(out);
                 const HausdorffResult hd = hausdorff(in, out, hs);
-                std::printf("| %s | %llu (%llu) | %s | %u | %llu | %.1f | %u | %.3f | %.3f | %llu | %.2f | %.2f (%.2f + %.2f + %.2f) | %s |\n", run.model,
-                            (unsigned long long)ins.faces, (unsigned long long)ins.triangles,
+                std::printf("| %s | %llu (%llu) | %u | %s | %u | %llu | %.1f | %u | %.3f | %.3f | %llu | %.2f | %.2f | %.2f (%.2f + %.2f + %.2f + %.2f) | %s |\n", run.model,
+                            (unsigned long long)ins.faces, (unsigned long long)ins.triangles, rr.decimated_faces,
                             var == RemeshSettings::Variant::direct ? "direct" : "quarter", run.quads,
                             (unsigned long long)st.quads, st.ideal_pct, st.worst_valence, st.sj_min, st.sj_mean,
-                            (unsigned long long)negative_quads(out), 100 * hd.max_rel, secs, rr.split_seconds,
+                            (unsigned long long)negative_quads(out), 100 * hd.max_rel, secs, rr.cpu_seconds, rr.decimate_seconds,
+                            rr.split_seconds - rr.decimate_seconds,
                             rr.simplify_seconds, rr.finish_seconds,
                             var == RemeshSettings::Variant::direct ? run.peer : "");
                 std::fflush(stdout);

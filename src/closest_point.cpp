@@ -64,11 +64,14 @@ void SurfaceProjector::build(const PolygonSoup& m) {
 }
 
 // Builds the tree below the root (slot 0) with an explicit stack; children are pushed as a pair so
-// they sit at first and first + 1. Reorders tris_ (and centroid) so every leaf holds a contiguous range.
+// they sit at first and first + 1. Works on a permutation of the triangles (nth_element per node) and
+// reorders tris_ once at the end, so every leaf holds a contiguous range.
 void SurfaceProjector::build_nodes(std::vector<Vec3d>& centroid) {
     struct Job {
         uint32_t node, begin, end;
     };
+    std::vector<uint32_t> order(tris_.size());
+    std::iota(order.begin(), order.end(), 0u);
     std::vector<Job> stack{{0, 0, uint32_t(tris_.size())}};
     while (!stack.empty()) {
         const Job j = stack.back();
@@ -76,11 +79,12 @@ void SurfaceProjector::build_nodes(std::vector<Vec3d>& centroid) {
         Node& n = nodes_[j.node];
         for (int i = 0; i < 3; ++i) n.lo[i] = std::numeric_limits<double>::max(), n.hi[i] = -std::numeric_limits<double>::max();
         double clo[3] = {n.lo[0], n.lo[1], n.lo[2]}, chi[3] = {n.hi[0], n.hi[1], n.hi[2]};
-        for (uint32_t t = j.begin; t < j.end; ++t) {
+        for (uint32_t i = j.begin; i < j.end; ++i) {
+            const uint32_t t = order[i];
             for (Vec3d p : {tris_[t].a, tris_[t].b, tris_[t].c})
-                for (int i = 0; i < 3; ++i) n.lo[i] = std::min(n.lo[i], get(p, i)), n.hi[i] = std::max(n.hi[i], get(p, i));
-            for (int i = 0; i < 3; ++i)
-                clo[i] = std::min(clo[i], get(centroid[t], i)), chi[i] = std::max(chi[i], get(centroid[t], i));
+                for (int k = 0; k < 3; ++k) n.lo[k] = std::min(n.lo[k], get(p, k)), n.hi[k] = std::max(n.hi[k], get(p, k));
+            for (int k = 0; k < 3; ++k)
+                clo[k] = std::min(clo[k], get(centroid[t], k)), chi[k] = std::max(chi[k], get(centroid[t], k));
         }
         if (j.end - j.begin <= 4) {
             n.first = j.begin;
@@ -90,19 +94,13 @@ void SurfaceProjector::build_nodes(std::vector<Vec3d>& centroid) {
         int axis = 0;
         for (int i = 1; i < 3; ++i)
             if (chi[i] - clo[i] > chi[axis] - clo[axis]) axis = i;
-        // Sort triangles and centroids together by the centroid on `axis` around the median.
-        std::vector<uint32_t> order(j.end - j.begin);
-        std::iota(order.begin(), order.end(), j.begin);
+        // Split the range around the median centroid on `axis`.
         const uint32_t mid = (j.end - j.begin) / 2;
-        std::nth_element(order.begin(), order.begin() + mid, order.end(), [&](uint32_t x, uint32_t y) {
-            const double cx = get(centroid[x], axis), cy = get(centroid[y], axis);
-            return cx < cy || (cx == cy && x < y);
-        });
-        std::vector<Tri> t2(order.size());
-        std::vector<Vec3d> c2(order.size());
-        for (size_t i = 0; i < order.size(); ++i) t2[i] = tris_[order[i]], c2[i] = centroid[order[i]];
-        std::copy(t2.begin(), t2.end(), tris_.begin() + j.begin);
-        std::copy(c2.begin(), c2.end(), centroid.begin() + j.begin);
+        std::nth_element(order.begin() + j.begin, order.begin() + j.begin + mid, order.begin() + j.end,
+                         [&](uint32_t x, uint32_t y) {
+                             const double cx = get(centroid[x], axis), cy = get(centroid[y], axis);
+                             return cx < cy || (cx == cy && x < y);
+                         });
         const uint32_t child = uint32_t(nodes_.size());
         nodes_[j.node].first = child;
         nodes_[j.node].count = 0;
@@ -111,6 +109,9 @@ void SurfaceProjector::build_nodes(std::vector<Vec3d>& centroid) {
         stack.push_back({child, j.begin, j.begin + mid});
         stack.push_back({child + 1, j.begin + mid, j.end});
     }
+    std::vector<Tri> sorted(tris_.size());
+    for (size_t i = 0; i < order.size(); ++i) sorted[i] = tris_[order[i]];
+    tris_.swap(sorted);
 }
 
 Vec3d SurfaceProjector::closest(Vec3d p, Vec3d* normal) const {

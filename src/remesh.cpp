@@ -4,12 +4,14 @@
 
 #include <chrono>
 #include <cmath>
+#include <ctime>
 
 #include <spdlog/spdlog.h>
 
 #include "build_store.h"
 #include "catmull_clark.h"
 #include "closest_point.h"
+#include "tri_decimate.h"
 #include "valence_improve.h"
 
 namespace qlod {
@@ -17,6 +19,22 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+// Process CPU seconds (all threads): the stage times, which a loaded machine does not inflate.
+double cpu_now() {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+// Triangles only, nothing the decimation would drop but normals (the remesh makes new faces), and more of
+// them than it would keep.
+bool worth_decimating(const PolygonSoup& in, uint32_t want, double ratio) {
+    if (!in.corner_uv.empty() || !in.face_material.empty() || !in.feature_edges.empty())
+        return false;
+    for (size_t f = 0; f < in.num_faces(); ++f)
+        if (in.face_size(f) != 3) return false;
+    return 3.0 * double(in.num_faces()) > 1.5 * ratio * double(want);
+}
 
 }  // namespace
 
@@ -29,23 +47,40 @@ Status remesh(const PolygonSoup& in, PolygonSoup& out, const RemeshSettings& rs,
         return Status::error(ErrorKind::usage, "remesh: give a quad count or a finite max error");
     const bool quarter = rs.variant == RemeshSettings::Variant::quarter;
     const Clock::time_point t0 = Clock::now();
+    const double c0 = cpu_now();
     r.input_faces = in.num_faces();
+
+    // 0. Dense triangle inputs: decimated to a few times what QMS is asked for.
+    const uint32_t want = rs.quads == 0 ? 1 : std::max(1u, quarter ? (rs.quads + 2) / 4 : rs.quads);
+    PolygonSoup decimated;
+    const PolygonSoup* first = &in;
+    r.decimated_faces = uint32_t(in.num_faces());
+    if (rs.quads > 0 && rs.predecimate > 0 && worth_decimating(in, want, rs.predecimate)) {
+        TriDecimateSettings ds;
+        ds.target_triangles = uint32_t(std::ceil(rs.predecimate * double(want) / 3.0));
+        TriDecimateResult dr;
+        if (Status s = decimate_triangles(in, decimated, ds, &dr); !s) return s;
+        r.decimated_faces = dr.triangles;
+        first = &decimated;
+        spdlog::debug("remesh: decimated {} -> {} triangles in {} passes", in.num_faces(), dr.triangles, dr.passes);
+    }
+    r.decimate_seconds = cpu_now() - c0;
 
     // 1. One Catmull-Clark split (points on the input surface): quads only.
     PolygonSoup split;
-    if (Status s = catmull_clark_split(in, split); !s) return s;
+    if (Status s = catmull_clark_split(*first, split); !s) return s;
+    decimated = PolygonSoup();
     QuadStore store;
     if (Status s = store.init(); !s) return s;
     BuildReport br;
     if (Status s = build_store(split, store, br); !s) return s;
     split = PolygonSoup();
     r.split_quads = store.live_faces;
-    r.split_seconds = since(t0);
+    r.split_seconds = cpu_now() - c0;
 
     // 2. QMS to the count (a quarter of it for the variant) or until max_error stops it.
-    const Clock::time_point t1 = Clock::now();
+    const double c1 = cpu_now();
     SimplifySettings ss = rs.simplify;
-    const uint32_t want = rs.quads == 0 ? 1 : std::max(1u, quarter ? (rs.quads + 2) / 4 : rs.quads);
     ss.target_quads = {want};
     ss.max_error = rs.max_error;
     PolygonSoup simplified;
@@ -63,10 +98,10 @@ Status remesh(const PolygonSoup& in, PolygonSoup& out, const RemeshSettings& rs,
     if (!got) store_to_soup(store, simplified);
     store = QuadStore();
     r.simplified_quads = uint32_t(simplified.num_faces());
-    r.simplify_seconds = since(t1);
+    r.simplify_seconds = cpu_now() - c1;
 
     // 3. The variant: split again (smooth rules); step 4 puts the vertices on the input.
-    const Clock::time_point t2 = Clock::now();
+    const double c2 = cpu_now();
     SurfaceProjector input_surface;
     if (quarter || rs.smooth) input_surface.build(in);
     if (quarter) {
@@ -107,7 +142,8 @@ Status remesh(const PolygonSoup& in, PolygonSoup& out, const RemeshSettings& rs,
         }
     }
     r.quads = uint32_t(out.num_faces());
-    r.finish_seconds = since(t2);
+    r.finish_seconds = cpu_now() - c2;
+    r.cpu_seconds = cpu_now() - c0;
     r.seconds = since(t0);
     spdlog::debug("remesh: {} faces -> split {} -> QMS {} ({}) -> {} quads, {:.3f} s", r.input_faces, r.split_quads,
                   r.simplified_quads, stop_reason_name(r.reason), r.quads, r.seconds);

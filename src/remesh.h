@@ -29,6 +29,11 @@ struct RemeshSettings {
         direct,   // split, simplify to `quads`
         quarter,  // split, simplify to quads / 4, split again, project onto the input
     } variant = Variant::direct;
+    // Dense triangle inputs are first decimated (tri_decimate.h) to about predecimate times the quads QMS
+    // is asked for (counted as quads after the split, three per triangle); 0: off. Only inputs of
+    // triangles alone without UVs, materials or feature edges (normals are dropped); QMS then removes
+    // (predecimate - 1) / predecimate of the split instead of nearly all of it.
+    double predecimate = 8.0;
     SimplifySettings simplify;  // weights and thresholds; its targets and max_error are set from the above
     bool smooth = true;         // smoothing at the end, reprojected onto the input
     bool improve_after_smooth = false;  // with smooth: one more pass of edge and vertex rotations over the
@@ -48,14 +53,18 @@ struct RemeshSettings {
 
 struct RemeshResult {
     uint64_t input_faces = 0;
+    uint32_t decimated_faces = 0;   // triangles after the pre-decimation (input_faces when it did not run)
     uint32_t split_quads = 0;       // after the first split
     uint32_t simplified_quads = 0;  // after QMS (the quarter variant: before its second split)
     uint32_t quads = 0;             // in the output
     StopReason reason = StopReason::reached;  // why QMS stopped
     uint64_t late_rotations = 0;    // rotations of the pass after the smoothing (improve_after_smooth)
     double error = 0;               // QMS's largest E_q (simplify.h LevelInfo::error)
+    // Stage times in process CPU seconds (all threads; a loaded machine does not inflate them).
+    double decimate_seconds = 0;    // part of split_seconds
     double split_seconds = 0, simplify_seconds = 0, finish_seconds = 0;  // finish: second split, projection, smoothing
-    double seconds = 0;
+    double cpu_seconds = 0;         // the whole remesh, process CPU
+    double seconds = 0;             // the whole remesh, wall clock
     SmoothResult smooth;
 };
 

@@ -46,6 +46,7 @@ add_executable(qlod_tests
   test_determinism.cpp
   test_smooth.cpp
   test_remesh.cpp
+  test_tri_decimate.cpp
   test_stream_ingest.cpp
   test_view.cpp
 )

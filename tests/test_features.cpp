@@ -266,6 +266,97 @@ void first_use_order(QuadStore& s) {
         if (s.he_vert[h] != kInvalid) s.he_vert[h] = map[s.he_vert[h]];
 }
 
+// The fewest quads any level can have while its feature graph stays homeomorphic to the input's (every
+// corner kept, every curve at least one edge, the patches between the curves keeping their topology).
+// Patch P: quads joined across non-feature edges, seen cut open along its border (a curve running
+// inside P, a slit, borders it on both sides; a corner is visited once per wedge of P at it). With F
+// quads, V_I and E_I the vertices and edges inside P, n the half-edges on its border (as many border
+// vertex visits), 4F = 2 E_I + n and chi = V_I - E_I + F (invariant under the homeomorphism) give
+// F = n/2 + V_I - chi >= n/2 - chi. Every stretch of border between two corner visits is at least one
+// edge and a border cycle without a corner (a closed loop, once per side) at least two, n is even, and
+// F >= 1. The sum over the patches is the floor. (Open boundaries are not counted: closed models only.)
+int64_t feature_floor(const QuadStore& s) {
+    const uint32_t nf = s.num_faces(), nh = s.num_halfedges();
+    auto feature = [&](uint32_t h) { return !s.he_flags.empty() && !s.face_dead(h / 4) && (s.he_flags[h] & kHFeature); };
+    auto corner = [&](uint32_t v) { return (s.v_flags[v] & kVCorner) != 0; };
+    std::vector<uint32_t> patch(nf, kInvalid);
+    uint32_t np = 0;
+    for (uint32_t f = 0; f < nf; ++f) {
+        if (s.face_dead(f) || patch[f] != kInvalid) continue;
+        std::vector<uint32_t> stack{f};
+        patch[f] = np;
+        while (!stack.empty()) {
+            const uint32_t g = stack.back();
+            stack.pop_back();
+            for (uint32_t k = 0; k < 4; ++k) {
+                const uint32_t h = 4 * g + k, t = s.he_twin[h];
+                if (feature(h) || t == kInvalid || patch[t / 4] != kInvalid) continue;
+                patch[t / 4] = np;
+                stack.push_back(t / 4);
+            }
+        }
+        ++np;
+    }
+    // Closed loops: curves (feature half-edges joined at non-corner vertices) without a corner.
+    std::vector<uint32_t> up(nh);
+    for (uint32_t h = 0; h < nh; ++h) up[h] = h;
+    auto find = [&](uint32_t x) {
+        while (up[x] != x) x = up[x] = up[up[x]];
+        return x;
+    };
+    std::map<uint32_t, uint32_t> through;  // non-corner vertex -> a feature half-edge at it
+    std::map<uint32_t, bool> loop;         // curve -> no corner on it
+    for (uint32_t h = 0; h < nh; ++h) {
+        if (!feature(h)) continue;
+        for (uint32_t v : {s.he_vert[h], s.head(h)}) {
+            if (corner(v)) continue;
+            auto [it, fresh] = through.emplace(v, h);
+            if (!fresh) up[find(h)] = find(it->second);
+        }
+    }
+    for (uint32_t h = 0; h < nh; ++h)
+        if (feature(h)) {
+            auto [it, fresh] = loop.emplace(find(h), true);
+            if (corner(s.he_vert[h]) || corner(s.head(h))) it->second = false;
+        }
+    std::vector<int64_t> quads(np, 0), inner_edges(np, 0), visits(np, 0);
+    std::vector<uint8_t> on_border(s.num_vertices(), 0);
+    for (uint32_t h = 0; h < nh; ++h)
+        if (!s.face_dead(h / 4) && (feature(h) || s.he_twin[h] == kInvalid)) on_border[s.he_vert[h]] = on_border[s.head(h)] = 1;
+    std::vector<std::vector<uint32_t>> inner_verts(np);
+    for (uint32_t f = 0; f < nf; ++f) {
+        if (s.face_dead(f)) continue;
+        const uint32_t p = patch[f];
+        ++quads[p];
+        for (uint32_t k = 0; k < 4; ++k) {
+            const uint32_t h = 4 * f + k, t = s.he_twin[h], v = s.he_vert[h];
+            if (!on_border[v]) inner_verts[p].push_back(v);
+            if (feature(h) || t == kInvalid) {
+                visits[p] += corner(v);
+            } else if (h < t) {
+                ++inner_edges[p];
+            }
+        }
+    }
+    // A closed loop is a border cycle (at least two edges) of the patch on each of its sides.
+    for (const auto& [c, closed] : loop) {
+        if (!closed) continue;
+        // c is a half-edge of the loop (the root of its set); its twin is on the other side
+        visits[patch[c / 4]] += 2;
+        if (s.he_twin[c] != kInvalid) visits[patch[s.he_twin[c] / 4]] += 2;
+    }
+    int64_t floor = 0;
+    for (uint32_t p = 0; p < np; ++p) {
+        std::sort(inner_verts[p].begin(), inner_verts[p].end());
+        const int64_t vi = std::unique(inner_verts[p].begin(), inner_verts[p].end()) - inner_verts[p].begin();
+        const int64_t chi = vi - inner_edges[p] + quads[p];
+        int64_t n = visits[p];  // corner visits on the border, and two per side of a closed loop
+        n += n & 1;
+        floor += std::max<int64_t>(1, n / 2 - chi);
+    }
+    return floor;
+}
+
 // One QMS pass at 1/4, 1/16, 1/64 with validate() at every level; the feature graph and the boundary
 // checked at every level. Returns the quads per level.
 std::string run_levels(QuadStore& s, const char* rel, std::vector<LevelInfo>* levels = nullptr) {
@@ -347,12 +438,42 @@ std::string run_levels(QuadStore& s, const char* rel, std::vector<LevelInfo>* le
 
 }  // namespace
 
+TEST_CASE("features: the floor of a feature graph", "[features]") {
+    // A cube whose 12 edges are features: 6 patches of one quad, 4 corner visits each, chi 1: 6 quads.
+    QuadStore s;
+    make_cube(s);
+    FeatureSettings fs;
+    fs.angle_deg = 30;
+    annotate_features(s, fs);
+    CHECK(feature_floor(s) == 6);
+    // Split once: 24 quads, the same floor (each face a 2x2 patch: one inner vertex, 4 inner edges).
+    PolygonSoup soup, split;
+    store_to_soup(s, soup);
+    REQUIRE(catmull_clark_split(soup, split));
+    QuadStore t;
+    BuildReport br;
+    REQUIRE(build_store(split, t, br));
+    annotate_features(t, fs);
+    CHECK(t.live_faces == 24);
+    CHECK(feature_floor(t) == 6);
+    // Without features: one patch, a sphere (chi 2) without border: 1.
+    QuadStore u;
+    make_cube(u);
+    CHECK(feature_floor(u) == 1);
+}
+
 TEST_CASE("features: every level keeps the feature curves, corners and loops", "[features][models]") {
     // Levels must reach their targets within 5 %, but the last one of a pass that stops: `reached` levels
     // are checked against the 5 %, the one after them (if any) only against the floor and a measured
-    // bound. Floor: a closed quad mesh has F = V - chi quads, and every corner stays a vertex, so a level
-    // has at least corners - chi quads (gear: 240 corners, genus 1, so 240 quads: its 1/64 target 155 is
-    // out of reach; the pass stops at 630 for 621 at 1/16, within 5 %, and the test ends there).
+    // bound. The floor (feature_floor above: corners kept, curves at least one edge, patches keeping their
+    // topology) is 244 quads for gear, 30 for fandisk and 358 for rocker-arm (split); the weaker bound
+    // corners - chi gives 240, 28 and 348. Gear's 1/64 target 155 is below its floor, out of reach whatever
+    // the order of collapses; its pass stops at 630 for 621 at 1/16, within 5 %, and the test ends there.
+    // Fandisk's 1/16 target 48 and rocker-arm's 1/64 target 942 are above their floors: what stops them is
+    // the operators, not the floor (at 119 quads fandisk has 117 of its 265 feature edges and 72 quads
+    // whose four corners are feature vertices, which no quad collapse may touch; curves shorten only where
+    // a poly-chord crosses them, and its remaining chords fail the fold and feature checks; rocker-arm at
+    // 1551 keeps 776 of its 788 feature edges).
     // Measured: gear 2484, 630 (621); fandisk 191, 119 (48); rocker-arm 15066, 3767, 1551 (942). Before
     // corners could absorb non-feature vertices: gear stuck at 980 for 621, fandisk at 206 for 191.
     struct Case {
@@ -360,9 +481,10 @@ TEST_CASE("features: every level keeps the feature curves, corners and loops", "
         double angle;
         uint32_t reached;     // levels that reach their target within 5 %
         uint32_t last_bound;  // quads the level after them may have at most (measured + 5 %)
+        int64_t floor;        // feature_floor of the input
     };
-    for (const Case& c : {Case{"quad/gear.obj", 40, 2, 0}, Case{"quad/fandisk_quads.off", 40, 1, 125},
-                          Case{"tri/rocker-arm.obj", 40, 2, 1630}}) {
+    for (const Case& c : {Case{"quad/gear.obj", 40, 2, 0, 244}, Case{"quad/fandisk_quads.off", 40, 1, 125, 30},
+                          Case{"tri/rocker-arm.obj", 40, 2, 1630, 358}}) {
         QuadStore s;
         if (!load(c.rel, s)) continue;
         FeatureSettings fs;
@@ -371,15 +493,18 @@ TEST_CASE("features: every level keeps the feature curves, corners and loops", "
         annotate_features(s, fs, &r);
         REQUIRE(r.edges > 100);
         const int64_t chi = topology(s).euler();
+        const int64_t floor = feature_floor(s);
+        CHECK(floor == c.floor);
+        CHECK(floor >= int64_t(r.corners) - chi);  // the weaker bound: F = V - chi, every corner a vertex
         std::vector<LevelInfo> levels;
         run_levels(s, c.rel, &levels);
         INFO(c.rel);
         REQUIRE(levels.size() >= c.reached);
         for (uint32_t i = 0; i < c.reached; ++i) CHECK(levels[i].quads <= 1.05 * levels[i].target);
+        for (const LevelInfo& l : levels) CHECK(int64_t(l.quads) >= floor);
         if (c.last_bound) {
             REQUIRE(levels.size() == c.reached + 1);
             CHECK(levels.back().quads <= c.last_bound);
-            CHECK(int64_t(levels.back().quads) >= int64_t(r.corners) - chi);
         }
     }
 }

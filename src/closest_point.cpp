@@ -1,10 +1,14 @@
 // SPDX-License-Identifier: MIT
-// SurfaceProjector (closest_point.h): median-split BVH and Ericson's closest point on a triangle.
+// SurfaceProjector (closest_point.h): a BVH over the triangles in Morton order, ranges split in half, and
+// Ericson's closest point on a triangle.
 #include "closest_point.h"
 
 #include <algorithm>
 #include <limits>
 #include <numeric>
+#include <utility>
+
+#include "morton_order.h"
 
 namespace qlod {
 
@@ -56,62 +60,71 @@ void SurfaceProjector::build(const PolygonSoup& m) {
             tris_.push_back({to_d(m.positions[v[0]]), to_d(m.positions[v[k]]), to_d(m.positions[v[k + 1]])});
     }
     if (tris_.empty()) return;
-    std::vector<Vec3d> centroid(tris_.size());
-    for (size_t t = 0; t < tris_.size(); ++t) centroid[t] = (tris_[t].a + tris_[t].b + tris_[t].c) * (1.0 / 3);
+    // Triangles in Morton order of their centroids: the tree then splits ranges in half, and every node's
+    // triangles are contiguous in memory (a median split along the curve, no per-node partitioning).
+    Vec3f lo{std::numeric_limits<float>::max(), std::numeric_limits<float>::max(), std::numeric_limits<float>::max()};
+    Vec3f hi{-lo.x, -lo.y, -lo.z};
+    std::vector<std::pair<uint64_t, uint32_t>> key(tris_.size());
+    std::vector<Vec3f> centroid(tris_.size());
+    for (size_t t = 0; t < tris_.size(); ++t) {
+        centroid[t] = to_f((tris_[t].a + tris_[t].b + tris_[t].c) * (1.0 / 3));
+        lo = {std::min(lo.x, centroid[t].x), std::min(lo.y, centroid[t].y), std::min(lo.z, centroid[t].z)};
+        hi = {std::max(hi.x, centroid[t].x), std::max(hi.y, centroid[t].y), std::max(hi.z, centroid[t].z)};
+    }
+    const MortonFrame frame = morton_frame(lo, hi);
+    for (size_t t = 0; t < tris_.size(); ++t) key[t] = {morton_code(frame, centroid[t]), uint32_t(t)};
+    std::sort(key.begin(), key.end());
+    std::vector<Tri> sorted(tris_.size());
+    for (size_t i = 0; i < key.size(); ++i) sorted[i] = tris_[key[i].second];
+    tris_.swap(sorted);
     nodes_.reserve(2 * tris_.size() / 4 + 2);
+    std::vector<uint64_t> codes(key.size());
+    for (size_t i = 0; i < key.size(); ++i) codes[i] = key[i].first;
     nodes_.push_back({});
-    build_nodes(centroid);
+    build_nodes(codes);
 }
 
 // Builds the tree below the root (slot 0) with an explicit stack; children are pushed as a pair so
-// they sit at first and first + 1. Works on a permutation of the triangles (nth_element per node) and
-// reorders tris_ once at the end, so every leaf holds a contiguous range.
-void SurfaceProjector::build_nodes(std::vector<Vec3d>& centroid) {
+// they sit at first and first + 1; a node's range of Morton-ordered triangles is split where the highest
+// bit in which its first and last codes differ turns to 1 (the Z-order cell boundary: compact children),
+// or in half when the codes are equal or the split would leave one side empty.
+void SurfaceProjector::build_nodes(const std::vector<uint64_t>& codes) {
     struct Job {
         uint32_t node, begin, end;
     };
-    std::vector<uint32_t> order(tris_.size());
-    std::iota(order.begin(), order.end(), 0u);
     std::vector<Job> stack{{0, 0, uint32_t(tris_.size())}};
     while (!stack.empty()) {
         const Job j = stack.back();
         stack.pop_back();
         Node& n = nodes_[j.node];
         for (int i = 0; i < 3; ++i) n.lo[i] = std::numeric_limits<double>::max(), n.hi[i] = -std::numeric_limits<double>::max();
-        double clo[3] = {n.lo[0], n.lo[1], n.lo[2]}, chi[3] = {n.hi[0], n.hi[1], n.hi[2]};
-        for (uint32_t i = j.begin; i < j.end; ++i) {
-            const uint32_t t = order[i];
+        for (uint32_t t = j.begin; t < j.end; ++t)
             for (Vec3d p : {tris_[t].a, tris_[t].b, tris_[t].c})
                 for (int k = 0; k < 3; ++k) n.lo[k] = std::min(n.lo[k], get(p, k)), n.hi[k] = std::max(n.hi[k], get(p, k));
-            for (int k = 0; k < 3; ++k)
-                clo[k] = std::min(clo[k], get(centroid[t], k)), chi[k] = std::max(chi[k], get(centroid[t], k));
-        }
         if (j.end - j.begin <= 4) {
             n.first = j.begin;
             n.count = j.end - j.begin;
             continue;
         }
-        int axis = 0;
-        for (int i = 1; i < 3; ++i)
-            if (chi[i] - clo[i] > chi[axis] - clo[axis]) axis = i;
-        // Split the range around the median centroid on `axis`.
-        const uint32_t mid = (j.end - j.begin) / 2;
-        std::nth_element(order.begin() + j.begin, order.begin() + j.begin + mid, order.begin() + j.end,
-                         [&](uint32_t x, uint32_t y) {
-                             const double cx = get(centroid[x], axis), cy = get(centroid[y], axis);
-                             return cx < cy || (cx == cy && x < y);
-                         });
+        uint32_t mid = j.begin + (j.end - j.begin) / 2;
+        const uint64_t diff = codes[j.begin] ^ codes[j.end - 1];
+        if (diff != 0) {
+            uint64_t bit = uint64_t(1) << 63;
+            while (!(diff & bit)) bit >>= 1;
+            // first index whose code has the bit set (codes are sorted and share the bits above it)
+            const uint32_t at = uint32_t(std::partition_point(codes.begin() + j.begin, codes.begin() + j.end,
+                                                              [&](uint64_t c) { return !(c & bit); }) -
+                                         codes.begin());
+            if (at > j.begin && at < j.end) mid = at;
+        }
         const uint32_t child = uint32_t(nodes_.size());
         nodes_[j.node].first = child;
         nodes_[j.node].count = 0;
         nodes_.push_back({});
         nodes_.push_back({});
-        stack.push_back({child, j.begin, j.begin + mid});
-        stack.push_back({child + 1, j.begin + mid, j.end});
+        stack.push_back({child, j.begin, mid});
+        stack.push_back({child + 1, mid, j.end});
     }
-    std::vector<Tri> sorted(tris_.size());
-    for (size_t i = 0; i < order.size(); ++i) sorted[i] = tris_[order[i]];
-    tris_.swap(sorted);
 }
 
 Vec3d SurfaceProjector::closest(Vec3d p, Vec3d* normal) const {

@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: MIT
 // SurfaceProjector: closest point on a polygon soup's surface, for reprojection after smoothing and
 // remeshing (smooth.h, remesh.h). References: Ericson 2005, "Real-Time Collision Detection", 5.1.5
-// (closest point on a triangle); a median-split BVH (Wald 2007).
+// (closest point on a triangle); a BVH over Morton-ordered primitives (Lauterbach et al. 2009, LBVH).
 //
 // Method: faces fanned into triangles (quads into two, larger polygons from their first corner), a
-// binary BVH split at the median centroid of the widest axis down to leaves of 4, and a nearest-first
+// binary BVH over the triangles sorted by the Morton code of their centroids, each range split at the
+// highest bit in which its codes differ, down to leaves of 4 (one sort, no per-node partitioning; measured on amo's 180k triangles it builds
+// several times faster than a median split of the widest axis), and a nearest-first
 // walk that skips every box farther than the best distance found. Read-only after build(): queries may
 // run from several threads.
 #pragma once
@@ -41,7 +43,7 @@ private:
         double lo[3], hi[3];
         uint32_t first, count;  // leaf: triangles [first, first + count); inner: count == 0, children first, first + 1
     };
-    void build_nodes(std::vector<Vec3d>& centroid);
+    void build_nodes(const std::vector<uint64_t>& codes);
     std::vector<Tri> tris_;
     std::vector<Node> nodes_;
 };

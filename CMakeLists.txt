@@ -82,6 +82,7 @@ add_library(qlod
   formats/mesh_io.cpp
   formats/obj.cpp
   formats/ply.cpp
+  formats/ply_header.cpp
   formats/off.cpp
   formats/gltf_lods.cpp
   formats/html_report.cpp

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "line_reader.h"
+#include "ply_header.h"
 #include "progress_log.h"
 #include "text_scan.h"
 
@@ -16,192 +17,35 @@ namespace qlod {
 
 namespace {
 
-constexpr bool kHostBigEndian = __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__;
+using namespace ply;
 
-enum class Type : uint8_t { none, i8, u8, i16, u16, i32, u32, f32, f64 };
-enum class Role : uint8_t { skip, x, y, z, indices };
-enum class Format : uint8_t { ascii, binary_le, binary_be };
-
-Type parse_type(std::string_view s) {
-    if (s == "char" || s == "int8") return Type::i8;
-    if (s == "uchar" || s == "uint8") return Type::u8;
-    if (s == "short" || s == "int16") return Type::i16;
-    if (s == "ushort" || s == "uint16") return Type::u16;
-    if (s == "int" || s == "int32") return Type::i32;
-    if (s == "uint" || s == "uint32") return Type::u32;
-    if (s == "float" || s == "float32") return Type::f32;
-    if (s == "double" || s == "float64") return Type::f64;
-    return Type::none;
-}
-
-size_t size_of(Type t) {
-    switch (t) {
-        case Type::i8: case Type::u8: return 1;
-        case Type::i16: case Type::u16: return 2;
-        case Type::i32: case Type::u32: case Type::f32: return 4;
-        case Type::f64: return 8;
-        default: return 0;
-    }
-}
-
-bool is_integer(Type t) { return t != Type::f32 && t != Type::f64 && t != Type::none; }
-
-struct Property {
-    std::string name;
-    Type type = Type::none;        // the scalar's type, or the list items' type
-    Type count_type = Type::none;  // none for a scalar
-    Role role = Role::skip;
-    bool list() const { return count_type != Type::none; }
-};
-
-struct Element {
-    std::string name;
-    uint64_t count = 0;
-    std::vector<Property> props;
-    bool vertex = false, face = false;
-};
-
-struct Header {
-    Format format = Format::ascii;
-    std::vector<Element> elements;
-    uint64_t nv = 0, nf = 0;
-};
-
-std::vector<std::string_view> split(std::string_view line) {
-    std::vector<std::string_view> t;
-    size_t i = 0;
-    while (i < line.size()) {
-        while (i < line.size() && scan::is_space(line[i])) ++i;
-        size_t j = i;
-        while (j < line.size() && !scan::is_space(line[j])) ++j;
-        if (j > i) t.push_back(line.substr(i, j - i));
-        i = j;
-    }
-    return t;
-}
-
-Status parse_header(LineReader& in, Header& h) {
-    std::string_view line;
-    auto bad = [&](const std::string& what) {
-        return Status::bad_input(in.path() + ":" + std::to_string(in.line_number()) + ": " + what);
+// The shared header (ply_header.h), narrowed to what the stream keeps: positions and quad indices
+// (every other role is skipped by its size), vertices before faces, at least one face, 2^30 at most,
+// and each face at least a quad's bytes.
+Status read_quad_header(LineReader& in, Header& h) {
+    Status st = parse_header(in, h);
+    if (!st) return st;
+    auto bad = [&](uint64_t line, const std::string& what) {
+        return Status::bad_input(in.path() + ":" + std::to_string(line) + ": " + what);
     };
-    if (!in.next_line(line) || line != "ply") {
-        if (!in.status()) return in.status();
-        return Status::bad_input(in.path() + ":1: not a PLY file (the first line is not 'ply')");
-    }
-    bool have_format = false;
-    for (;;) {
-        if (!in.next_line(line)) {
-            if (!in.status()) return in.status();
-            return bad("file ends inside the header (no end_header)");
-        }
-        std::vector<std::string_view> t = split(line);
-        if (t.empty()) continue;
-        if (t[0] == "comment" || t[0] == "obj_info") continue;
-        if (t[0] == "end_header") break;
-        if (t[0] == "format") {
-            if (t.size() != 3) return bad("format line needs a format and a version");
-            if (t[1] == "ascii") h.format = Format::ascii;
-            else if (t[1] == "binary_little_endian") h.format = Format::binary_le;
-            else if (t[1] == "binary_big_endian") h.format = Format::binary_be;
-            else return bad("unknown format '" + std::string(t[1]) + "'");
-            have_format = true;
-        } else if (t[0] == "element") {
-            uint64_t n = 0;
-            if (t.size() != 3 || !scan::parse_uint_token(t[2].data(), t[2].data() + t[2].size(), n))
-                return bad("element line needs a name and a count");
-            Element el;
-            el.name = std::string(t[1]);
-            el.count = n;
-            el.vertex = el.name == "vertex";
-            el.face = el.name == "face";
-            h.elements.push_back(std::move(el));
-        } else if (t[0] == "property") {
-            if (h.elements.empty()) return bad("property before any element");
-            Property p;
-            if (t.size() == 5 && t[1] == "list") {
-                p.count_type = parse_type(t[2]);
-                p.type = parse_type(t[3]);
-                p.name = std::string(t[4]);
-                if (p.count_type == Type::none || p.type == Type::none || !is_integer(p.count_type))
-                    return bad("bad list property types");
-            } else if (t.size() == 3) {
-                p.type = parse_type(t[1]);
-                p.name = std::string(t[2]);
-                if (p.type == Type::none) return bad("unknown property type '" + std::string(t[1]) + "'");
-            } else {
-                return bad("malformed property line");
-            }
-            Element& el = h.elements.back();
-            if (el.vertex && !p.list()) {
-                if (p.name == "x") p.role = Role::x;
-                else if (p.name == "y") p.role = Role::y;
-                else if (p.name == "z") p.role = Role::z;
-            }
-            if (el.face && p.list() && (p.name == "vertex_indices" || p.name == "vertex_index")) {
-                if (!is_integer(p.type)) return bad("vertex index list of a non-integer type");
-                p.role = Role::indices;
-            }
-            el.props.push_back(p);
-        } else {
-            return bad("unknown header line '" + std::string(t[0]) + "'");
-        }
-    }
-    if (!have_format) return bad("header has no format line");
     bool seen_vertex = false;
-    for (const Element& el : h.elements) {
-        if (el.vertex) {
-            int xyz = 0;
-            for (const Property& p : el.props) xyz += p.role != Role::skip;
-            if (xyz != 3) return bad("element vertex lacks one of the properties x, y, z");
-            h.nv = el.count;
-            seen_vertex = true;
+    long double need = 0;  // bytes the faces need at least, beyond parse_header's check
+    for (Element& el : h.elements) {
+        for (Property& p : el.props) {
+            const bool keep = el.kind == Kind::vertex ? p.role == Role::x || p.role == Role::y || p.role == Role::z
+                                                       : el.kind == Kind::face && p.role == Role::indices;
+            if (!keep) p.role = Role::skip;
+            if (p.role == Role::indices && h.format != Format::ascii) need += (long double)el.count * 4 * size_of(p.type);
         }
-        if (el.face) {
-            if (!seen_vertex) return bad("element face comes before element vertex");
-            bool idx = false;
-            for (const Property& p : el.props) idx |= p.role == Role::indices;
-            if (!idx) return bad("element face has no vertex_indices list");
-            h.nf = el.count;
-        }
+        if (el.kind == Kind::vertex) seen_vertex = true;
+        if (el.kind == Kind::face && !seen_vertex) return bad(el.line, "element face comes before element vertex");
     }
-    if (h.nf == 0) return bad("the file holds no faces");
-    if (h.nv >= kInvalid) return bad("more than 4294967294 vertices");
-    if (h.nf >= (uint64_t(1) << 30)) return bad("more than 2^30 faces: too many for 32-bit half-edges");
-    // Counts against the bytes left: an ASCII value takes at least 2 bytes, a binary one its size.
-    long double need = 0;
-    for (const Element& el : h.elements) {
-        size_t per = 0;
-        for (const Property& p : el.props)
-            per += h.format == Format::ascii ? 2 : p.list() ? size_of(p.count_type) : size_of(p.type);
-        if (el.face && h.format != Format::ascii) {
-            for (const Property& p : el.props)
-                if (p.role == Role::indices) per += 3 * size_of(p.type);  // the smallest face
-        }
-        need += (long double)el.count * per;
-    }
+    if (h.nf == 0) return bad(h.lines, "the file holds no faces");
+    if (h.nf >= (uint64_t(1) << 30)) return bad(h.lines, "more than 2^30 faces: too many for 32-bit half-edges");
     if (need > (long double)in.remaining())
-        return bad("the header declares more elements than the " + std::to_string(in.remaining()) +
-                   " bytes after it can hold");
+        return bad(h.lines, "the header declares " + std::to_string(h.nf) + " quads, more than the " +
+                                std::to_string(in.remaining()) + " bytes after it can hold");
     return Status::ok();
-}
-
-double load(const char* p, Type t, bool swap) {
-    unsigned char b[8];
-    const size_t n = size_of(t);
-    std::memcpy(b, p, n);
-    if (swap) std::reverse(b, b + n);
-    switch (t) {
-        case Type::i8: { int8_t v; std::memcpy(&v, b, 1); return v; }
-        case Type::u8: return b[0];
-        case Type::i16: { int16_t v; std::memcpy(&v, b, 2); return v; }
-        case Type::u16: { uint16_t v; std::memcpy(&v, b, 2); return v; }
-        case Type::i32: { int32_t v; std::memcpy(&v, b, 4); return v; }
-        case Type::u32: { uint32_t v; std::memcpy(&v, b, 4); return v; }
-        case Type::f32: { float v; std::memcpy(&v, b, 4); return v; }
-        case Type::f64: { double v; std::memcpy(&v, b, 8); return v; }
-        default: return 0;
-    }
 }
 
 // Where decoded values go, with the bounding box grown as positions arrive.
@@ -224,7 +68,7 @@ const char* face_size_error(uint64_t n) {
 // Fast paths for the common layouts: vertices of scalars only (fixed size, x y z at known offsets) and
 // faces of one index list with a 1-byte count and 4-byte indices. False: take the general path.
 bool fixed_vertex(const Element& el, size_t& size, size_t off[3], Type type[3]) {
-    if (!el.vertex) return false;
+    if (el.kind != Kind::vertex) return false;
     size = 0;
     for (const Property& p : el.props) {
         if (p.list()) return false;
@@ -239,11 +83,11 @@ bool fixed_vertex(const Element& el, size_t& size, size_t off[3], Type type[3]) 
 }
 
 bool simple_face(const Element& el) {
-    return el.face && el.props.size() == 1 && size_of(el.props[0].count_type) == 1 && size_of(el.props[0].type) == 4;
+    return el.kind == Kind::face && el.props.size() == 1 && size_of(el.props[0].count_type) == 1 && size_of(el.props[0].type) == 4;
 }
 
 Status read_binary(LineReader& in, const Header& h, Sink& sink, ProgressLog& progress) {
-    const bool swap = (h.format == Format::binary_be) != kHostBigEndian;
+    const bool swap = h.swap();
     uint64_t vi = 0, fi = 0;
     for (const Element& el : h.elements) {
         size_t vsize = 0, off[3] = {0, 0, 0};
@@ -329,10 +173,10 @@ Status read_binary(LineReader& in, const Header& h, Sink& sink, ProgressLog& pro
                     sink.quad[4 * fi + k] = uint32_t(v);
                 }
             }
-            if (el.vertex) {
+            if (el.kind == Kind::vertex) {
                 sink.pos[vi++] = p;
                 sink.grow(p);
-            } else if (el.face) {
+            } else if (el.kind == Kind::face) {
                 ++fi;
             }
             progress.tick(in.offset());
@@ -410,10 +254,10 @@ Status read_ascii(LineReader& in, const Header& h, Sink& sink, ProgressLog& prog
             }
             p = scan::skip_space(p, e);
             if (p != e) return bad("unexpected " + scan::describe(p, e) + " after the last property");
-            if (el.vertex) {
+            if (el.kind == Kind::vertex) {
                 sink.pos[vi++] = pos;
                 sink.grow(pos);
-            } else if (el.face) {
+            } else if (el.kind == Kind::face) {
                 ++fi;
             }
             progress.tick(in.offset());
@@ -435,7 +279,7 @@ Status stream_read_ply_quads(const std::string& path, ScratchDir& dir, StreamedQ
     Status st = in.open(path);
     if (!st) return st;
     Header h;
-    st = parse_header(in, h);
+    st = read_quad_header(in, h);
     if (!st) return st;
     st = make_scratch_column(out.positions, dir, "in.pos", size_t(h.nv));
     if (st) st = make_scratch_column(out.quads, dir, "in.quad", size_t(4 * h.nf));

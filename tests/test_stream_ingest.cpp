@@ -251,7 +251,14 @@ TEST_CASE("ingest: malformed and non-quad input give one clear error and leave n
                 "0.000000 1.000000 0.000000\n", ":14: file ends after 0 of 1 face elements", ErrorKind::bad_input},
         {"ply\nformat binary_little_endian 1.0\nelement vertex 1000000\nproperty float x\nproperty float y\n"
          "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n",
-         "declares more elements than the 0 bytes after it can hold", ErrorKind::bad_input},
+         ":3: the header declares 1000000 vertex elements (at least 12 bytes each) but only 0 bytes follow the header",
+         ErrorKind::bad_input},
+        {"ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+         "property float z\nelement face 20\nproperty list uchar int vertex_indices\nend_header\n" + std::string(32, '\0'),
+         ":9: the header declares 20 quads, more than the 32 bytes after it can hold", ErrorKind::bad_input},
+        {"ply\nformat ascii 1.0\nelement face 1\nproperty list uchar int vertex_indices\nelement vertex 4\n"
+         "property float x\nproperty float y\nproperty float z\nend_header\n4 0 1 2 3\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n",
+         ":3: element face comes before element vertex", ErrorKind::bad_input},
     };
     for (size_t i = 0; i < cases.size(); ++i) {
         CAPTURE(i);
@@ -288,6 +295,34 @@ TEST_CASE("ingest: malformed and non-quad input give one clear error and leave n
     Ingested r(obj, tmp.path.string());
     CHECK(r.status.kind() == ErrorKind::bad_input);
     CHECK_THAT(r.status.message(), Catch::Contains("the out-of-core path needs quads"));
+}
+
+TEST_CASE("ingest: the in-core and streaming PLY readers refuse a bad header with the same message", "[ingest]") {
+    test::TempDir tmp("ingest-header");
+    const std::string v = "element vertex 4\nproperty float x\nproperty float y\nproperty float z\n";
+    const std::string f = "element face 1\nproperty list uchar int vertex_indices\n";
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {"plx\n", ":1: not a PLY file (the first line is not 'ply')"},
+        {"ply\nformat ascii 2.0\n" + v + f + "end_header\n", ":2: unsupported PLY version '2.0'"},
+        {"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n" + f + "end_header\n",
+         ":3: vertex element has no property 'z'"},
+        {"ply\nformat ascii 1.0\n" + v + "element face 1\nproperty list uchar float vertex_indices\nend_header\n",
+         ":7: face vertex indices have the non-integer type float"},
+        {"ply\nformat ascii 1.0\n" + v + f + "property list uchar int vertex_indices\n", ":10: file ends inside the header"},
+        {"ply\nformat ascii 1.0\nproperty float x\n", ":3: property before any element"},
+    };
+    for (size_t i = 0; i < cases.size(); ++i) {
+        CAPTURE(i);
+        const std::string in = tmp.file("h" + std::to_string(i) + ".ply");
+        std::ofstream(in) << cases[i].first;
+        PolygonSoup soup;
+        const Status core = read_mesh(in, soup);
+        Ingested streamed(in, tmp.path.string());
+        CHECK_FALSE(core);
+        CHECK_FALSE(streamed.status);
+        CHECK_THAT(core.message(), Catch::StartsWith(in + cases[i].second));
+        CHECK(streamed.status.message() == core.message());
+    }
 }
 
 TEST_CASE("ingest: the scratch directory goes with the object, on error and on SIGTERM", "[ingest]") {

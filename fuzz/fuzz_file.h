@@ -3,7 +3,7 @@
 // directory (on /dev/shm when it exists, else $TMPDIR or /tmp), one directory per process so parallel
 // fuzz jobs do not collide. The directory also holds "b.bin", 4 KiB (one quad's positions and indices,
 // then a fixed pattern), so glTF inputs whose buffers[].uri is "b.bin" reach the external-buffer path.
-// Removed at exit.
+// Removed at exit. check_read() holds what every reader target asserts after a read.
 
 #pragma once
 
@@ -16,6 +16,10 @@
 
 #include <fcntl.h>
 #include <sys/stat.h>
+
+#include "mesh_io.h"
+#include "soup.h"
+#include "status.h"
 
 namespace qlod::fuzz {
 
@@ -63,5 +67,16 @@ private:
     }
     std::string dir_;
 };
+
+// A soup that reads must be consistent (check_soup); a failure must leave it empty with a one-line
+// message naming the file. Aborts otherwise (libFuzzer reports the input).
+inline void check_read(const std::string& path, const Status& st, const PolygonSoup& soup) {
+    if (st) {
+        if (!check_soup(soup, path)) std::abort();
+    } else {
+        if (soup.num_vertices() != 0 || soup.num_faces() != 0) std::abort();
+        if (st.message().rfind(path, 0) != 0 || st.message().find('\n') != std::string::npos) std::abort();
+    }
+}
 
 }  // namespace qlod::fuzz

@@ -14,11 +14,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     qlod::ReadSettings settings;
     settings.allow_no_faces = size > 0 && (data[0] & 1);
     const qlod::Status st = qlod::read_obj(path, soup, settings);
-    if (st) {
-        if (!qlod::check_soup(soup, path)) std::abort();
-    } else {
-        if (soup.num_vertices() != 0 || soup.num_faces() != 0) std::abort();
-        if (st.message().rfind(path, 0) != 0 || st.message().find('\n') != std::string::npos) std::abort();
-    }
+    qlod::fuzz::check_read(path, st, soup);
     return 0;
 }

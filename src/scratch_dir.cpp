@@ -12,7 +12,9 @@
 #include <cstring>
 #include <fcntl.h>
 #include <filesystem>
+#include <sys/file.h>
 #include <sys/stat.h>
+#include <ctime>
 #include <unistd.h>
 
 #include <spdlog/spdlog.h>
@@ -87,10 +89,40 @@ void install_handlers() {
 
 }  // namespace
 
+int ScratchDir::remove_stale(const std::string& parent, int min_age_seconds) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    fs::directory_iterator it(parent.empty() ? fs::path(".") : fs::path(parent), ec), end;
+    int removed = 0;
+    const time_t now = ::time(nullptr);
+    for (; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        if (name.rfind("qlod-scratch-", 0) != 0) continue;
+        const std::string lock = (it->path() / ".lock").string();
+        struct stat st {};
+        if (::stat(lock.c_str(), &st) != 0 || now - st.st_mtime < min_age_seconds) continue;
+        const int fd = ::open(lock.c_str(), O_RDWR | O_CLOEXEC);
+        if (fd < 0) continue;  // not ours to remove
+        if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {  // its owner is dead
+            std::error_code rec;
+            fs::remove_all(it->path(), rec);
+            if (rec) {
+                spdlog::warn("{}: stale scratch directory not removed: {}", it->path().string(), rec.message());
+            } else {
+                spdlog::info("{}: removed the scratch directory of a process that was killed", it->path().string());
+                ++removed;
+            }
+        }
+        ::close(fd);
+    }
+    return removed;
+}
+
 Status ScratchDir::create(const std::string& parent) {
     remove();
     std::string base = parent.empty() ? std::string(".") : parent;
     while (base.size() > 1 && base.back() == '/') base.pop_back();
+    remove_stale(base, 60);
     std::string templ = base + "/qlod-scratch-XXXXXX";
     std::string buf = templ;
     if (!::mkdtemp(buf.data()))
@@ -99,6 +131,13 @@ Status ScratchDir::create(const std::string& parent) {
     install_handlers();  // each time: a handler the program set since is left alone
     slot_base_ = claim(g_dirs, kDirs, path_, -1);
     if (slot_base_ < 0) spdlog::warn("{}: too many scratch directories to clean up on a signal", path_);
+    const std::string lock = file(".lock");
+    lock_fd_ = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0600);
+    if (lock_fd_ < 0 || ::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
+        const Status st = write_error(errno, "its lock file");
+        remove();
+        return st;
+    }
     return Status::ok();
 }
 
@@ -123,6 +162,8 @@ void ScratchDir::remove() {
     std::error_code ec;
     std::filesystem::remove_all(path_, ec);
     if (ec) spdlog::warn("{}: scratch directory not removed: {}", path_, ec.message());
+    if (lock_fd_ >= 0) ::close(lock_fd_);
+    lock_fd_ = -1;
     path_.clear();
     slot_base_ = -1;
 }

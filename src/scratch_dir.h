@@ -8,6 +8,10 @@
 // signal handler walks that table with unlink(2) and rmdir(2) only (async-signal-safe), then restores
 // the default action and re-raises the signal, so the process still dies of it. The destructor removes
 // the directory tree with std::filesystem (files that were not named through file() included).
+// A process killed outright (SIGKILL, a crash, the machine going down) cannot clean up: each directory
+// holds a ".lock" file under an exclusive flock(2) for the object's life, which the kernel drops when
+// the process dies, so create() first removes the qlod-scratch-* directories of its parent whose lock
+// it can take (their owner is gone) and whose lock file is older than a minute (not one being made).
 #pragma once
 
 #include <cstddef>
@@ -50,8 +54,13 @@ public:
     // The default parent of a scratch directory for OUTPUT: the directory that holds it.
     static std::string default_parent(const std::string& output);
 
+    // Removes the scratch directories in PARENT left by dead processes (see above) whose lock file is
+    // at least min_age_seconds old; returns how many. create() calls it with 60.
+    static int remove_stale(const std::string& parent, int min_age_seconds);
+
 private:
     std::string path_;
+    int lock_fd_ = -1;  // DIR/.lock, flock'ed exclusively while the directory lives
     int slot_base_ = -1;  // index of this directory's entry in the process-wide table
 };
 

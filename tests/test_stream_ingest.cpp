@@ -11,7 +11,9 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <fcntl.h>
 #include <sys/mount.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
@@ -367,6 +369,59 @@ TEST_CASE("ingest: the scratch directory goes with the object, on error and on S
     CHECK(fs::is_empty(parent));
 }
 
+TEST_CASE("ingest: the scratch directory of a killed process is removed by the next one, a live one is kept",
+          "[ingest]") {
+    test::TempDir tmp("ingest-stale");
+    const std::string parent = tmp.path.string();
+    auto age = [](const std::string& dir) {  // the lock file two minutes old, past create()'s minute
+        struct timespec t[2];
+        t[0].tv_sec = t[1].tv_sec = ::time(nullptr) - 120;
+        t[0].tv_nsec = t[1].tv_nsec = 0;
+        REQUIRE(::utimensat(AT_FDCWD, (dir + "/.lock").c_str(), t, 0) == 0);
+    };
+    auto killed = [&]() {  // a child that makes a scratch directory with a file in it and dies of SIGKILL
+        int fds[2];
+        REQUIRE(::pipe(fds) == 0);
+        const pid_t pid = fork();
+        REQUIRE(pid >= 0);
+        if (pid == 0) {
+            ScratchDir d;
+            if (!d.create(parent)) _exit(3);
+            std::ofstream(d.file("in.pos.col")) << "data";
+            const std::string p = d.path() + "\n";
+            if (::write(fds[1], p.data(), p.size()) != ssize_t(p.size())) _exit(4);
+            ::kill(::getpid(), SIGKILL);
+            _exit(5);
+        }
+        ::close(fds[1]);
+        char buf[512];
+        const ssize_t n = ::read(fds[0], buf, sizeof(buf));
+        ::close(fds[0]);
+        int wst = 0;
+        REQUIRE(waitpid(pid, &wst, 0) == pid);
+        REQUIRE(WIFSIGNALED(wst));
+        REQUIRE(n > 1);
+        return std::string(buf, size_t(n - 1));
+    };
+    const std::string dead_old = killed(), dead_new = killed();
+    REQUIRE(fs::exists(dead_old + "/in.pos.col"));
+    ScratchDir live;
+    REQUIRE(live.create(parent));  // its sweep keeps both dead ones: their locks are under a minute old
+    CHECK(fs::exists(dead_old));
+    CHECK(fs::exists(dead_new));
+    age(dead_old);
+    age(live.path());
+    CHECK(ScratchDir::remove_stale(parent, 60) == 1);  // the old dead one only
+    CHECK_FALSE(fs::exists(dead_old));
+    CHECK(fs::exists(dead_new));
+    CHECK(fs::exists(live.path() + "/.lock"));  // locked by this process: kept however old
+    ScratchDir next;
+    age(dead_new);
+    REQUIRE(next.create(parent));  // create() sweeps: the other dead one goes
+    CHECK_FALSE(fs::exists(dead_new));
+    CHECK(fs::exists(live.path()));
+}
+
 TEST_CASE("ingest: external sort gives the same order for any budget", "[ingest]") {
     test::TempDir tmp("ingest-sort");
     ScratchDir d;
@@ -395,7 +450,10 @@ TEST_CASE("ingest: external sort gives the same order for any budget", "[ingest]
         }
         if (budget == (size_t(1) << 20)) CHECK(s.stats().runs == 0);
     }
-    CHECK(fs::is_empty(d.path()));  // run files are removed once merged
+    // Run files are removed once merged: the directory holds its lock file only.
+    std::vector<std::string> left;
+    for (const auto& e : fs::directory_iterator(d.path())) left.push_back(e.path().filename().string());
+    CHECK(left == std::vector<std::string>{".lock"});
 }
 
 TEST_CASE("ingest: Morton codes interleave x, y, z bits", "[ingest]") {

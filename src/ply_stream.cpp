@@ -8,6 +8,9 @@
 #include <string_view>
 #include <vector>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
 #include "line_reader.h"
 #include "ply_header.h"
 #include "progress_log.h"
@@ -86,6 +89,34 @@ bool simple_face(const Element& el) {
     return el.kind == Kind::face && el.props.size() == 1 && size_of(el.props[0].count_type) == 1 && size_of(el.props[0].type) == 4;
 }
 
+// The fast paths decode whole chunks of fixed-size records (up to the reader's chunk) in parallel; the
+// first bad record in file order is found by a min-reduction and reported as the one-by-one loop would.
+constexpr uint64_t kNoError = ~uint64_t(0);
+constexpr size_t kGrain = 16384;
+
+struct Box {
+    Vec3f lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+    uint64_t bad = kNoError;  // first record in the range that failed
+    void join(const Box& o) {
+        lo = {std::min(lo.x, o.lo.x), std::min(lo.y, o.lo.y), std::min(lo.z, o.lo.z)};
+        hi = {std::max(hi.x, o.hi.x), std::max(hi.y, o.hi.y), std::max(hi.z, o.hi.z)};
+        bad = std::min(bad, o.bad);
+    }
+};
+
+// Face record j of a simple face element (1-byte count, four 4-byte indices): 0 when good, else 1 for a
+// count other than 4 or 2 + k for index k out of range.
+int decode_face(const char* rec, bool swap, bool is_signed, uint64_t nv, uint32_t out[4]) {
+    if (uint8_t(rec[0]) != 4) return 1;
+    std::memcpy(out, rec + 1, 16);
+    for (int k = 0; k < 4; ++k) {
+        if (swap) out[k] = __builtin_bswap32(out[k]);
+        const int64_t val = is_signed ? int64_t(int32_t(out[k])) : int64_t(out[k]);
+        if (val < 0 || uint64_t(val) >= nv) return 2 + k;
+    }
+    return 0;
+}
+
 Status read_binary(LineReader& in, const Header& h, Sink& sink, ProgressLog& progress) {
     const bool swap = h.swap();
     uint64_t vi = 0, fi = 0;
@@ -93,43 +124,69 @@ Status read_binary(LineReader& in, const Header& h, Sink& sink, ProgressLog& pro
         size_t vsize = 0, off[3] = {0, 0, 0};
         Type vtype[3] = {Type::none, Type::none, Type::none};
         uint64_t i = 0;
-        if (fixed_vertex(el, vsize, off, vtype)) {
-            for (; i < el.count; ++i) {
-                const char* q = in.take(vsize);
+        if (fixed_vertex(el, vsize, off, vtype) && vsize > 0) {
+            while (i < el.count) {
+                const uint64_t m = std::min<uint64_t>(el.count - i, LineReader::kChunkBytes / vsize);
+                const uint64_t at = in.offset();
+                const char* q = in.take(size_t(m * vsize));
                 if (!q) break;  // the general path below reports it
-                const Vec3f p{float(load(q + off[0], vtype[0], swap)), float(load(q + off[1], vtype[1], swap)),
-                              float(load(q + off[2], vtype[2], swap))};
-                if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-                    return Status::bad_input(in.path() + ": byte " + std::to_string(in.offset() - vsize) + ": vertex " +
-                                             std::to_string(i) + ": position is not finite");
-                sink.pos[vi++] = p;
-                sink.grow(p);
+                Vec3f* out = sink.pos + vi;
+                const Box box = tbb::parallel_reduce(
+                    tbb::blocked_range<uint64_t>(0, m, kGrain), Box{},
+                    [&](const tbb::blocked_range<uint64_t>& r, Box b) {
+                        for (uint64_t j = r.begin(); j < r.end(); ++j) {
+                            const char* rec = q + j * vsize;
+                            const Vec3f p{float(load(rec + off[0], vtype[0], swap)), float(load(rec + off[1], vtype[1], swap)),
+                                          float(load(rec + off[2], vtype[2], swap))};
+                            if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+                                b.bad = std::min(b.bad, j);
+                                break;
+                            }
+                            out[j] = p;
+                            b.lo = {std::min(b.lo.x, p.x), std::min(b.lo.y, p.y), std::min(b.lo.z, p.z)};
+                            b.hi = {std::max(b.hi.x, p.x), std::max(b.hi.y, p.y), std::max(b.hi.z, p.z)};
+                        }
+                        return b;
+                    },
+                    [](Box a, const Box& b) { a.join(b); return a; });
+                if (box.bad != kNoError)
+                    return Status::bad_input(in.path() + ": byte " + std::to_string(at + box.bad * vsize) + ": vertex " +
+                                             std::to_string(i + box.bad) + ": position is not finite");
+                sink.grow(box.lo);
+                sink.grow(box.hi);
+                vi += m;
+                i += m;
                 progress.tick(in.offset());
             }
         } else if (simple_face(el)) {
             const bool is_signed = el.props[0].type == Type::i32;
-            for (; i < el.count; ++i) {
+            constexpr size_t kRec = 17;
+            while (i < el.count) {
+                const uint64_t m = std::min<uint64_t>(el.count - i, LineReader::kChunkBytes / kRec);
                 const uint64_t at = in.offset();
-                auto bad = [&](const std::string& what) {
-                    return Status::bad_input(in.path() + ": byte " + std::to_string(at) + ": face " + std::to_string(i) +
-                                             ": " + what);
-                };
-                const char* c = in.take(1);
-                if (!c) return in.status() ? bad("cut off by the end of the file") : in.status();
-                if (uint8_t(c[0]) != 4) return bad(face_size_error(uint8_t(c[0])));
-                const char* q = in.take(16);
-                if (!q) return in.status() ? bad("cut off by the end of the file") : in.status();
-                uint32_t v[4];
-                std::memcpy(v, q, 16);
-                for (uint32_t& x : v) {
-                    if (swap) x = __builtin_bswap32(x);
-                    const int64_t val = is_signed ? int64_t(int32_t(x)) : int64_t(x);
-                    if (val < 0 || uint64_t(val) >= sink.nv)
-                        return bad("vertex index " + std::to_string(val) + " is out of range (" + std::to_string(sink.nv) +
-                                   " vertices)");
+                const char* q = in.take(size_t(m * kRec));
+                if (!q) break;  // the general path below reports it
+                uint32_t* out = sink.quad + 4 * fi;
+                const uint64_t bad = tbb::parallel_reduce(
+                    tbb::blocked_range<uint64_t>(0, m, kGrain), kNoError,
+                    [&](const tbb::blocked_range<uint64_t>& r, uint64_t b) {
+                        for (uint64_t j = r.begin(); j < r.end(); ++j)
+                            if (decode_face(q + j * kRec, swap, is_signed, sink.nv, out + 4 * j) != 0) return std::min(b, j);
+                        return b;
+                    },
+                    [](uint64_t a, uint64_t b) { return std::min(a, b); });
+                if (bad != kNoError) {
+                    uint32_t v[4];
+                    const int e = decode_face(q + bad * kRec, swap, is_signed, sink.nv, v);
+                    const std::string where =
+                        in.path() + ": byte " + std::to_string(at + bad * kRec) + ": face " + std::to_string(i + bad) + ": ";
+                    if (e == 1) return Status::bad_input(where + face_size_error(uint8_t(q[bad * kRec])));
+                    const int64_t val = is_signed ? int64_t(int32_t(v[e - 2])) : int64_t(v[e - 2]);
+                    return Status::bad_input(where + "vertex index " + std::to_string(val) + " is out of range (" +
+                                             std::to_string(sink.nv) + " vertices)");
                 }
-                std::memcpy(sink.quad + 4 * fi, v, 16);
-                ++fi;
+                fi += m;
+                i += m;
                 progress.tick(in.offset());
             }
         }

@@ -7,7 +7,9 @@
 // Method: the header gives the counts; they are checked against the bytes that follow before any
 // column is made, then the two columns are made at their final size with their disk blocks reserved
 // (a full scratch disk fails here, with the directory named), and the body is decoded through the
-// LineReader's fixed buffer into the mapped columns. Errors are "PATH:LINE: what" for the header and
+// LineReader's fixed buffer into the mapped columns; binary vertices and
+// quads of the common fixed layouts are decoded a 4 MiB chunk at a time in parallel (TBB), the first bad
+// record in file order reported as a one-by-one read would. Errors are "PATH:LINE: what" for the header and
 // ASCII bodies, "PATH: byte N: what" for binary bodies.
 #pragma once
 

@@ -5,6 +5,7 @@
 // thread count, scratch directories removed after success, error and SIGTERM, a full scratch disk.
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <csignal>
 #include <cstring>
 #include <filesystem>
@@ -18,10 +19,13 @@
 #include <unistd.h>
 #include <vector>
 
+#include <tbb/task_arena.h>
+
 #include "build_store.h"
 #include "external_sort.h"
 #include "mesh_io.h"
 #include "morton_order.h"
+#include "ply_stream.h"
 #include "scratch_dir.h"
 #include "stream_ingest.h"
 #include "support.h"
@@ -233,6 +237,70 @@ TEST_CASE("ingest: binary big-endian PLY with extra properties reads the same as
     REQUIRE(ra.status);
     REQUIRE(rb.status);
     CHECK(same_store(ra.store, rb.store));
+}
+
+TEST_CASE("ingest: binary PLY decoded in parallel chunks equals the in-core read and reports the first bad record",
+          "[ingest]") {
+    // 360000 vertices and 250100 quads: more than one 4 MiB chunk of each (349525 vertices of 12 bytes,
+    // 246723 faces of 17 bytes), so the second chunk and its offsets are exercised.
+    test::TempDir tmp("ingest-chunks");
+    const uint32_t nv = 360000, nf = 250100;
+    auto write = [&](const std::string& path, uint32_t bad_vertex, uint32_t bad_face) {
+        std::string b = "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(nv) +
+                        "\nproperty float x\nproperty float y\nproperty float z\nelement face " + std::to_string(nf) +
+                        "\nproperty list uchar uint vertex_indices\nend_header\n";
+        const size_t header = b.size();
+        for (uint32_t i = 0; i < nv; ++i) {
+            const float p[3] = {float(i % 600), float(i / 600), i == bad_vertex ? NAN : float(i % 7)};
+            b.append(reinterpret_cast<const char*>(p), 12);
+        }
+        for (uint32_t f = 0; f < nf; ++f) {
+            const uint32_t r = f / 599, c = f % 599;
+            const uint32_t q[4] = {r * 600 + c, r * 600 + c + 1, f == bad_face ? 999999u : (r + 1) * 600 + c + 1,
+                                   (r + 1) * 600 + c};
+            b.push_back(char(4));
+            b.append(reinterpret_cast<const char*>(q), 16);
+        }
+        std::ofstream(path, std::ios::binary) << b;
+        return header;
+    };
+    auto stream = [&](const std::string& path, int threads, StreamedQuads& q, ScratchDir& dir) {
+        REQUIRE(dir.create(tmp.path.string()));
+        tbb::task_arena arena(threads);
+        Status st;
+        arena.execute([&] { st = stream_read_ply_quads(path, dir, q); });
+        return st;
+    };
+    const std::string good = tmp.file("good.ply");
+    write(good, kInvalid, kInvalid);
+    PolygonSoup soup;
+    REQUIRE(read_mesh(good, soup));
+    for (int threads : {1, 2}) {
+        CAPTURE(threads);
+        ScratchDir dir;
+        StreamedQuads q;
+        REQUIRE(stream(good, threads, q, dir));
+        REQUIRE(q.positions.size() == nv);
+        REQUIRE(q.quads.size() == 4 * size_t(nf));
+        CHECK(std::memcmp(q.positions.data(), soup.positions.data(), 12 * size_t(nv)) == 0);
+        CHECK(std::memcmp(q.quads.data(), soup.corner_vert.data(), 16 * size_t(nf)) == 0);
+        CHECK(q.lo.x == 0.f);
+        CHECK(q.hi.x == 599.f);
+        CHECK(q.hi.y == 599.f);  // vertex 359999 is at row 599
+        CHECK(q.hi.z == 6.f);
+    }
+    const std::string bad_v = tmp.file("bad_vertex.ply"), bad_f = tmp.file("bad_face.ply");
+    const size_t header = write(bad_v, 355000, kInvalid);
+    write(bad_f, kInvalid, 250050);
+    for (int threads : {1, 2}) {
+        CAPTURE(threads);
+        ScratchDir d1, d2;
+        StreamedQuads q1, q2;
+        const Status s1 = stream(bad_v, threads, q1, d1), s2 = stream(bad_f, threads, q2, d2);
+        CHECK(s1.message() == bad_v + ": byte " + std::to_string(header + 12 * 355000) + ": vertex 355000: position is not finite");
+        CHECK(s2.message() == bad_f + ": byte " + std::to_string(header + 12 * size_t(nv) + 17 * 250050) +
+                                  ": face 250050: vertex index 999999 is out of range (360000 vertices)");
+    }
 }
 
 TEST_CASE("ingest: malformed and non-quad input give one clear error and leave no scratch", "[ingest]") {

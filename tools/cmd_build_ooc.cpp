@@ -18,6 +18,7 @@
 #include "build_store.h"
 #include "gltf_store_level.h"
 #include "line_reader.h"
+#include "ply_header.h"
 #include "mesh_io.h"
 #include "progress.h"
 #include "scratch_dir.h"
@@ -103,37 +104,15 @@ Status build_lod_chain_out_of_core(QuadStore& store, const SimplifySettings& set
 Status read_ply_counts(const std::string& path, uint64_t& vertices, uint64_t& faces, bool& uv) {
     vertices = faces = 0;
     uv = false;
-    std::ifstream f(path, std::ios::binary);
-    if (!f) return Status::io(path + ": cannot open: " + std::strerror(errno));
-    std::string line;
-    std::string element;
-    bool have_v = false, have_f = false;
-    for (int n = 1; std::getline(f, line); ++n) {
-        if (!line.empty() && line.back() == '\r') line.pop_back();
-        if (n == 1 && line != "ply") return Status::error(ErrorKind::bad_input, path + ":1: not a PLY file");
-        std::istringstream ls(line);
-        std::string word;
-        ls >> word;
-        if (word == "end_header") {
-            if (!have_v || !have_f)
-                return Status::error(ErrorKind::bad_input, path + ":" + std::to_string(n) + ": no vertex or face element");
-            return Status::ok();
-        }
-        if (word == "element") {
-            uint64_t count = 0;
-            ls >> element >> count;
-            if (!ls) return Status::error(ErrorKind::bad_input, path + ":" + std::to_string(n) + ": bad element line");
-            if (element == "vertex" && !have_v) vertices = count, have_v = true;
-            else if (element == "face" && !have_f) faces = count, have_f = true;
-        } else if (word == "property" && element == "vertex") {
-            std::string type, name;
-            ls >> type >> name;
-            if (name == "s" || name == "t" || name == "u" || name == "v" || name == "texture_u" || name == "texture_v")
-                uv = true;
-        }
-        if (n > 10000) break;
-    }
-    return Status::error(ErrorKind::bad_input, path + ": no end_header");
+    LineReader in;
+    ply::Header h;
+    Status s = in.open(path);
+    if (s) s = ply::parse_header(in, h);  // the readers' own header parser, so the same messages
+    if (!s) return s;
+    vertices = h.nv;
+    faces = h.nf;
+    uv = h.vertex_uvs || h.corner_uvs;
+    return Status::ok();
 }
 
 namespace {

@@ -65,8 +65,8 @@ Status build_lod_chain_out_of_core(QuadStore& store, const SimplifySettings& set
 // want_streamed, and never held in memory. Hausdorff distances are not measured on this path (the input is
 // not in memory) and the levels are not smoothed: both are logged.
 
-// Vertex and face counts from a PLY header (the first element named vertex and face), without reading the
-// body; uv: the vertex element has texture coordinates (s/t, u/v or texture_u/texture_v). bad_input when the
+// Vertex and face counts from a PLY header (ply_header.h, the readers' own parser), without reading the
+// body; uv: it has texture coordinates (per vertex or per corner). bad_input when the
 // header is malformed, io when unreadable.
 Status read_ply_counts(const std::string& path, uint64_t& vertices, uint64_t& faces, bool& uv);
 

@@ -33,23 +33,27 @@ struct Label {
     std::string str() const { return std::string(kind) + " " + std::to_string(index); }
 };
 
-struct OffHeader {
-    bool st = false, color = false, normal = false, binary = false;
-    uint64_t nv = 0, nf = 0;
-};
-
 class OffReader {
 public:
     OffReader(LineReader& in, PolygonSoup& out) : in_(in), out_(out) {}
 
-    Status run() {
+    // The keyword and the counts, checked against the bytes that follow; in is left at the first vertex.
+    Status header() {
         const char *p, *e;
         if (!content_line(p, e)) return in_.status() ? fail(in_.line_number(), "no OFF header (only comments)") : in_.status();
         if (!keyword(p, e)) return err_;
-        if (h_.binary) return binary();
+        if (h_.binary) return binary_counts() ? Status::ok() : err_;
         p = skip_space(p, e);
         if (p == e && !content_line(p, e)) return in_.status() ? fail(in_.line_number() + 1, "file ends before the vertex and face counts") : in_.status();
-        if (!counts(p, e)) return err_;
+        return counts(p, e) ? Status::ok() : err_;
+    }
+    const OffHeader& declared() const { return h_; }
+
+    Status run() {
+        if (Status s = header(); !s) return s;
+        allocate();
+        if (h_.binary) return binary();
+        const char *p, *e;
         if (!ascii_vertices() || !ascii_faces()) return err_;
         if (content_line(p, e))
             return fail(in_.line_number(), "unexpected " + describe(p, e) + " after the last face (the header declares " +
@@ -130,7 +134,7 @@ private:
         }
         h_.nv = c[0];
         h_.nf = c[1];
-        return check_counts(in_.line_number(), 6, 8) && allocate();
+        return check_counts(in_.line_number(), 6, 8);
     }
 
     // Refuses counts the rest of the file cannot hold (vmin, fmin: least bytes per vertex, face).
@@ -148,7 +152,7 @@ private:
         return true;
     }
 
-    bool allocate() {
+    void allocate() {
         out_.positions.resize(h_.nv);
         if (h_.normal) out_.normals.resize(h_.nv);
         if (h_.st) out_.uvs.resize(h_.nv);
@@ -156,7 +160,6 @@ private:
             out_.face_start.resize(h_.nf + 1);
             out_.face_start[0] = 0;
         }
-        return true;
     }
 
     bool number(const char*& p, const char* e, float& v, const Label& what) {
@@ -282,16 +285,28 @@ private:
         return f;
     }
 
-    Status binary() {
+    size_t binary_fields() const { return 3 + (h_.normal ? 3 : 0) + (h_.color ? 4 : 0) + (h_.st ? 2 : 0); }
+
+    bool binary_counts() {
         const uint64_t at = in_.offset();
         const char* p = in_.take(12);
-        if (!p) return in_.status() ? fail_at(at, "file ends inside the binary counts") : in_.status();
+        if (!p) {
+            if (in_.status()) fail_at(at, "file ends inside the binary counts");
+            else err_ = in_.status();
+            return false;
+        }
         const int32_t nv = int32_t(be32(p)), nf = int32_t(be32(p + 4));
-        if (nv < 0 || nf < 0) return fail_at(at, "negative vertex or face count");
+        if (nv < 0 || nf < 0) {
+            fail_at(at, "negative vertex or face count");
+            return false;
+        }
         h_.nv = uint64_t(nv);
         h_.nf = uint64_t(nf);
-        const size_t fields = 3 + (h_.normal ? 3 : 0) + (h_.color ? 4 : 0) + (h_.st ? 2 : 0);
-        if (!check_counts(at, 4 * fields, 20) || !allocate()) return err_;
+        return check_counts(at, 4 * binary_fields(), 20);
+    }
+
+    Status binary() {
+        const size_t fields = binary_fields();
         for (uint64_t i = 0; i < h_.nv; ++i) {
             const uint64_t vat = in_.offset();
             const char* q = in_.take(4 * fields);
@@ -358,6 +373,14 @@ private:
 };
 
 }  // namespace
+
+Status read_off_header(LineReader& in, OffHeader& h) {
+    PolygonSoup unused;  // header() sizes nothing
+    OffReader r(in, unused);
+    const Status s = r.header();
+    h = s ? r.declared() : OffHeader{};
+    return s;
+}
 
 Status read_off(const std::string& path, PolygonSoup& out, const ReadSettings& settings) {
     out = PolygonSoup();

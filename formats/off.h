@@ -11,6 +11,7 @@
 
 #include <string>
 
+#include "line_reader.h"
 #include "mesh_io.h"
 #include "soup.h"
 #include "status.h"
@@ -18,5 +19,17 @@
 namespace qlod {
 
 Status read_off(const std::string& path, PolygonSoup& out, const ReadSettings& settings = {});
+
+// What an OFF header declares: the keyword's fields (ST texture coordinates, C colours, N normals),
+// BINARY, and the vertex and face counts.
+struct OffHeader {
+    bool st = false, color = false, normal = false, binary = false;
+    uint64_t nv = 0, nf = 0;
+};
+
+// Reads the header alone from in (opened, at the start), with read_off's checks and messages (counts
+// the rest of the file cannot hold included), leaving in at the first vertex. For callers that need
+// the counts before reading (the CLI's choice of the out-of-core path).
+Status read_off_header(LineReader& in, OffHeader& h);
 
 }  // namespace qlod

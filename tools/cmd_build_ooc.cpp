@@ -8,9 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <memory>
-#include <sstream>
 #include <string_view>
 
 #include <spdlog/spdlog.h>
@@ -20,6 +18,7 @@
 #include "line_reader.h"
 #include "ply_header.h"
 #include "mesh_io.h"
+#include "off.h"
 #include "progress.h"
 #include "scratch_dir.h"
 
@@ -139,44 +138,14 @@ Status count_obj(LineReader& in, uint64_t& vertices, uint64_t& faces, bool& uv) 
     return in.status();
 }
 
-// The counts line of an OFF header: "[ST][C][N]OFF [nv nf ne]" then, if not on that line, "nv nf ne"
-// (comments and blank lines skipped); "OFF BINARY" puts them as big-endian 32-bit integers after it.
+// The counts of an OFF header, read by the OFF reader's own header code (off.h).
 Status count_off(LineReader& in, uint64_t& vertices, uint64_t& faces, bool& uv) {
-    std::string_view line;
-    bool keyword = false;
-    while (in.next_line(line)) {
-        const size_t hash = line.find('#');
-        if (hash != std::string_view::npos) line = line.substr(0, hash);
-        std::istringstream ls{std::string(line)};
-        std::string word;
-        if (!(ls >> word)) continue;
-        if (!keyword && word.size() >= 3 && word.compare(word.size() - 3, 3, "OFF") == 0) {
-            keyword = true;
-            uv = word.rfind("ST", 0) == 0;
-            std::string next;
-            if (ls >> next && next == "BINARY") {
-                const char* p = in.take(12);
-                if (!p) return in.status() ? Status::bad_input(in.path() + ": file ends inside the binary counts")
-                                           : in.status();
-                auto be = [](const char* q) {
-                    return uint32_t(uint8_t(q[0])) << 24 | uint32_t(uint8_t(q[1])) << 16 | uint32_t(uint8_t(q[2])) << 8 |
-                           uint32_t(uint8_t(q[3]));
-                };
-                vertices = be(p);
-                faces = be(p + 4);
-                return Status::ok();
-            }
-            if (next.empty()) continue;
-            std::istringstream rest(next + " " + std::string(std::istreambuf_iterator<char>(ls), {}));
-            if (rest >> vertices >> faces) return Status::ok();
-            return Status::bad_input(in.path() + ":" + std::to_string(in.line_number()) + ": bad OFF counts");
-        }
-        std::istringstream counts{std::string(line)};
-        if (counts >> vertices >> faces) return Status::ok();
-        return Status::bad_input(in.path() + ":" + std::to_string(in.line_number()) + ": expected the OFF counts");
-    }
-    if (!in.status()) return in.status();
-    return Status::bad_input(in.path() + ": no OFF header");
+    OffHeader h;
+    if (Status s = read_off_header(in, h); !s) return s;
+    vertices = h.nv;
+    faces = h.nf;
+    uv = h.st;
+    return Status::ok();
 }
 
 }  // namespace

@@ -4,13 +4,13 @@
 // (stream_ingest.h). Only positions and quads are kept; every other property and element is skipped
 // by its declared size. A face that is not a quad is bad input (the out-of-core path needs quads).
 //
-// Method: the header gives the counts; they are checked against the bytes that follow before any
-// column is made, then the two columns are made at their final size with their disk blocks reserved
-// (a full scratch disk fails here, with the directory named), and the body is decoded through the
-// LineReader's fixed buffer into the mapped columns; binary vertices and
-// quads of the common fixed layouts are decoded a 4 MiB chunk at a time in parallel (TBB), the first bad
-// record in file order reported as a one-by-one read would. Errors are "PATH:LINE: what" for the header and
-// ASCII bodies, "PATH: byte N: what" for binary bodies.
+// Method: the header (ply_header.h) gives the counts; they are checked against the bytes that follow
+// before any column is made, then the two columns are made at their final size with their disk blocks
+// reserved (a full scratch disk fails here, with the directory named), and the body is decoded through
+// the LineReader's fixed buffer into the mapped columns. Binary vertices and quads of the common fixed
+// layouts are decoded a 4 MiB chunk at a time in parallel (TBB), the first bad record in file order
+// reported as a one-by-one read would. Errors are "PATH:LINE: what" for the header and ASCII bodies,
+// "PATH: byte N: what" for binary bodies.
 #pragma once
 
 #include <cstdint>

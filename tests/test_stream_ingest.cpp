@@ -5,21 +5,27 @@
 // thread count, scratch directories removed after success, error and SIGTERM, a full scratch disk.
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <fcntl.h>
 #include <sys/mount.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
+
+#include <tbb/task_arena.h>
 
 #include "build_store.h"
 #include "external_sort.h"
 #include "mesh_io.h"
 #include "morton_order.h"
+#include "ply_stream.h"
 #include "scratch_dir.h"
 #include "stream_ingest.h"
 #include "support.h"
@@ -233,6 +239,70 @@ TEST_CASE("ingest: binary big-endian PLY with extra properties reads the same as
     CHECK(same_store(ra.store, rb.store));
 }
 
+TEST_CASE("ingest: binary PLY decoded in parallel chunks equals the in-core read and reports the first bad record",
+          "[ingest]") {
+    // 360000 vertices and 250100 quads: more than one 4 MiB chunk of each (349525 vertices of 12 bytes,
+    // 246723 faces of 17 bytes), so the second chunk and its offsets are exercised.
+    test::TempDir tmp("ingest-chunks");
+    const uint32_t nv = 360000, nf = 250100;
+    auto write = [&](const std::string& path, uint32_t bad_vertex, uint32_t bad_face) {
+        std::string b = "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(nv) +
+                        "\nproperty float x\nproperty float y\nproperty float z\nelement face " + std::to_string(nf) +
+                        "\nproperty list uchar uint vertex_indices\nend_header\n";
+        const size_t header = b.size();
+        for (uint32_t i = 0; i < nv; ++i) {
+            const float p[3] = {float(i % 600), float(i / 600), i == bad_vertex ? NAN : float(i % 7)};
+            b.append(reinterpret_cast<const char*>(p), 12);
+        }
+        for (uint32_t f = 0; f < nf; ++f) {
+            const uint32_t r = f / 599, c = f % 599;
+            const uint32_t q[4] = {r * 600 + c, r * 600 + c + 1, f == bad_face ? 999999u : (r + 1) * 600 + c + 1,
+                                   (r + 1) * 600 + c};
+            b.push_back(char(4));
+            b.append(reinterpret_cast<const char*>(q), 16);
+        }
+        std::ofstream(path, std::ios::binary) << b;
+        return header;
+    };
+    auto stream = [&](const std::string& path, int threads, StreamedQuads& q, ScratchDir& dir) {
+        REQUIRE(dir.create(tmp.path.string()));
+        tbb::task_arena arena(threads);
+        Status st;
+        arena.execute([&] { st = stream_read_ply_quads(path, dir, q); });
+        return st;
+    };
+    const std::string good = tmp.file("good.ply");
+    write(good, kInvalid, kInvalid);
+    PolygonSoup soup;
+    REQUIRE(read_mesh(good, soup));
+    for (int threads : {1, 2}) {
+        CAPTURE(threads);
+        ScratchDir dir;
+        StreamedQuads q;
+        REQUIRE(stream(good, threads, q, dir));
+        REQUIRE(q.positions.size() == nv);
+        REQUIRE(q.quads.size() == 4 * size_t(nf));
+        CHECK(std::memcmp(q.positions.data(), soup.positions.data(), 12 * size_t(nv)) == 0);
+        CHECK(std::memcmp(q.quads.data(), soup.corner_vert.data(), 16 * size_t(nf)) == 0);
+        CHECK(q.lo.x == 0.f);
+        CHECK(q.hi.x == 599.f);
+        CHECK(q.hi.y == 599.f);  // vertex 359999 is at row 599
+        CHECK(q.hi.z == 6.f);
+    }
+    const std::string bad_v = tmp.file("bad_vertex.ply"), bad_f = tmp.file("bad_face.ply");
+    const size_t header = write(bad_v, 355000, kInvalid);
+    write(bad_f, kInvalid, 250050);
+    for (int threads : {1, 2}) {
+        CAPTURE(threads);
+        ScratchDir d1, d2;
+        StreamedQuads q1, q2;
+        const Status s1 = stream(bad_v, threads, q1, d1), s2 = stream(bad_f, threads, q2, d2);
+        CHECK(s1.message() == bad_v + ": byte " + std::to_string(header + 12 * 355000) + ": vertex 355000: position is not finite");
+        CHECK(s2.message() == bad_f + ": byte " + std::to_string(header + 12 * size_t(nv) + 17 * 250050) +
+                                  ": face 250050: vertex index 999999 is out of range (360000 vertices)");
+    }
+}
+
 TEST_CASE("ingest: malformed and non-quad input give one clear error and leave no scratch", "[ingest]") {
     test::TempDir tmp("ingest-malformed");
     struct Case {
@@ -251,7 +321,14 @@ TEST_CASE("ingest: malformed and non-quad input give one clear error and leave n
                 "0.000000 1.000000 0.000000\n", ":14: file ends after 0 of 1 face elements", ErrorKind::bad_input},
         {"ply\nformat binary_little_endian 1.0\nelement vertex 1000000\nproperty float x\nproperty float y\n"
          "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n",
-         "declares more elements than the 0 bytes after it can hold", ErrorKind::bad_input},
+         ":3: the header declares 1000000 vertex elements (at least 12 bytes each) but only 0 bytes follow the header",
+         ErrorKind::bad_input},
+        {"ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+         "property float z\nelement face 20\nproperty list uchar int vertex_indices\nend_header\n" + std::string(32, '\0'),
+         ":9: the header declares 20 quads, more than the 32 bytes after it can hold", ErrorKind::bad_input},
+        {"ply\nformat ascii 1.0\nelement face 1\nproperty list uchar int vertex_indices\nelement vertex 4\n"
+         "property float x\nproperty float y\nproperty float z\nend_header\n4 0 1 2 3\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n",
+         ":3: element face comes before element vertex", ErrorKind::bad_input},
     };
     for (size_t i = 0; i < cases.size(); ++i) {
         CAPTURE(i);
@@ -288,6 +365,34 @@ TEST_CASE("ingest: malformed and non-quad input give one clear error and leave n
     Ingested r(obj, tmp.path.string());
     CHECK(r.status.kind() == ErrorKind::bad_input);
     CHECK_THAT(r.status.message(), Catch::Contains("the out-of-core path needs quads"));
+}
+
+TEST_CASE("ingest: the in-core and streaming PLY readers refuse a bad header with the same message", "[ingest]") {
+    test::TempDir tmp("ingest-header");
+    const std::string v = "element vertex 4\nproperty float x\nproperty float y\nproperty float z\n";
+    const std::string f = "element face 1\nproperty list uchar int vertex_indices\n";
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {"plx\n", ":1: not a PLY file (the first line is not 'ply')"},
+        {"ply\nformat ascii 2.0\n" + v + f + "end_header\n", ":2: unsupported PLY version '2.0'"},
+        {"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n" + f + "end_header\n",
+         ":3: vertex element has no property 'z'"},
+        {"ply\nformat ascii 1.0\n" + v + "element face 1\nproperty list uchar float vertex_indices\nend_header\n",
+         ":7: face vertex indices have the non-integer type float"},
+        {"ply\nformat ascii 1.0\n" + v + f + "property list uchar int vertex_indices\n", ":10: file ends inside the header"},
+        {"ply\nformat ascii 1.0\nproperty float x\n", ":3: property before any element"},
+    };
+    for (size_t i = 0; i < cases.size(); ++i) {
+        CAPTURE(i);
+        const std::string in = tmp.file("h" + std::to_string(i) + ".ply");
+        std::ofstream(in) << cases[i].first;
+        PolygonSoup soup;
+        const Status core = read_mesh(in, soup);
+        Ingested streamed(in, tmp.path.string());
+        CHECK_FALSE(core);
+        CHECK_FALSE(streamed.status);
+        CHECK_THAT(core.message(), Catch::StartsWith(in + cases[i].second));
+        CHECK(streamed.status.message() == core.message());
+    }
 }
 
 TEST_CASE("ingest: the scratch directory goes with the object, on error and on SIGTERM", "[ingest]") {
@@ -332,6 +437,59 @@ TEST_CASE("ingest: the scratch directory goes with the object, on error and on S
     CHECK(fs::is_empty(parent));
 }
 
+TEST_CASE("ingest: the scratch directory of a killed process is removed by the next one, a live one is kept",
+          "[ingest]") {
+    test::TempDir tmp("ingest-stale");
+    const std::string parent = tmp.path.string();
+    auto age = [](const std::string& dir) {  // the lock file two minutes old, past create()'s minute
+        struct timespec t[2];
+        t[0].tv_sec = t[1].tv_sec = ::time(nullptr) - 120;
+        t[0].tv_nsec = t[1].tv_nsec = 0;
+        REQUIRE(::utimensat(AT_FDCWD, (dir + "/.lock").c_str(), t, 0) == 0);
+    };
+    auto killed = [&]() {  // a child that makes a scratch directory with a file in it and dies of SIGKILL
+        int fds[2];
+        REQUIRE(::pipe(fds) == 0);
+        const pid_t pid = fork();
+        REQUIRE(pid >= 0);
+        if (pid == 0) {
+            ScratchDir d;
+            if (!d.create(parent)) _exit(3);
+            std::ofstream(d.file("in.pos.col")) << "data";
+            const std::string p = d.path() + "\n";
+            if (::write(fds[1], p.data(), p.size()) != ssize_t(p.size())) _exit(4);
+            ::kill(::getpid(), SIGKILL);
+            _exit(5);
+        }
+        ::close(fds[1]);
+        char buf[512];
+        const ssize_t n = ::read(fds[0], buf, sizeof(buf));
+        ::close(fds[0]);
+        int wst = 0;
+        REQUIRE(waitpid(pid, &wst, 0) == pid);
+        REQUIRE(WIFSIGNALED(wst));
+        REQUIRE(n > 1);
+        return std::string(buf, size_t(n - 1));
+    };
+    const std::string dead_old = killed(), dead_new = killed();
+    REQUIRE(fs::exists(dead_old + "/in.pos.col"));
+    ScratchDir live;
+    REQUIRE(live.create(parent));  // its sweep keeps both dead ones: their locks are under a minute old
+    CHECK(fs::exists(dead_old));
+    CHECK(fs::exists(dead_new));
+    age(dead_old);
+    age(live.path());
+    CHECK(ScratchDir::remove_stale(parent, 60) == 1);  // the old dead one only
+    CHECK_FALSE(fs::exists(dead_old));
+    CHECK(fs::exists(dead_new));
+    CHECK(fs::exists(live.path() + "/.lock"));  // locked by this process: kept however old
+    ScratchDir next;
+    age(dead_new);
+    REQUIRE(next.create(parent));  // create() sweeps: the other dead one goes
+    CHECK_FALSE(fs::exists(dead_new));
+    CHECK(fs::exists(live.path()));
+}
+
 TEST_CASE("ingest: external sort gives the same order for any budget", "[ingest]") {
     test::TempDir tmp("ingest-sort");
     ScratchDir d;
@@ -360,7 +518,10 @@ TEST_CASE("ingest: external sort gives the same order for any budget", "[ingest]
         }
         if (budget == (size_t(1) << 20)) CHECK(s.stats().runs == 0);
     }
-    CHECK(fs::is_empty(d.path()));  // run files are removed once merged
+    // Run files are removed once merged: the directory holds its lock file only.
+    std::vector<std::string> left;
+    for (const auto& e : fs::directory_iterator(d.path())) left.push_back(e.path().filename().string());
+    CHECK(left == std::vector<std::string>{".lock"});
 }
 
 TEST_CASE("ingest: Morton codes interleave x, y, z bits", "[ingest]") {

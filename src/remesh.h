@@ -2,6 +2,10 @@
 // remesh(): quad remeshing of any polygon mesh as in Daniels et al. 2008, Sec. 4.1: one Catmull-Clark
 // split makes every face a quad (catmull_clark.h), QMS simplifies to the requested quad count or error
 // (simplify.h), and the a-posteriori smoothing (smooth.h) improves the quads on the input surface.
+// Not in the paper: a dense triangle input is first decimated (tri_decimate.h) to predecimate times the
+// quads QMS is asked for, so QMS removes 7/8 of the split rather than 98 % of it (amo, 180k triangles to
+// 8000 quads: 540k split quads before, 64k now; CPU 11 s -> 1.4 s, Hausdorff 0.67 -> 0.29 % of the
+// diagonal, 78.8 -> 75.1 % ideal; rocker-arm to 5000 74.8 -> 76.8 % ideal).
 //
 // The paper's variant (Variant::quarter, "simplify to a quarter of the desired element count then
 // subdivide the results via Catmull-Clark ... may necessitate a projection of the final vertices to the
@@ -32,7 +36,10 @@ struct RemeshSettings {
     // Dense triangle inputs are first decimated (tri_decimate.h) to about predecimate times the quads QMS
     // is asked for (counted as quads after the split, three per triangle); 0: off. Only inputs of
     // triangles alone without UVs, materials or feature edges (normals are dropped); QMS then removes
-    // (predecimate - 1) / predecimate of the split instead of nearly all of it.
+    // (predecimate - 1) / predecimate of the split instead of nearly all of it. Measured (bench_remesh --qms
+    // predecimate=R, amo direct 8000 / direct 2000 / quarter 2000: % ideal, Hausdorff % of the diagonal):
+    // 6: 73.4 / 73.4 / 91.5, 0.23 / 1.03 / 5.14; 8: 75.1 / 75.0 / 91.9, 0.29 / 1.31 / 2.38; 12: 78.1 / 76.6 /
+    // 91.5, 0.50 / 0.90 / 1.93 at 1.5x the QMS time of 8; off: 78.8 / 70.6 / 88.9, 0.67 / 2.36 / 3.06.
     double predecimate = 8.0;
     SimplifySettings simplify;  // weights and thresholds; its targets and max_error are set from the above
     bool smooth = true;         // smoothing at the end, reprojected onto the input

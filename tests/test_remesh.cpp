@@ -156,5 +156,9 @@ TEST_CASE("remesh: the quarter variant leaves no inverted quad (amo, sword)", "[
         CHECK(negative_quads(out) == 0);
         CHECK(rr.smooth.inverted_after == 0);
         CHECK(rr.smooth.untangled > 0);  // there was something to repair
+        // amo (triangles only) is decimated to 8 x 500 quads' worth, 1334 triangles (two per collapse:
+        // it lands on the target); the sword (quads and some triangles) is split as it is.
+        CHECK(rr.decimated_faces == (c.quads == 2000 ? 1334u : uint32_t(in.num_faces())));
+        if (c.quads == 2000) CHECK(rr.split_quads == 3u * 1334u);
     }
 }

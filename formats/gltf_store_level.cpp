@@ -138,6 +138,7 @@ Status write_store_level(const QuadStore& s, ScratchDir& scratch, const std::str
     if (w.error()) ::close(fd);
     if (err) return scratch.write_error(err, "level " + name);
     out.file = path;
+    out.draco_file = scratch.file(name + ".drc");  // gltf_write.h: the Draco chunks, when asked for
     out.position_offset = 0;
     out.vertices = used;
     out.triangles = 2 * quads;

@@ -2,7 +2,7 @@
 // write_store_level(): one LOD level that does not fit the memory budget, written from a (mapped) store
 // straight into a scratch file as plain glTF accessor data (gltf_write.h GltfStreamedLevel), so that
 // write_gltf_lods() can copy it into the output in pieces (issue 6: levels too large for the budget are
-// not kept in memory).
+// not kept in memory); with Draco, the writer encodes it from that file in chunks (streamed_chunk_quads).
 //
 // Method, three passes over the store: (1) the live quads in storage order, marking the vertices they use
 // and adding each quad's area vector (the cross product of its diagonals) to its four vertices' normals,

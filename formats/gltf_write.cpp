@@ -14,6 +14,7 @@
 #include "gltf_write.h"
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -28,6 +29,7 @@
 #include <draco/mesh/mesh.h>
 #include <spdlog/spdlog.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
 
 #include "atomic_file.h"
 #include "build_store.h"
@@ -266,6 +268,126 @@ Status encode_draco(const GltfPrimitiveMesh& p, const Box& pbox, const Box& tbox
     L.vertices += points;
     L.triangles += faces;
     return Status::ok();
+}
+
+// Stage 3, a streamed level in Draco chunks (gltf_write.h): its plain data mapped read-only; each chunk
+// of Q quads (2Q triangles in storage order) takes the vertices it uses, renumbered in the order of
+// their ids, and is encoded by encode_draco(); a pipeline of kStreamedChunksInFlight tokens bounds the
+// chunks in memory and appends their blobs to draco_file in chunk order, so the bytes do not depend on
+// the thread count. Shared positions get the same quantized values in every chunk (one box), so the
+// chunks do not crack apart and a reader that welds bit-identical positions (gltf.h) gets one surface.
+Status encode_streamed_draco(const GltfStreamedLevel& sl, const Box& pbox, const Box& tbox, const GltfWriteSettings& s,
+                             int material, LevelOut& L) {
+    if (sl.draco_file.empty()) return internal(sl.file + ": a streamed level has no file for its Draco chunks");
+    const int fd = ::open(sl.file.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return Status::io(sl.file + ": cannot open: " + std::strerror(errno));
+    const uint64_t isize = sl.index_type == kUShort ? 2 : 4;
+    const uint64_t length = sl.index_offset + 3 * sl.triangles * isize;
+    void* map = ::mmap(nullptr, size_t(length), PROT_READ, MAP_SHARED, fd, 0);
+    ::close(fd);
+    if (map == MAP_FAILED) return Status::io(sl.file + ": cannot map: " + std::strerror(errno));
+    const uint8_t* base = static_cast<const uint8_t*>(map);
+    auto index = [&](uint64_t i) -> uint32_t {
+        const uint8_t* q = base + sl.index_offset + i * isize;
+        if (isize == 2) {
+            uint16_t v;
+            std::memcpy(&v, q, 2);
+            return v;
+        }
+        uint32_t v;
+        std::memcpy(&v, q, 4);
+        return v;
+    };
+    auto vec = [&](uint64_t offset, uint32_t v) {
+        Vec3f p;
+        std::memcpy(&p, base + offset + 12 * uint64_t(v), 12);
+        return p;
+    };
+    const int out_fd = ::open(sl.draco_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+    if (out_fd < 0) {
+        ::munmap(map, size_t(length));
+        return Status::io(sl.draco_file + ": cannot create: " + std::strerror(errno));
+    }
+    const uint64_t q = s.streamed_chunk_quads, chunks = (sl.quads + q - 1) / q;
+    struct Chunk {
+        uint64_t number = 0;
+        LevelOut part;
+        PrimOut po;
+        Status st;
+    };
+    uint64_t next = 0, written = 0;
+    Status result;
+    tbb::parallel_pipeline(
+        kStreamedChunksInFlight,
+        tbb::make_filter<void, std::shared_ptr<Chunk>>(tbb::filter_mode::serial_in_order,
+                                                       [&](tbb::flow_control& fc) -> std::shared_ptr<Chunk> {
+                                                           if (next == chunks) {
+                                                               fc.stop();
+                                                               return nullptr;
+                                                           }
+                                                           auto c = std::make_shared<Chunk>();
+                                                           c->number = next++;
+                                                           return c;
+                                                       }) &
+            tbb::make_filter<std::shared_ptr<Chunk>, std::shared_ptr<Chunk>>(
+                tbb::filter_mode::parallel,
+                [&](std::shared_ptr<Chunk> c) {
+                    const uint64_t t0 = 2 * q * c->number, t1 = std::min<uint64_t>(sl.triangles, t0 + 2 * q);
+                    GltfPrimitiveMesh pm;
+                    pm.indices.resize(size_t(3 * (t1 - t0)));
+                    for (uint64_t i = 0; i < pm.indices.size(); ++i) pm.indices[i] = index(3 * t0 + i);
+                    std::vector<uint32_t> ids(pm.indices);
+                    std::sort(ids.begin(), ids.end());
+                    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+                    for (uint32_t& i : pm.indices)
+                        i = uint32_t(std::lower_bound(ids.begin(), ids.end(), i) - ids.begin());
+                    pm.positions.resize(ids.size());
+                    pm.normals.resize(ids.size());
+                    for (size_t k = 0; k < ids.size(); ++k) {
+                        pm.positions[k] = vec(sl.position_offset, ids[k]);
+                        pm.normals[k] = vec(sl.normal_offset, ids[k]);
+                    }
+                    c->st = encode_draco(pm, pbox, tbox, s, c->part, c->po);
+                    return c;
+                }) &
+            tbb::make_filter<std::shared_ptr<Chunk>, void>(tbb::filter_mode::serial_in_order, [&](std::shared_ptr<Chunk> c) {
+                if (!result) return;
+                if (!c->st) {
+                    result = c->st;
+                    return;
+                }
+                const std::vector<uint8_t>& blob = c->part.views[size_t(c->po.draco_view)].bytes;
+                size_t at = 0;
+                while (at < blob.size()) {
+                    const ssize_t w = ::write(out_fd, blob.data() + at, blob.size() - at);
+                    if (w < 0 && errno == EINTR) continue;
+                    if (w <= 0) {
+                        result = Status::io(sl.draco_file + ": cannot write: " + std::strerror(w < 0 ? errno : EIO));
+                        return;
+                    }
+                    at += size_t(w);
+                }
+                ViewOut v;
+                v.file = sl.draco_file;
+                v.offset = written;
+                v.length = blob.size();
+                written += blob.size();
+                const int view = int(L.views.size());
+                L.views.push_back(std::move(v));
+                const int acc = int(L.accessors.size());
+                for (AccessorOut& a : c->part.accessors) L.accessors.push_back(std::move(a));
+                PrimOut po = std::move(c->po);
+                for (auto it = po.attributes.begin(); it != po.attributes.end(); ++it) it.value() = acc + it.value().get<int>();
+                po.indices += acc;
+                po.draco_view = view;
+                po.material = material;
+                L.prims.push_back(std::move(po));
+                L.vertices += c->part.vertices;
+                L.triangles += c->part.triangles;
+            }));
+    ::munmap(map, size_t(length));
+    if (::close(out_fd) != 0 && result) result = Status::io(sl.draco_file + ": cannot write: " + std::strerror(errno));
+    return result;
 }
 
 // A cube around all given points (Draco quantizes in a cube of edge `range` from `lo`).
@@ -619,6 +741,12 @@ Status write_gltf_lods(const std::string& path, const std::vector<LodLevelOut>& 
             pos_sets.push_back(&p.positions);
             if (!p.uvs.empty()) uv_sets.push_back(&p.uvs);
         }
+    std::vector<std::vector<Vec3f>> streamed_bounds;  // a streamed level's box as two points
+    for (const LodLevelOut& lv : levels)
+        if (lv.streamed)
+            streamed_bounds.push_back({{lv.streamed->lo[0], lv.streamed->lo[1], lv.streamed->lo[2]},
+                                       {lv.streamed->hi[0], lv.streamed->hi[1], lv.streamed->hi[2]}});
+    for (const auto& b : streamed_bounds) pos_sets.push_back(&b);
     const Box pbox = make_box<Vec3f, 3>(pos_sets), tbox = make_box<Vec2f, 2>(uv_sets);
 
     // Stage 3: encode, one task per level (TBB; each writes only its own LevelOut, so the bytes do not depend
@@ -631,6 +759,12 @@ Status write_gltf_lods(const std::string& path, const std::vector<LodLevelOut>& 
         LevelOut& L = out[l];
         L.quads = quads[l];
         L.polygons = polygons[l];
+        if (const GltfStreamedLevel* sl = levels[l].streamed; sl && s.draco && s.streamed_chunk_quads > 0) {
+            if (Status st = encode_streamed_draco(*sl, pbox, tbox, s, default_material, L); !st)
+                return Status::error(st.kind(), path + ": level " + std::to_string(l) + ": " + st.message());
+            for (const ViewOut& v : L.views) L.bytes += v.size();
+            return Status::ok();
+        }
         if (const GltfStreamedLevel* sl = levels[l].streamed) {
             const uint64_t nv = sl->vertices, isize = sl->index_type == kUShort ? 2 : 4;
             auto file_view = [&](uint64_t offset, uint64_t length, int target) {

@@ -48,17 +48,27 @@ struct GltfWriteSettings {
     double screen_pixels = 1080.0;  // ... on a screen this many pixels high
     std::string material_source;    // input file whose material definitions are copied (.gltf, .glb, .obj + mtllib)
     std::string generator = "qlod"; // asset.generator
+    // Streamed levels (below) with draco: encoded in chunks of this many quads of their storage order,
+    // one primitive each (a chunk's memory is that of an in-memory level of its size; at most
+    // kStreamedChunksInFlight chunks are encoded at once, whatever the thread count, and the chunking
+    // does not depend on it, so the bytes do not either). 0: streamed levels stay plain accessors.
+    uint32_t streamed_chunk_quads = 0;
     // Called after each level is encoded (streamed levels included) with the levels done and their
     // number (a progress display).
     std::function<void(size_t done, size_t levels)> progress;
 };
 
 // A level already written as plain accessors into a file (gltf_store_level.h: a level too large for the
-// memory budget, streamed from a mapped store): one primitive, the default material, POSITION and NORMAL
-// (float VEC3) and triangle indices, at these offsets of `file`. The writer copies the ranges into the
-// output in pieces, never holding them whole.
+// memory budget, streamed from a mapped store): POSITION and NORMAL (float VEC3) and triangle indices, two
+// per quad, at these offsets of `file`, the default material. The writer copies the ranges into the output
+// in pieces, never holding them whole: one primitive; or, with draco and streamed_chunk_quads, reads the
+// file through a read-only mapping a chunk at a time and appends each chunk's Draco blob to `draco_file`,
+// which the output then copies from.
+constexpr unsigned kStreamedChunksInFlight = 2;
+
 struct GltfStreamedLevel {
     std::string file;
+    std::string draco_file;  // where the encoded chunks go (a scratch file); empty: plain only
     uint64_t position_offset = 0, normal_offset = 0, index_offset = 0;
     uint64_t vertices = 0, triangles = 0, quads = 0;
     int index_type = 5125;  // 5123 (uint16) or 5125 (uint32)

@@ -16,6 +16,7 @@
 #include <fstream>
 #include <map>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <draco/compression/decode.h>
@@ -24,6 +25,8 @@
 #include "build_store.h"
 #include "gltf.h"
 #include "gltf_level_mesh.h"
+#include "gltf_store_level.h"
+#include "scratch_dir.h"
 #include "gltf_write.h"
 #include "catmull_clark.h"
 #include "gltf_test_util.h"
@@ -673,5 +676,77 @@ TEST_CASE("gltf write: plain output transcoded by draco_transcoder reads back", 
         const qlod::Vec2f t = back.uvs[back.corner_uv[c]];
         CHECK(t.x == Approx(p.x).margin(2e-3));
         CHECK(t.y == Approx(p.y).margin(2e-3));
+    }
+}
+
+TEST_CASE("gltf write: a streamed level in Draco chunks reads back as the plain one, welded into one surface",
+          "[gltf_write]") {
+    const std::string model = qlod::test::model("quad/blub_quadrangulated.obj");
+    if (model.empty()) return;
+    PolygonSoup soup;
+    REQUIRE(qlod::read_mesh(model, soup));
+    qlod::QuadStore store;
+    qlod::BuildReport br;
+    REQUIRE(qlod::build_store(soup, store, br));
+    qlod::test::TempDir dir("gltf_streamed_chunks");
+    for (bool keep_quads : {false, true}) {
+        INFO("keep_quads " << keep_quads);
+        qlod::ScratchDir scratch;
+        REQUIRE(scratch.create(dir.path.string()));
+        qlod::StoreLevelSettings ls;
+        ls.keep_quads = keep_quads;
+        qlod::GltfStreamedLevel level;
+        REQUIRE(qlod::write_store_level(store, scratch, "lod0", ls, level));
+        REQUIRE(level.quads == 7104);
+        LodLevelOut out;
+        out.streamed = &level;
+        GltfWriteSettings plain, chunked;
+        plain.draco = false;
+        plain.keep_quads = chunked.keep_quads = keep_quads;
+        chunked.streamed_chunk_quads = 1000;  // 8 chunks, the last of 104 quads
+        const std::string a = dir.file("plain.glb"), b = dir.file("chunked.glb");
+        qlod::GltfWriteResult ra, rb;
+        REQUIRE(qlod::write_gltf_lods(a, {out}, plain, &ra));
+        REQUIRE(qlod::write_gltf_lods(b, {out}, chunked, &rb));
+        const json g = qlod::test::gltf_json(b);
+        REQUIRE(g["meshes"][0]["primitives"].size() == 8);
+        for (const json& p : g["meshes"][0]["primitives"]) CHECK(p["extensions"].contains("KHR_draco_mesh_compression"));
+        CHECK(g["nodes"][0]["extras"]["qlod"]["triangles"] == 2 * 7104);
+        // Draco: under a quarter of the plain bytes with Edgebreaker, under two thirds with the sequential coding
+        // keep_quads needs.
+        CHECK(rb.level_bytes[0] * (keep_quads ? 3 : 8) < ra.level_bytes[0] * 2);
+        PolygonSoup pa, pb;
+        REQUIRE(qlod::read_gltf(a, pa));
+        REQUIRE(qlod::read_gltf(b, pb));
+        CHECK(pb.num_faces() == pa.num_faces());
+        CHECK(pb.num_vertices() == pa.num_vertices());  // the chunks' shared vertices weld: one surface
+        if (keep_quads)
+            for (size_t f = 0; f < pb.num_faces(); ++f) REQUIRE(pb.face_size(f) == 4);
+        // Positions within the quantization step of the plain ones (one box for every chunk): nearest plain
+        // vertex of each chunked one.
+        const float step = float(g["asset"]["extras"]["qlod"]["quantization"]["position_step"].get<double>());
+        float worst = 0;
+        for (size_t i = 0; i < pb.num_vertices(); ++i) {
+            float best = INFINITY;
+            for (size_t k = 0; k < pa.num_vertices(); ++k) {
+                const qlod::Vec3f u = pb.positions[i], w = pa.positions[k];
+                best = std::min(best, std::max({std::fabs(u.x - w.x), std::fabs(u.y - w.y), std::fabs(u.z - w.z)}));
+            }
+            worst = std::max(worst, best);
+        }
+        CHECK(worst <= step);
+        // Closed: every edge of the read-back faces is shared by exactly two of them (no crack at a chunk seam).
+        std::map<std::pair<uint32_t, uint32_t>, int> edges;
+        for (size_t f = 0; f < pb.num_faces(); ++f) {
+            const uint32_t n = pb.face_size(f), b0 = pb.face_start[f];
+            for (uint32_t k = 0; k < n; ++k) {
+                uint32_t u = pb.corner_vert[b0 + k], w = pb.corner_vert[b0 + (k + 1) % n];
+                if (u > w) std::swap(u, w);
+                ++edges[{u, w}];
+            }
+        }
+        size_t not_two = 0;
+        for (const auto& e : edges) not_two += e.second != 2;
+        CHECK(not_two == 0);
     }
 }

@@ -97,9 +97,16 @@ TEST_CASE("qlod build --memory, file-backed: spot PLY through blocks, every leve
     REQUIRE(g["nodes"][0]["extensions"]["MSFT_lod"]["ids"].size() == n - 1);
     CHECK_FALSE(g["nodes"][0]["extras"]["qlod"].contains("error_source"));
     for (size_t k = 1; k < n; ++k) CHECK(g["nodes"][k]["extras"]["qlod"].contains("error_source"));
-    // Streamed levels are plain accessors, the in-memory ones Draco.
-    CHECK_FALSE(g["meshes"][0]["primitives"][0]["extensions"].contains("KHR_draco_mesh_compression"));
-    CHECK(g["meshes"][n - 1]["primitives"][0]["extensions"].contains("KHR_draco_mesh_compression"));
+    // Every primitive is Draco; a streamed level is one per chunk of 1024 quads (streamed_chunk_quads at this
+    // budget: its minimum), in storage order, so the input's 2928 quads are three.
+    for (size_t k = 0; k < n; ++k) {
+        INFO("level " << k);
+        const nlohmann::json& prims = g["meshes"][k]["primitives"];
+        for (const nlohmann::json& p : prims) CHECK(p["extensions"].contains("KHR_draco_mesh_compression"));
+        const uint32_t quads = j["levels"][k]["quads"].get<uint32_t>();
+        if (j["levels"][k]["in_memory"] == false) CHECK(prims.size() == (quads + 1023) / 1024);
+    }
+    CHECK(g["meshes"][0]["primitives"].size() == 3);
 
     // Every level read back: quads, the summary's counts, validate(), counts decreasing to the targets.
     PolygonSoup input;

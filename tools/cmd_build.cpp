@@ -175,9 +175,11 @@ Status check_last_level(const BuildOptions& o, const LevelInfo& last) {
 }
 
 // The chain as OUT (.glb/.gltf) with the command's glTF options and a progress display per level.
-Status write_chain_gltf(const BuildOptions& o, const std::vector<LodLevelOut>& out, GltfWriteResult& written) {
+Status write_chain_gltf(const BuildOptions& o, const std::vector<LodLevelOut>& out, GltfWriteResult& written,
+                        uint64_t budget = 0) {
     GltfWriteSettings gs = o.gltf;
     gs.draco = !o.no_draco;
+    if (budget > 0) gs.streamed_chunk_quads = streamed_chunk_quads(budget);
     gs.material_source = o.input;
     Progress progress("write", "levels");
     gs.progress = [&](size_t done, size_t levels) { progress.update(double(done) / double(levels), done); };
@@ -263,7 +265,7 @@ Status run_build_streamed(const BuildOptions& o, const SimplifySettings& setting
             out[i].error_source = i == 0 ? nullptr : kEstimate;
             out[i].stats = stats[i];
         }
-        if (Status s = write_chain_gltf(o, out, written); !s) return s;
+        if (Status s = write_chain_gltf(o, out, written, budget); !s) return s;
     } else {
         if (!last_level.in_memory)
             return Status::error(ErrorKind::budget, o.input + ": the last level (" + std::to_string(last.quads) +

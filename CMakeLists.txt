@@ -66,6 +66,7 @@ add_library(qlod
   src/demo_model.cpp
   src/api.cpp
   src/block_simplify.cpp
+  src/global_polychord.cpp
   src/scratch_dir.cpp
   src/scratch_soup.cpp
   src/external_sort.cpp

@@ -7,7 +7,9 @@
 //                                               stream_ingest() (M less the process allowance) into a
 //                                               scratch directory, then block_simplify() with budget M
 //                                               (blocks of Q quads when given: a small model forced into
-//                                               blocks); every level written to OUT_lodK.ply from the store
+//                                               blocks); every level written to OUT_lodK.ply from the store;
+//                                               --global-polychords 0: without the global poly-chord rounds
+//                                               (global_polychord.h) before each block pass
 //   qlod_bench_ooc incore IN OUT [--levels L]   build_store + simplify() in core, levels to OUT_lodK.ply
 //                                               (positions and quads only, as stream_ingest reads them)
 //   qlod_bench_ooc compare IN A B [--levels L] [--samples N]
@@ -132,6 +134,7 @@ int main(int argc, char** argv) {
         // As qlod build gives it (cmd_build_ooc.cpp): half the data's share.
         is.memory_budget = size_t(bs.budget > 2 * kProcessBytes ? (bs.budget - kProcessBytes) / 2 : bs.budget / 4);
         bs.block_quads = uint32_t(std::atoi(arg(argc, argv, "--block-quads", "0").c_str()));
+        bs.global_polychords = arg(argc, argv, "--global-polychords", "1") != "0";
         if (Status st = stream_ingest(argv[2], scratch, s, ir, is); !st) return fail(st);
         std::printf("ingest: %u quads, %u vertices, %.2f s\n", s.live_faces, s.live_vertices, wall());
         std::fflush(stdout);
@@ -148,8 +151,10 @@ int main(int argc, char** argv) {
         BlockResult r;
         if (Status st = block_simplify(s, cfg, bs, sink, r); !st) return fail(st);
         for (const BlockPassInfo& p : r.passes)
-            std::printf("pass %u: %u -> %u quads (target %u), %u blocks of up to %u, %.2f s\n", p.pass,
-                        p.quads_before, p.quads_after, p.target, p.blocks, p.block_quads, p.seconds);
+            std::printf("pass %u: %u -> %u quads (target %u), %u blocks of up to %u, %.2f s; global poly-chords "
+                        "%u (%u quads) in %.2f s\n",
+                        p.pass, p.quads_before, p.quads_after, p.target, p.blocks, p.block_quads, p.seconds,
+                        p.global_chords, p.global_chord_quads, p.global_seconds);
         std::printf("blocks: %u levels from blocks, in core from %u quads, peak block %.1f MiB\n", r.block_levels,
                     r.in_core_from_quads, double(r.peak_block_bytes) / 1048576.0);
         print_usage("blocks", wall(), cpu_seconds());

@@ -7,7 +7,8 @@
 # the out-of-core path neither smooths nor measures Hausdorff. The input is /tmp/qlod-bench/dragon_split2.ply
 # (10.5M quads; made by bench/make_inputs.sh --second when missing). Run it niced on a shared machine:
 #   nice -n 10 bench/ooc_memcap.sh [BUILD_DIR]       (BUILD_DIR default: build-blocks beside this script)
-# Environment: CAP (default 128M), MODE (all, ooc or incore), QLOD_BENCH_DIR (default /tmp/qlod-bench).
+# Environment: CAP (default 128M), MODE (all, ooc or incore), QLOD_BENCH_DIR (default /tmp/qlod-bench),
+# INPUT (default $QLOD_BENCH_DIR/dragon_split2.ply; e.g. dragon_split1.ply with CAP=32M).
 # Outputs and logs go to $QLOD_BENCH_DIR/ooc/; one summary line per run on stdout.
 set -eu
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -15,7 +16,7 @@ build=${1:-$here/build-blocks}
 cap=${CAP:-128M}
 mode=${MODE:-all}
 dir=${QLOD_BENCH_DIR:-/tmp/qlod-bench}
-in=$dir/dragon_split2.ply
+in=${INPUT:-$dir/dragon_split2.ply}
 qlod=$build/qlod
 memcap=$here/../shared/tools/memcap
 [ -x "$qlod" ] || { echo "ooc_memcap.sh: $qlod not built" >&2; exit 1; }

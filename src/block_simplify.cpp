@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <unordered_map>
 
+#include <malloc.h>
 #include <sys/mman.h>
 
 #include <spdlog/spdlog.h>
@@ -591,9 +592,35 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             std::filesystem::create_directories(dir, ec);
             if (ec) return Status::io(dir + ": cannot create the scratch directory: " + ec.message());
         }
+        const bool compact = store.num_faces() == store.live_faces;
+        // The global poly-chord rounds (global_polychord.h) over the whole store, before its blocks.
+        BlockPassInfo pi;
+        if (bs.global_polychords && settings.polychords) {
+            GlobalPolychordSettings gs;
+            gs.target = pass_target;
+            gs.level_target = target;
+            gs.max_rounds = bs.global_polychord_rounds;
+            gs.scratch_dir = dir;
+            GlobalPolychordResult gr;
+            if (Status s = global_polychord_pass(store, settings, gs, gr); !s) return s;
+            add_ops(ops, gr.ops);
+            if (diag > 0) error = std::max(error, gr.max_eq * gr.diagonal / diag);
+            pi.global_chords = uint32_t(gr.ops.polychord);
+            pi.global_chord_quads = uint32_t(n - store.live_faces);
+            pi.global_seconds = gr.seconds;
+            spdlog::info("block pass {}: global poly-chords: {} collapsed ({} quads, {} doublets) in {} rounds, {} "
+                         "candidates, {} conflicts, {:.2f} s",
+                         pass + 0, gr.ops.polychord, n - store.live_faces, gr.ops.doublet, gr.rounds, gr.candidates,
+                         gr.conflicts, gr.seconds);
+            if (bs.check) {
+                if (Status s = validate(store); !s)
+                    return Status::error(ErrorKind::internal,
+                                         "global poly-chords before pass " + std::to_string(pass) + ": " + s.message());
+            }
+        }
+        const uint32_t nb_quads = store.live_faces;  // what the blocks share
         Column<uint32_t> order, rank;
         PassOrder po;
-        const bool compact = store.num_faces() == store.live_faces;
         if ((pass == 1 && !bs.presorted) || !compact) {
             const uint32_t nf = store.num_faces();
             Vec3d lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
@@ -629,11 +656,32 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             po.order = &order;
             po.rank = &rank;
             prev_ends.clear();
+        } else if (store.num_faces() != store.live_faces) {
+            // The global pass left tombstones: the live faces in storage order (the locality order the
+            // passes keep), the previous block ends moved onto the live positions.
+            const uint32_t nf = store.num_faces();
+            if (Status s = scratch_column(order, dir, "order", nb_quads, 0u); !s) return s;
+            if (Status s = scratch_column(rank, dir, "rank", nf, kInvalid); !s) return s;
+            std::vector<uint32_t> moved;
+            size_t e = 0;
+            uint32_t i = 0;
+            for (uint32_t f = 0; f < nf; ++f) {
+                for (; e < prev_ends.size() && prev_ends[e] <= f; ++e)
+                    if (i > 0 && (moved.empty() || moved.back() < i)) moved.push_back(i);
+                if (store.face_dead(f)) continue;
+                order[i] = f;
+                rank[f] = i;
+                ++i;
+            }
+            if (i > 0 && (moved.empty() || moved.back() < i)) moved.push_back(i);
+            prev_ends.swap(moved);
+            po.order = &order;
+            po.rank = &rank;
         }
 
         // Blocks.
         advise_random(store);
-        const std::vector<uint32_t> ends = block_ends(n, block_size, prev_ends);
+        const std::vector<uint32_t> ends = block_ends(nb_quads, block_size, prev_ends);
         const uint32_t nb = uint32_t(ends.size());
         QuadStore next;
         if (Status s = next.init(StoreBacking{dir}); !s) return s;
@@ -641,7 +689,6 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
         if (Status s = scratch_column(gmap, dir, "gmap", store.num_vertices(), kInvalid); !s) return s;
         advise_random(gmap);
         Assembler as{store, next, gmap, {}};
-        BlockPassInfo pi;
         pi.pass = pass;
         pi.target = pass_target;
         pi.blocks = nb;
@@ -655,7 +702,8 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             tbb::parallel_for(b0, b1, [&](uint32_t b) {
                 const uint32_t lo = b == 0 ? 0 : ends[b - 1], hi = ends[b];
                 // Rounded down, so that the shares add up to at most the pass target.
-                const uint32_t share = uint32_t(std::max<double>(1, std::floor(double(pass_target) * (hi - lo) / n)));
+                const uint32_t share =
+                    uint32_t(std::max<double>(1, std::floor(double(pass_target) * (hi - lo) / nb_quads)));
                 run_block(store, po, lo, hi, share, settings, bs, diag, outs[b - b0]);
             });
             for (BlockOut& o : outs) {
@@ -732,6 +780,10 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
     result.final_quads = store.live_faces;
     if (ti < targets.size()) {
         result.in_core_from_quads = store.live_faces;
+        // The blocks' sub-stores, maps and queues were freed, but glibc keeps freed heap (arenas of the TBB
+        // threads included) resident: give it back before the in-core working set is built beside it (at
+        // 41.8M quads under memcap 128M the in-core phase from 653k quads was paged, 76 MB anonymous).
+        malloc_trim(0);
         SimplifySettings cfg = settings;
         cfg.target_quads.assign(targets.begin() + long(ti), targets.end());
         const uint32_t base_index = uint32_t(result.levels.size());

@@ -66,6 +66,7 @@
 #include <string>
 #include <vector>
 
+#include "global_polychord.h"
 #include "memory_budget.h"
 #include "simplify.h"
 #include "status.h"
@@ -86,6 +87,10 @@ struct BlockSettings {
     bool presorted = false;           // the store's quads already are in a locality order (stream_ingest's:
                                       // by smallest Morton vertex): pass 1 skips the Morton sort
     bool check = false;               // validate() the store after every pass (and the sub-stores)
+    // Before every block pass, sorted rounds of poly-chord collapses over the whole store
+    // (global_polychord.h): the chords the blocks cut at their locked borders.
+    bool global_polychords = true;
+    uint32_t global_polychord_rounds = 4;
     // Called from the pass loop (never from the parallel blocks) after every group of `concurrency` blocks:
     // the pass number, blocks done and blocks in the pass, and the quads of the input handled so far.
     // SimplifySettings::progress is not called inside blocks (they run in parallel); the in-core phase
@@ -102,6 +107,9 @@ struct BlockPassInfo {
     uint32_t offset = 0;       // quads in the first (shifted) block
     uint32_t quads_before = 0, quads_after = 0;
     uint32_t locked_vertices = 0;  // vertices locked in at least one block (counted once per block)
+    uint32_t global_chords = 0;    // poly-chords collapsed by the global pass before the blocks
+    uint32_t global_chord_quads = 0;  // quads they removed
+    double global_seconds = 0;
     double seconds = 0;
 };
 

@@ -29,6 +29,7 @@ add_executable(qlod_tests
   test_corpus_lod.cpp
   test_memory_budget.cpp
   test_block_simplify.cpp
+  test_global_polychord.cpp
   test_ooc_cli.cpp
   test_catmull_clark.cpp
   test_demo.cpp

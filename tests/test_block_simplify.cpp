@@ -92,6 +92,7 @@ TEST_CASE("block_simplify: grid in blocks then in core", "[blocks]") {
     bs.budget = budget_for(s, 700);  // 4096, 2048 and 1024 do not fit, 256 does
     bs.block_quads = 300;
     bs.check = true;
+    bs.global_polychords = false;  // the blocks alone (every chord of the grid is eligible globally: below)
     BlockResult r;
     const std::vector<Level> levels = run_checked(s, cfg, bs, r);
     REQUIRE(levels.size() == 3);
@@ -107,6 +108,37 @@ TEST_CASE("block_simplify: grid in blocks then in core", "[blocks]") {
     for (const Level& l : levels) CHECK(l.info.reached);
     // A poly-chord of the grid reaches a block border in the first pass: some are refused for locks.
     CHECK(levels[0].info.rejects.polychord[size_t(Reject::locked)] > 0);
+}
+
+// With the global poly-chord rounds (global_polychord.h) the grid's first pass needs no block at all: its
+// 62 interior chords (64 quads each, E = 0) are eligible, and 32 of them reach the pass target 2048
+// exactly before the blocks run. The result is still a regular grid (every interior vertex of valence 4).
+TEST_CASE("block_simplify: grid, the global poly-chord rounds take the chords the blocks cut", "[blocks][global_polychord]") {
+    QuadStore s;
+    make_grid(s, 64, 64);
+    SimplifySettings cfg;
+    cfg.target_ratio = 0.25;
+    cfg.levels = 3;
+    BlockSettings bs;
+    bs.budget = budget_for(s, 700);
+    bs.block_quads = 300;
+    bs.check = true;
+    BlockResult r;
+    const std::vector<Level> levels = run_checked(s, cfg, bs, r);
+    REQUIRE(levels.size() == 3);
+    REQUIRE(r.passes.size() >= 2);
+    CHECK(r.passes[0].target == 2048);
+    CHECK(r.passes[0].global_chords == 32);
+    CHECK(r.passes[0].global_chord_quads == 2048);
+    CHECK(r.passes[0].quads_after == 2048);
+    CHECK(r.passes[0].blocks == 7);  // ceil(2048 / 300)
+    CHECK(r.passes[1].global_chords > 0);
+    for (const Level& l : levels) CHECK(l.info.reached);
+    CHECK(levels[0].info.ops.polychord >= 32);
+    // The block level is a regular grid: every vertex is ideal except the four corners (valence 2).
+    const MeshStats st = compute_stats(levels[0].mesh);
+    const double nv = double(levels[0].mesh.num_vertices());
+    CHECK(st.ideal_pct == Approx(100.0 * (nv - 4) / nv));
 }
 
 TEST_CASE("block_simplify: torus, blocks sized from the budget, several levels in blocks", "[blocks]") {

@@ -1,0 +1,314 @@
+// SPDX-License-Identifier: MIT
+// Sorted rounds of poly-chord collapses over a whole (mapped) store; see global_polychord.h for the
+// references, the method and why it touches the store's pages in sequence.
+#include "global_polychord.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "doublet_collapse.h"
+#include "polychord_collapse.h"
+#include "quadric.h"
+
+namespace qlod {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr uint8_t kSeen0 = 1;    // chord through edges 0/2 of the quad traced in this scan (kSeen0 << 1: 1/3)
+constexpr uint8_t kTouched = 4;  // changed by a collapse of this round
+
+struct Candidate {
+    uint32_t bucket;  // quantised E (E + 4, times buckets_per_unit: never negative)
+    uint32_t he;      // representative: 4 f + d of the first quad of the chord in storage order
+    bool operator<(const Candidate& o) const { return bucket < o.bucket || (bucket == o.bucket && he < o.he); }
+};
+
+template <class T>
+Status make_column(Column<T>& c, const std::string& dir, const char* name, size_t n, const T& value) {
+    if (dir.empty()) {
+        c.assign(n, value);
+        return Status::ok();
+    }
+    if (Status s = c.create_file(dir + "/" + name + ".col", n, name); !s) return s;
+    for (size_t i = 0; i < n; ++i) c[i] = value;
+    return Status::ok();
+}
+
+class Pass {
+public:
+    Pass(QuadStore& s, const SimplifySettings& cfg, const GlobalPolychordSettings& gs, GlobalPolychordResult& r)
+        : s_(s), cfg_(cfg), gs_(gs), r_(r) {}
+    Status run();
+
+private:
+    // The quadric of v on the current surface, as compute_vertex_quadrics sums it (local frame).
+    void add_vertex_quadric(uint32_t v, QuadricD& q) const;
+    // E_q and position of one group (evaluate_merge's method, with quadrics summed afresh).
+    double merge_group(const uint32_t* verts, uint32_t n, Vec3f& position) const;
+    // The freshly traced pc_ is eligible (tier 0); fills pos_, key and eq.
+    bool evaluate(float& key, double& eq);
+    uint32_t budget() const { return s_.live_faces > gs_.target ? s_.live_faces - gs_.target : 0; }
+    uint32_t max_chord() const {
+        const uint32_t share = uint32_t(cfg_.polychord_max_share * double(s_.live_faces));
+        return std::min(budget(), std::max(share, 1u));
+    }
+    void mark_touched(const Touched& t);
+    Status sync();
+
+    QuadStore& s_;
+    const SimplifySettings& cfg_;
+    const GlobalPolychordSettings& gs_;
+    GlobalPolychordResult& r_;
+    PriorityWeights w_;
+    QuadricFrame frame_;
+    double gate_ = 0, move_limit_ = 0;
+    Column<uint8_t> mark_;
+    Column<Candidate> cand_;
+    PolyChord pc_;
+    OpScratch sc_;
+    Touched touched_, touched2_;
+    std::vector<Vec3f> pos_;
+    uint32_t doublet_rejects_[size_t(Reject::count)] = {};
+};
+
+void Pass::add_vertex_quadric(uint32_t v, QuadricD& q) const {
+    s_.for_each_outgoing(v, [&](uint32_t h) {
+        const uint32_t f = he_face(h), k = h & 3;
+        Vec3d p[4];
+        for (uint32_t i = 0; i < 4; ++i) p[i] = frame_.to_local(s_.v_pos[s_.he_vert[4 * f + i]]);
+        const Vec3d m = (p[0] + p[1] + p[2] + p[3]) * 0.25;
+        Vec3d face_n{0, 0, 0};
+        for (uint32_t i = 0; i < 4; ++i) face_n += cross(p[(i + 1) & 3] - p[i], m - p[i]);
+        // The two triangles (p_i, p_i+1, m) that have v as a mesh corner: edges k and k - 1.
+        for (uint32_t e : {k, (k + 3) & 3}) {
+            const uint32_t e1 = (e + 1) & 3;
+            const Vec3d n2 = cross(p[e1] - p[e], m - p[e]);
+            const double len = norm(n2);
+            if (len > 0) {
+                const Vec3d n = n2 * (1.0 / len);
+                add(q, plane_quadric(n, -dot(n, p[e]), 0.5 * len));
+            }
+            if (cfg_.quadric.boundary_weight > 0 && s_.he_twin[4 * f + e] == kInvalid) {
+                const Vec3d ed = p[e1] - p[e];
+                const Vec3d n = normalized(cross(ed, face_n));
+                if (dot(n, n) != 0) add(q, plane_quadric(n, -dot(n, p[e]), cfg_.quadric.boundary_weight * dot(ed, ed)));
+            }
+        }
+    });
+}
+
+double Pass::merge_group(const uint32_t* verts, uint32_t n, Vec3f& position) const {
+    QuadricD q;
+    Vec3d c{0, 0, 0};
+    for (uint32_t i = 0; i < n; ++i) {
+        add_vertex_quadric(verts[i], q);
+        c += frame_.to_local(s_.v_pos[verts[i]]);
+    }
+    c = c * (1.0 / double(n ? n : 1));
+    double radius2 = 0;
+    for (uint32_t i = 0; i < n; ++i) {
+        const Vec3d d = frame_.to_local(s_.v_pos[verts[i]]) - c;
+        radius2 = std::max(radius2, dot(d, d));
+    }
+    Vec3d p = c;
+    if (cfg_.placement == Placement::quadric && !minimize(q, c, std::sqrt(radius2), cfg_.quadric, p)) {
+        double best = qlod::evaluate(q, c);
+        p = c;
+        for (uint32_t i = 0; i < n; ++i) {
+            const Vec3d pi = frame_.to_local(s_.v_pos[verts[i]]);
+            const double e = qlod::evaluate(q, pi);
+            if (e < best) {
+                best = e;
+                p = pi;
+            }
+        }
+    }
+    position = frame_.to_world(p);
+    const double w = weight(q);
+    return w > 0 ? std::sqrt(std::max(0.0, qlod::evaluate(q, p)) / w) : 0.0;
+}
+
+bool Pass::evaluate(float& key, double& eq) {
+    const uint32_t ng = pc_.num_groups();
+    PolychordValence pv(w_.rule);
+    double ed = 0;
+    for (uint32_t g = 0; g < ng; ++g) {
+        pv.begin_group(int(pc_.group_valence_after[g]), pc_.group_boundary[g] != 0);
+        const uint32_t* gv = pc_.group(g);
+        int old_max = 0;
+        for (uint32_t i = 0; i < pc_.group_size(g); ++i) {
+            const int val = int(std::min(255u, s_.valence(gv[i])));
+            pv.add_vertex(val, s_.is_boundary_vertex(gv[i]));
+            old_max = std::max(old_max, val);
+        }
+        pv.end_group();
+        const int nv = int(pc_.group_valence_after[g]);
+        if (cfg_.max_valence > 0 && nv > int(cfg_.max_valence) && nv > old_max) return false;
+        ed = std::max(ed, double(pc_.group_edge_length[g]));
+    }
+    if (pv.worst() > cfg_.polychord_max_worst) return false;
+    const double ev = pv.value();
+    ed *= frame_.inv_scale;
+    if (combine(w_, {0, ed, ev}) > cfg_.polychord_max_priority) return false;
+    pos_.resize(ng);
+    eq = 0;
+    double move = 0;
+    for (uint32_t g = 0; g < ng; ++g) {
+        eq = std::max(eq, merge_group(pc_.group(g), pc_.group_size(g), pos_[g]));
+        if (move_limit_ > 0) {
+            const Vec3d p = to_d(pos_[g]);
+            for (uint32_t i = 0; i < pc_.group_size(g); ++i)
+                move = std::max(move, folded_move(s_, pc_.group(g)[i], p, cfg_.move_fold) * frame_.inv_scale);
+        }
+    }
+    if (eq > cfg_.max_error || eq > cfg_.polychord_max_error) return false;
+    const double e = combine(w_, {eq, ed, ev});
+    if (e > cfg_.polychord_max_priority) return false;
+    // Tier 0 only: within both gates (scaled by the poly-chord factor, as in core).
+    const double f = cfg_.polychord_gate_factor > 0 ? cfg_.polychord_gate_factor : 1.0;
+    if (gate_ > 0 && eq / f > gate_) return false;
+    if (move_limit_ > 0 && move / f > move_limit_) return false;
+    key = float(e);
+    return true;
+}
+
+void Pass::mark_touched(const Touched& t) {
+    for (uint32_t f : t.quads)
+        if (f < mark_.size()) mark_[f] |= kTouched;
+    for (uint32_t v : t.vertices) {
+        if (s_.vertex_dead(v)) continue;
+        s_.for_each_outgoing(v, [&](uint32_t h) { mark_[he_face(h)] |= kTouched; });
+    }
+}
+
+Status Pass::sync() {
+    if (!s_.he_vert.file_backed()) return Status::ok();
+    for (Status st : {s_.he_vert.sync(), s_.he_twin.sync(), s_.v_pos.sync(), s_.v_out.sync(), s_.v_flags.sync()})
+        if (!st) return st;
+    if (!s_.he_flags.empty())
+        if (Status st = s_.he_flags.sync(); !st) return st;
+    return Status::ok();
+}
+
+Status Pass::run() {
+    const Clock::time_point t0 = Clock::now();
+    r_ = GlobalPolychordResult{};
+    w_ = cfg_.weights;
+    if (!w_.normalize()) return Status::error(ErrorKind::usage, "simplify: the alphas must not be negative");
+    if (!cfg_.polychords || s_.live_faces <= gs_.target) return Status::ok();
+    frame_ = compute_quadric_frame(s_);
+    r_.diagonal = frame_.scale;
+    const uint32_t nf = s_.num_faces();
+    double area = 0;
+    for (uint32_t f = 0; f < nf; ++f) {
+        if (s_.face_dead(f)) continue;
+        const uint32_t* q = &s_.he_vert[4 * f];
+        const Vec3d d1 = to_d(s_.v_pos[q[2]]) - to_d(s_.v_pos[q[0]]), d2 = to_d(s_.v_pos[q[3]]) - to_d(s_.v_pos[q[1]]);
+        area += 0.5 * norm(cross(d1, d2));
+    }
+    area *= frame_.inv_scale * frame_.inv_scale;
+    const uint32_t level_target = std::max(1u, gs_.level_target ? gs_.level_target : gs_.target);
+    const double edge = std::sqrt(area / level_target);
+    gate_ = cfg_.error_gate > 0 ? cfg_.error_gate * edge : 0;
+    move_limit_ = cfg_.move_gate > 0 ? cfg_.move_gate * edge : 0;
+
+    if (Status st = make_column(mark_, gs_.scratch_dir, "chord_marks", nf, uint8_t(0)); !st) return st;
+    if (!gs_.scratch_dir.empty()) {
+        if (Status st = cand_.create_file(gs_.scratch_dir + "/chord_candidates.col", 0, "chord_candidates"); !st)
+            return st;
+    }
+    const double per_unit = double(std::max(1u, gs_.buckets_per_unit));
+    uint64_t since_sync = 0;
+    for (uint32_t round = 0; round < gs_.max_rounds && budget() > 0; ++round) {
+        ++r_.rounds;
+        // 1. Scan: every chord once, from its first quad in storage order.
+        cand_.clear();
+        for (uint32_t f = 0; f < nf; ++f) {
+            if (s_.face_dead(f)) continue;
+            for (uint32_t d = 0; d < 2; ++d) {
+                if (mark_[f] & (kSeen0 << d)) continue;
+                sc_.recycle();
+                if (!trace_polychord(s_, 4 * f + d, pc_, sc_)) continue;
+                ++r_.chords_traced;
+                for (size_t i = 0; i < pc_.quads.size(); ++i) mark_[pc_.quads[i]] |= uint8_t(kSeen0 << (pc_.edges[i] & 1));
+                if (pc_.num_distinct_quads() > max_chord()) continue;
+                float key;
+                double eq;
+                if (!evaluate(key, eq)) continue;
+                const double b = std::floor((std::max(-4.0, double(key)) + 4.0) * per_unit);
+                cand_.push_back({uint32_t(b), 4 * f + d});
+            }
+        }
+        for (uint32_t f = 0; f < nf; ++f) mark_[f] = 0;
+        r_.candidates += cand_.size();
+        if (cand_.empty()) break;
+        // 2. Quantised E, ties in storage order.
+        std::sort(cand_.begin(), cand_.end());
+        // 3. Independent collapses in that order.
+        uint64_t collapsed = 0;
+        for (size_t i = 0; i < cand_.size() && budget() > 0; ++i) {
+            // Dirty mapped pages count against a memory cgroup until written back (block_simplify.cpp).
+            if (since_sync >= (1u << 16)) {
+                if (Status st = sync(); !st) return st;
+                since_sync = 0;
+            }
+            const uint32_t h = cand_[i].he, f0 = he_face(h);
+            if (s_.face_dead(f0) || (mark_[f0] & kTouched)) {
+                ++r_.conflicts;
+                continue;
+            }
+            sc_.recycle();
+            if (!trace_polychord(s_, h, pc_, sc_, max_chord()) || pc_.num_distinct_quads() > max_chord()) {
+                ++r_.refused;
+                continue;
+            }
+            bool clean = true;
+            for (uint32_t q : pc_.quads) clean = clean && !(mark_[q] & kTouched);
+            if (!clean) {
+                ++r_.conflicts;
+                continue;
+            }
+            float key;
+            double eq;
+            since_sync += 8;  // the trial application of a check writes the chord's pages too
+            if (!evaluate(key, eq) || check_polychord_collapse(s_, pc_, sc_, pos_.data()) != Reject::none) {
+                ++r_.refused;
+                continue;
+            }
+            const uint32_t before = s_.live_faces;
+            touched_.clear();
+            apply_polychord_collapse(s_, pc_, pos_.data(), touched_, sc_);
+            ++r_.ops.polychord;
+            r_.ops.polychord_quads += before - s_.live_faces;
+            r_.max_eq = std::max(r_.max_eq, eq);
+            sc_.recycle();
+            touched2_.clear();
+            r_.ops.doublet += collapse_doublets(s_, touched_.vertices.data(), uint32_t(touched_.vertices.size()),
+                                                touched2_, sc_, doublet_rejects_);
+            mark_touched(touched_);
+            mark_touched(touched2_);
+            ++collapsed;
+            since_sync += before - s_.live_faces;
+        }
+        for (uint32_t f = 0; f < nf; ++f) mark_[f] = 0;
+        if (Status st = sync(); !st) return st;
+        if (collapsed == 0) break;
+    }
+    mark_ = Column<uint8_t>();
+    cand_ = Column<Candidate>();
+    r_.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    return Status::ok();
+}
+
+}  // namespace
+
+Status global_polychord_pass(QuadStore& store, const SimplifySettings& cfg, const GlobalPolychordSettings& settings,
+                             GlobalPolychordResult& result) {
+    Pass p(store, cfg, settings, result);
+    return p.run();
+}
+
+}  // namespace qlod

@@ -1,0 +1,71 @@
+// SPDX-License-Identifier: MIT
+// global_polychord_pass(): poly-chord collapses over a whole store that is too large for the in-core
+// working set (the mapped store of block_simplify.h), so that the long chords which every block cuts
+// (and must refuse at its locked border) are still collapsed, as the in-core run collapses them first.
+//
+// References: Daniels et al. 2008 (QMS: poly-chords first while eligible, Fig. 5; E(p), Sec. 3.2);
+// meshoptimizer's meshopt_simplify (Kapoulkine), whose passes collect every candidate edge collapse,
+// sort them by a quantised error and collapse in that order every one that no earlier collapse of the
+// pass has touched, then start a new pass: a fixed number of sequential sweeps instead of a heap with
+// updates in random order; Isenburg and Lindstrom 2005 for the locality order this relies on.
+//
+// Why this design, out of core: a heap over the chords with re-keying after every collapse (simplify.h)
+// jumps from one end of the mesh to the other at each step, and every step is a page fault once the
+// store is larger than the budget. Here one *round* is
+//  1. a scan of the faces in storage order (the store is in a locality order: Morton order from
+//     stream_ingest, kept by the block passes), tracing every chord once (two "seen" bits per quad in a
+//     1-byte mark per quad) and keeping the eligible ones as (quantised E, first half-edge) pairs;
+//  2. a sort of those pairs: E quantised to 1/16 (the valence term, which dominates E with the default
+//     alphas, takes few values anyway), ties by the representative half-edge, i.e. by storage order, so
+//     within a bucket the collapses walk the file from start to end;
+//  3. the collapses in that order: each chord is traced again, skipped if any of its quads was touched
+//     by an earlier collapse of this round (a "touched" bit per quad: the collapses of a round are
+//     independent, as meshoptimizer's are), re-evaluated and checked (check_polychord_collapse, with its
+//     trial application: the same legality as in core), applied, and its doublets removed (the cascade
+//     of simplify()). Skipped chords come back in the next round's scan.
+// Eligibility is the in-core driver's for the first tier (simplify.h): the valence charge and priority
+// thresholds, the valence cap, max_error, and E_q and the folded move within the error and move gates of
+// the level's target; with no quad heap to compare against, only tier-0 chords are taken. Quadrics are
+// not carried (there is no per-vertex column out of core): each member's quadric is summed afresh from
+// the quads around it, exactly as compute_vertex_quadrics would give on the current surface.
+// Memory: the marks (1 B per quad) and the candidates (8 B per eligible chord), in scratch files when
+// a scratch dir is given; the operators' scratch is sized to one chord. The pass is sequential and a pure
+// function of the store and the settings (byte-identical output for any thread count).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "simplify.h"
+#include "status.h"
+#include "store.h"
+
+namespace qlod {
+
+struct GlobalPolychordSettings {
+    uint32_t target = 0;        // no collapse takes the live quads below this (the pass target)
+    uint32_t level_target = 0;  // the level's target: sets the error and move gates (0: target)
+    uint32_t buckets_per_unit = 16;  // E is quantised to 1 / this
+    uint32_t max_rounds = 4;    // scans (each followed by its sorted collapses) at most
+    std::string scratch_dir;    // empty: marks and candidates in anonymous memory; else file-backed here
+};
+
+struct GlobalPolychordResult {
+    uint32_t rounds = 0;
+    uint64_t chords_traced = 0;  // over all rounds
+    uint64_t candidates = 0;     // eligible chords found by the scans
+    uint64_t conflicts = 0;      // candidates skipped because an earlier collapse of the round touched them
+    uint64_t refused = 0;        // candidates that no longer were eligible or legal
+    OpCounts ops;                // polychord, polychord_quads, doublet
+    double max_eq = 0;           // largest E_q of a collapsed chord (units of the store's bbox diagonal)
+    double diagonal = 0;         // that diagonal (world units)
+    double seconds = 0;
+};
+
+// Collapses eligible poly-chords of `store` in rounds (see above) until the live quads reach
+// settings.target, a round collapses nothing, or max_rounds are done. The store keeps its tombstones.
+// Status io when a scratch file cannot be made; internal when a collapse breaks the store (never).
+Status global_polychord_pass(QuadStore& store, const SimplifySettings& cfg, const GlobalPolychordSettings& settings,
+                             GlobalPolychordResult& result);
+
+}  // namespace qlod

@@ -1,0 +1,123 @@
+// SPDX-License-Identifier: MIT
+// global_polychord_pass() (issue 6: the poly-chords the blocks cut): on fixtures whose chords are all
+// eligible, the pass must collapse whole chords (so a regular grid stays a regular grid), stop at its
+// target, keep validate(), the quad-only mesh, the Euler characteristic and the boundary loops, and be a
+// pure function of the store (two runs give the same columns).
+#include <cstring>
+#include <vector>
+
+#include "fixtures.h"
+#include "global_polychord.h"
+#include "support.h"
+#include "validate.h"
+
+using namespace qlod;
+
+namespace {
+
+// Every live interior vertex has valence 4 and every live boundary vertex 3, except `corners` of valence 2.
+void check_regular(const QuadStore& s, uint32_t corners) {
+    uint32_t twos = 0;
+    for (uint32_t v = 0; v < s.num_vertices(); ++v) {
+        if (s.vertex_dead(v)) continue;
+        const uint32_t n = s.valence(v);
+        if (s.is_boundary_vertex(v) && n == 2) {
+            ++twos;
+            continue;
+        }
+        INFO("vertex " << v << " valence " << n);
+        CHECK(n == (s.is_boundary_vertex(v) ? 3u : 4u));
+    }
+    CHECK(twos == corners);
+}
+
+void check_invariants(const QuadStore& s, const Topology& before) {
+    const Status v = validate(s);
+    INFO(v.message());
+    REQUIRE(v);
+    const Topology t = topology(s);
+    CHECK(t.euler() == before.euler());
+    CHECK(t.boundary_loops == before.boundary_loops);
+    CHECK(t.components == before.components);
+}
+
+}  // namespace
+
+TEST_CASE("global_polychord_pass: a flat grid loses whole chords down to the target", "[blocks][global_polychord]") {
+    QuadStore s;
+    make_grid(s, 8, 8);  // 64 quads, 16 chords of 8 quads; flat, so every E_q is 0
+    const Topology before = topology(s);
+    SimplifySettings cfg;
+    GlobalPolychordSettings gs;
+    gs.target = 32;
+    gs.level_target = 16;
+    GlobalPolychordResult r;
+    REQUIRE(global_polychord_pass(s, cfg, gs, r));
+    check_invariants(s, before);
+    // Interior chords keep every valence (E = 0) and come first, in storage order: the columns of quads
+    // 1, 3 and 5 (a collapse touches the two columns beside it and every row, which crosses it: columns
+    // 2, 4, 6 and the six interior rows conflict), then the border chords (E_v > 0: a later bucket):
+    // column 0 and row 0 conflict, column 7 is free and spends the rest of the room before row 7. Four
+    // chords of 8 quads in one round, 11 conflicts; a regular 4 x 8 grid is left, without doublets.
+    INFO("rounds " << r.rounds << " conflicts " << r.conflicts << " candidates " << r.candidates);
+    CHECK(r.candidates == 16);
+    CHECK(r.ops.polychord == 4);
+    CHECK(r.ops.polychord_quads == 32);
+    CHECK(r.ops.doublet == 0);
+    CHECK(s.live_faces == 32);
+    check_regular(s, 4);
+    CHECK(r.rounds == 1);
+    CHECK(r.conflicts == 11);
+}
+
+TEST_CASE("global_polychord_pass: a torus keeps Euler 0, and the pass is deterministic", "[blocks][global_polychord]") {
+    QuadStore a, b;
+    make_torus(a, 32, 16);  // 512 quads
+    make_torus(b, 32, 16);
+    const Topology before = topology(a);
+    SimplifySettings cfg;
+    GlobalPolychordSettings gs;
+    gs.target = 128;
+    GlobalPolychordResult ra, rb;
+    REQUIRE(global_polychord_pass(a, cfg, gs, ra));
+    REQUIRE(global_polychord_pass(b, cfg, gs, rb));
+    check_invariants(a, before);
+    CHECK(ra.ops.polychord > 0);
+    CHECK(a.live_faces < 512);
+    CHECK(a.live_faces >= 128);
+    // Every chord of the regular torus is a ring of 32 or 16 quads and keeps valence 4 everywhere.
+    CHECK(a.live_faces == 512 - ra.ops.polychord_quads);
+    check_regular(a, 0);
+    CHECK(ra.ops.polychord == rb.ops.polychord);
+    REQUIRE(a.he_vert.size() == b.he_vert.size());
+    CHECK(std::memcmp(a.he_vert.data(), b.he_vert.data(), a.he_vert.size() * sizeof(uint32_t)) == 0);
+    CHECK(std::memcmp(a.v_pos.data(), b.v_pos.data(), a.v_pos.size() * sizeof(Vec3f)) == 0);
+}
+
+TEST_CASE("global_polychord_pass: nothing below the target, nothing locked", "[blocks][global_polychord]") {
+    QuadStore s;
+    make_grid(s, 8, 8);
+    SimplifySettings cfg;
+    GlobalPolychordSettings gs;
+    GlobalPolychordResult r;
+    SECTION("target at the live quads") {
+        gs.target = 64;
+        REQUIRE(global_polychord_pass(s, cfg, gs, r));
+        CHECK(r.ops.polychord == 0);
+        CHECK(s.live_faces == 64);
+    }
+    SECTION("a chord longer than the room left is not taken") {
+        gs.target = 57;  // room for 7 quads: every chord has 8
+        REQUIRE(global_polychord_pass(s, cfg, gs, r));
+        CHECK(r.ops.polychord == 0);
+        CHECK(s.live_faces == 64);
+    }
+    SECTION("every vertex locked") {
+        for (uint32_t v = 0; v < s.num_vertices(); ++v) s.v_flags[v] |= kVLocked;
+        gs.target = 32;
+        REQUIRE(global_polychord_pass(s, cfg, gs, r));
+        CHECK(r.ops.polychord == 0);
+        CHECK(r.refused > 0);
+        CHECK(s.live_faces == 64);
+    }
+}

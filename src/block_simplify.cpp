@@ -595,12 +595,14 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
         const bool compact = store.num_faces() == store.live_faces;
         // The global poly-chord rounds (global_polychord.h) over the whole store, before its blocks.
         BlockPassInfo pi;
+        advise_random(store);  // the chord walks fault pages one by one too (no 8 MiB readahead per fault)
         if (bs.global_polychords && settings.polychords) {
             GlobalPolychordSettings gs;
             gs.target = pass_target;
             gs.level_target = target;
             gs.max_rounds = bs.global_polychord_rounds;
             gs.scratch_dir = dir;
+            gs.max_chord_quads = block_size;  // 0 (no blocks: the store fits) leaves chords uncapped
             GlobalPolychordResult gr;
             if (Status s = global_polychord_pass(store, settings, gs, gr); !s) return s;
             add_ops(ops, gr.ops);
@@ -610,7 +612,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             pi.global_seconds = gr.seconds;
             spdlog::info("block pass {}: global poly-chords: {} collapsed ({} quads, {} doublets) in {} rounds, {} "
                          "candidates, {} conflicts, {:.2f} s",
-                         pass + 0, gr.ops.polychord, n - store.live_faces, gr.ops.doublet, gr.rounds, gr.candidates,
+                         pass, gr.ops.polychord, n - store.live_faces, gr.ops.doublet, gr.rounds, gr.candidates,
                          gr.conflicts, gr.seconds);
             if (bs.check) {
                 if (Status s = validate(store); !s)

@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cmath>
 
+#include <sys/mman.h>
+
 #include "doublet_collapse.h"
 #include "polychord_collapse.h"
 #include "quadric.h"
@@ -50,11 +52,25 @@ private:
     double merge_group(const uint32_t* verts, uint32_t n, Vec3f& position) const;
     // The freshly traced pc_ is eligible (tier 0); fills pos_, key and eq.
     bool evaluate(float& key, double& eq);
+    // The sort key: E to 1 / buckets_per_unit, then E_q to 1 / error_steps of the gate.
+    uint32_t bucket(float key, double eq) const {
+        const double e = std::floor((std::max(-4.0, double(key)) + 4.0) * double(std::max(1u, gs_.buckets_per_unit)));
+        if (gs_.error_steps == 0) return uint32_t(e);
+        const uint32_t steps = gs_.error_steps;
+        const double r = gate_ > 0 ? std::min(1.0, eq / gate_) : 0.0;
+        return uint32_t(e) * (steps + 1) + uint32_t(std::floor(r * steps));
+    }
     uint32_t budget() const { return s_.live_faces > gs_.target ? s_.live_faces - gs_.target : 0; }
     uint32_t max_chord() const {
         const uint32_t share = uint32_t(cfg_.polychord_max_share * double(s_.live_faces));
-        return std::min(budget(), std::max(share, 1u));
+        const uint32_t cap = gs_.max_chord_quads ? gs_.max_chord_quads : kInvalid;
+        return std::min({budget(), std::max(share, 1u), cap});
     }
+    // Walks the chord through h with the pairwise valence model (each crossed edge merges its two ends)
+    // marking it seen; false at the first pair beyond polychord_max_worst, past max_quads, or at a quad
+    // already seen (simplify.cpp's pre-filter). Most chords of an irregular mesh stop within a few quads,
+    // so the scan stays near the quads it is at instead of following every chord across the file.
+    bool prefilter(uint32_t h, uint32_t max_quads);
     void mark_touched(const Touched& t);
     Status sync();
 
@@ -175,6 +191,39 @@ bool Pass::evaluate(float& key, double& eq) {
     return true;
 }
 
+bool Pass::prefilter(uint32_t h, uint32_t max_quads) {
+    uint32_t visits = 0;
+    auto edge_ok = [&](uint32_t e, int quads_on_edge) {
+        const uint32_t a = s_.he_vert[e], b = s_.head(e);
+        const int na = int(std::min(255u, s_.valence(a))), nb = int(std::min(255u, s_.valence(b)));
+        const bool ba = s_.is_boundary_vertex(a), bb = s_.is_boundary_vertex(b);
+        const int dv = valence_deviation(na + nb - 2 - quads_on_edge, ba || bb);
+        const double ca = valence_charge(valence_deviation(na, ba), dv, w_.rule);
+        const double cb = valence_charge(valence_deviation(nb, bb), dv, w_.rule);
+        return std::max(ca, cb) <= cfg_.polychord_max_worst;
+    };
+    auto walk = [&](uint32_t e) -> int {  // 0: closed, 1: reached a boundary, -1: refused
+        for (;;) {
+            const uint32_t f = he_face(e), d = e & 1;
+            if (mark_[f] & (kSeen0 << d)) return (f == he_face(h) && d == (h & 1)) ? 0 : -1;
+            mark_[f] = uint8_t(mark_[f] | (kSeen0 << d));
+            if (++visits > max_quads) return -1;
+            const uint32_t o = he_opp(e), t = s_.he_twin[o];
+            if (!edge_ok(o, t == kInvalid ? 1 : 2)) return -1;
+            if (t == kInvalid) return 1;
+            e = t;
+        }
+    };
+    if (!edge_ok(h, s_.he_twin[h] == kInvalid ? 1 : 2)) {
+        mark_[he_face(h)] = uint8_t(mark_[he_face(h)] | (kSeen0 << (h & 1)));
+        return false;
+    }
+    int r = walk(h);
+    if (r == 1 && s_.he_twin[h] != kInvalid) r = walk(s_.he_twin[h]);
+    r_.walk_steps += visits;
+    return r >= 0;
+}
+
 void Pass::mark_touched(const Touched& t) {
     for (uint32_t f : t.quads)
         if (f < mark_.size()) mark_[f] |= kTouched;
@@ -216,30 +265,34 @@ Status Pass::run() {
     move_limit_ = cfg_.move_gate > 0 ? cfg_.move_gate * edge : 0;
 
     if (Status st = make_column(mark_, gs_.scratch_dir, "chord_marks", nf, uint8_t(0)); !st) return st;
+    // The marks are read and written along the chords: one page per fault, not the readahead window (the
+    // store's columns are advised so by block_simplify; under memcap 32M on the dragon split the default
+    // readahead read 56 GB back in the first scan).
+    if (mark_.file_backed()) madvise(mark_.data(), mark_.mapped_bytes() - ColumnBuffer::kHeaderBytes, MADV_RANDOM);
     if (!gs_.scratch_dir.empty()) {
         if (Status st = cand_.create_file(gs_.scratch_dir + "/chord_candidates.col", 0, "chord_candidates"); !st)
             return st;
     }
-    const double per_unit = double(std::max(1u, gs_.buckets_per_unit));
     uint64_t since_sync = 0;
     for (uint32_t round = 0; round < gs_.max_rounds && budget() > 0; ++round) {
         ++r_.rounds;
+        const uint32_t round_before = s_.live_faces;
         // 1. Scan: every chord once, from its first quad in storage order.
         cand_.clear();
         for (uint32_t f = 0; f < nf; ++f) {
             if (s_.face_dead(f)) continue;
             for (uint32_t d = 0; d < 2; ++d) {
                 if (mark_[f] & (kSeen0 << d)) continue;
+                if (!prefilter(4 * f + d, max_chord())) continue;
                 sc_.recycle();
-                if (!trace_polychord(s_, 4 * f + d, pc_, sc_)) continue;
+                if (!trace_polychord(s_, 4 * f + d, pc_, sc_, max_chord())) continue;
                 ++r_.chords_traced;
                 for (size_t i = 0; i < pc_.quads.size(); ++i) mark_[pc_.quads[i]] |= uint8_t(kSeen0 << (pc_.edges[i] & 1));
                 if (pc_.num_distinct_quads() > max_chord()) continue;
                 float key;
                 double eq;
                 if (!evaluate(key, eq)) continue;
-                const double b = std::floor((std::max(-4.0, double(key)) + 4.0) * per_unit);
-                cand_.push_back({uint32_t(b), 4 * f + d});
+                cand_.push_back({bucket(key, eq), 4 * f + d});
             }
         }
         for (uint32_t f = 0; f < nf; ++f) mark_[f] = 0;
@@ -296,6 +349,8 @@ Status Pass::run() {
         for (uint32_t f = 0; f < nf; ++f) mark_[f] = 0;
         if (Status st = sync(); !st) return st;
         if (collapsed == 0) break;
+        // A round that removed almost nothing: the next scan would cost as much for less.
+        if (double(round_before - s_.live_faces) < gs_.min_round_progress * double(round_before)) break;
     }
     mark_ = Column<uint8_t>();
     cand_ = Column<Candidate>();

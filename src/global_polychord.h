@@ -13,11 +13,19 @@
 // jumps from one end of the mesh to the other at each step, and every step is a page fault once the
 // store is larger than the budget. Here one *round* is
 //  1. a scan of the faces in storage order (the store is in a locality order: Morton order from
-//     stream_ingest, kept by the block passes), tracing every chord once (two "seen" bits per quad in a
-//     1-byte mark per quad) and keeping the eligible ones as (quantised E, first half-edge) pairs;
+//     stream_ingest, kept by the block passes), walking every chord once (two "seen" bits per quad in a
+//     1-byte mark per quad) with the in-core driver's pre-filter (pairwise valence charges, stopping at the
+//     first pair beyond the threshold or past the longest chord allowed), then tracing exactly those that
+//     pass, and keeping the eligible ones as (quantised E, first half-edge) pairs. Without the pre-filter
+//     the scan followed every chord to its end: on the dragon split (chords from a Catmull-Clark split of
+//     a triangle mesh, long and nearly all ineligible) under memcap 32M that is a page fault per few
+//     quads, system time 6x user time, and the first scan had not ended after 4 minutes (8 s unbounded);
 //  2. a sort of those pairs: E quantised to 1/16 (the valence term, which dominates E with the default
-//     alphas, takes few values anyway), ties by the representative half-edge, i.e. by storage order, so
-//     within a bucket the collapses walk the file from start to end;
+//     alphas, takes few values anyway), then E_q quantised to 1/16 of the error gate (with alpha_q 0.05
+//     E_q moves E by less than a bucket, and without this step chords of equal valence went in storage
+//     order whatever their error: blub's 1/4 level through six blocks had 1.36x the in-core Hausdorff),
+//     ties by the representative half-edge, i.e. by storage order, so within a bucket the collapses walk
+//     the file from start to end;
 //  3. the collapses in that order: each chord is traced again, skipped if any of its quads was touched
 //     by an earlier collapse of this round (a "touched" bit per quad: the collapses of a round are
 //     independent, as meshoptimizer's are), re-evaluated and checked (check_polychord_collapse, with its
@@ -46,13 +54,20 @@ struct GlobalPolychordSettings {
     uint32_t target = 0;        // no collapse takes the live quads below this (the pass target)
     uint32_t level_target = 0;  // the level's target: sets the error and move gates (0: target)
     uint32_t buckets_per_unit = 16;  // E is quantised to 1 / this
+    uint32_t error_steps = 16;       // and within, E_q to 1 / this of the error gate (0: E alone)
     uint32_t max_rounds = 4;    // scans (each followed by its sorted collapses) at most
+    double min_round_progress = 0.002;  // no further round after one that removed less than this share
+                                        // of the live quads (dragon split, 32M: 4 rounds cost 63 of 240 s
+                                        // and tripled the major faults for 0.3 % of the quads)
+    uint32_t max_chord_quads = 0;  // longer chords are not collapsed (0: no cap); block_simplify gives
+                                   // its block size, so that one chord's pages are no more than a block's
     std::string scratch_dir;    // empty: marks and candidates in anonymous memory; else file-backed here
 };
 
 struct GlobalPolychordResult {
     uint32_t rounds = 0;
-    uint64_t chords_traced = 0;  // over all rounds
+    uint64_t chords_traced = 0;  // over all rounds: exact traces (after the pre-filter walk)
+    uint64_t walk_steps = 0;     // quads visited by the pre-filter walks
     uint64_t candidates = 0;     // eligible chords found by the scans
     uint64_t conflicts = 0;      // candidates skipped because an earlier collapse of the round touched them
     uint64_t refused = 0;        // candidates that no longer were eligible or legal

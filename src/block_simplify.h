@@ -10,6 +10,11 @@
 // become interiors); Isenburg and Lindstrom 2005 (streaming meshes) for the locality order.
 //
 // Method. While the level's in-core working set exceeds the budget, one *pass*:
+//  0. (global_polychords) sorted rounds of poly-chord collapses over the whole store toward the pass
+//     target (global_polychord.h: every chord walked once in storage order, the eligible ones collapsed
+//     by quantised E with ties in storage order, independent collapses per round), chords up to a block
+//     long: the long chords that every block cuts, and must refuse at its locked border, are collapsed
+//     first as the in-core run does; the blocks then share what is left of the pass target;
 //  1. the live faces in locality order (pass 1: sorted by the Morton code of their centroid on a 21-bit
 //     grid per axis of the bounding box, ties by face index, unless the store comes presorted; later
 //     passes: storage order, which a pass keeps in that order) are cut into contiguous blocks of `block_quads` faces, sized from the budget so
@@ -47,18 +52,18 @@
 // in-core simplify() exactly as build_lod_chain would get it (index continued, ops and error added to the
 // block passes'). If a pass removes less than `min_pass_progress` of the live quads while the level does
 // not fit, the chain stops there (reason stuck), as simplify() stops when no collapse is left.
-// Quality (measured, tests/test_block_simplify.cpp and bench_ooc.cpp). On the 2.6M-quad dragon split
-// with --memory 32M (blocks of 32513 quads) the block levels are as good as the in-core ones: 1/4: 66.7 %
-// ideal and Hausdorff 0.000389 of the diagonal against 64.9 % and 0.000413 in core; 1/16: 73.1 % and
-// 0.00130 against 75.9 % and 0.00161 (2.8 points of % ideal: just outside the issue's 2); 1/64: 69.1 %
-// and 0.00491 against 63.2 % and 0.00871. With --memory 20M (blocks of 8128) it is worse: 1/4: 64.6 %
-// and 0.000607 (Hausdorff +47 %), 1/16: 63.8 % (-12 points) and 0.00145, 1/64: 61.3 % and 0.00364. On
-// small models cut into six blocks of ~1000 quads the blocks cut
-// the long poly-chords that the in-core run collapses first and the levels fall back on quadrilateral
-// collapses (blub at 1/4: 74 % ideal against 97.8 %, Hausdorff 2.3x; the in-core run without poly-chords
-// is worse, 3.5x). Blocks also re-derive their quadrics from the current surface (the input's are not
-// carried across passes), and the last pass of a block level leaves its borders at the resolution of
-// the pass before. A global poly-chord pass over the mapped store (issue 6's suggestion) is not done.
+// Quality (measured, bench/ooc_quality.sh: bench_ooc.cpp's blocks, incore and compare, 10^6 samples).
+// Before the global poly-chord rounds, blub (7,104 quads) forced into six blocks lost 16 to 24 points of
+// % ideal against in core and had up to 4.95x its Hausdorff: the blocks cut every long chord and the
+// levels fell back on quad collapses. With them (commit of global_polychord.h), levels 1/4, 1/16, 1/64:
+// 97.52 / 90.58 / 66.37 % ideal against 97.86 / 91.03 / 55.75 in core, Hausdorff 1.42x / 0.64x / 0.92x
+// of the in-core one (the 1/4 level's worst point; its mean distance is 0.81x). The dragon split (2.6M
+// quads, --memory 32M, blocks of 36,954) has few eligible chords (a Catmull-Clark split of a triangle
+// mesh: valences 3 and 6), the rounds remove 0.04 to 0.9 % of a pass's quads, and its 1/16 level stays
+// about 4 points of % ideal and 1.3x Hausdorff short of in core (see README, Out of core). What is left:
+// blocks (and the rounds) re-derive their quadrics from the current surface (the input's are not carried
+// across passes), and the last pass of a block level leaves its borders at the resolution of the pass
+// before.
 #pragma once
 
 #include <cstdint>

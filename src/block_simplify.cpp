@@ -545,6 +545,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
     RejectCounts rejects;
     double error = 0;
     uint32_t pass = 0, level_passes = 0, level_start_quads = store.live_faces;
+    bool rounds_on = bs.global_polychords;  // the global poly-chord rounds, until they stop paying (below)
     std::vector<uint32_t> prev_ends;
     Clock::time_point level_t0 = Clock::now();
     std::string prev_dir;
@@ -596,7 +597,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
         // The global poly-chord rounds (global_polychord.h) over the whole store, before its blocks.
         BlockPassInfo pi;
         advise_random(store);  // the chord walks fault pages one by one too (no 8 MiB readahead per fault)
-        if (bs.global_polychords && settings.polychords) {
+        if (rounds_on && settings.polychords) {
             GlobalPolychordSettings gs;
             gs.target = pass_target;
             gs.level_target = target;
@@ -614,6 +615,12 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
                          "candidates, {} conflicts, {:.2f} s",
                          pass, gr.ops.polychord, n - store.live_faces, gr.ops.doublet, gr.rounds, gr.candidates,
                          gr.conflicts, gr.seconds);
+            // Rounds that take under 1 % of the pass's quads (a model whose long chords are not eligible, as
+            // the dragon's) cost a scan of the whole store for little: none in the later passes.
+            if (uint64_t(n - store.live_faces) * 100 < uint64_t(n)) {
+                rounds_on = false;
+                spdlog::info("block pass {}: global poly-chords took under 1 % of the quads: off for the later passes", pass);
+            }
             if (bs.check) {
                 if (Status s = validate(store); !s)
                     return Status::error(ErrorKind::internal,

@@ -64,9 +64,11 @@ add_library(qlod
   src/closest_point.cpp
   src/smooth.cpp
   src/remesh.cpp
+  src/tri_decimate.cpp
   src/demo_model.cpp
   src/api.cpp
   src/block_simplify.cpp
+  src/global_polychord.cpp
   src/scratch_dir.cpp
   src/scratch_soup.cpp
   src/external_sort.cpp
@@ -83,6 +85,7 @@ add_library(qlod
   formats/mesh_io.cpp
   formats/obj.cpp
   formats/ply.cpp
+  formats/ply_header.cpp
   formats/off.cpp
   formats/gltf_lods.cpp
   formats/html_report.cpp

@@ -2,6 +2,10 @@
 // remesh(): quad remeshing of any polygon mesh as in Daniels et al. 2008, Sec. 4.1: one Catmull-Clark
 // split makes every face a quad (catmull_clark.h), QMS simplifies to the requested quad count or error
 // (simplify.h), and the a-posteriori smoothing (smooth.h) improves the quads on the input surface.
+// Not in the paper: a dense triangle input is first decimated (tri_decimate.h) to predecimate times the
+// quads QMS is asked for, so QMS removes 7/8 of the split rather than 98 % of it (amo, 180k triangles to
+// 8000 quads: 540k split quads before, 64k now; CPU 11 s -> 1.4 s, Hausdorff 0.67 -> 0.29 % of the
+// diagonal, 78.8 -> 75.1 % ideal; rocker-arm to 5000 74.8 -> 76.8 % ideal).
 //
 // The paper's variant (Variant::quarter, "simplify to a quarter of the desired element count then
 // subdivide the results via Catmull-Clark ... may necessitate a projection of the final vertices to the
@@ -29,6 +33,14 @@ struct RemeshSettings {
         direct,   // split, simplify to `quads`
         quarter,  // split, simplify to quads / 4, split again, project onto the input
     } variant = Variant::direct;
+    // Dense triangle inputs are first decimated (tri_decimate.h) to about predecimate times the quads QMS
+    // is asked for (counted as quads after the split, three per triangle); 0: off. Only inputs of
+    // triangles alone without UVs, materials or feature edges (normals are dropped); QMS then removes
+    // (predecimate - 1) / predecimate of the split instead of nearly all of it. Measured (bench_remesh --qms
+    // predecimate=R, amo direct 8000 / direct 2000 / quarter 2000: % ideal, Hausdorff % of the diagonal):
+    // 6: 73.4 / 73.4 / 91.5, 0.23 / 1.03 / 5.14; 8: 75.1 / 75.0 / 91.9, 0.29 / 1.31 / 2.38; 12: 78.1 / 76.6 /
+    // 91.5, 0.50 / 0.90 / 1.93 at 1.5x the QMS time of 8; off: 78.8 / 70.6 / 88.9, 0.67 / 2.36 / 3.06.
+    double predecimate = 8.0;
     SimplifySettings simplify;  // weights and thresholds; its targets and max_error are set from the above
     bool smooth = true;         // smoothing at the end, reprojected onto the input
     bool improve_after_smooth = false;  // with smooth: one more pass of edge and vertex rotations over the
@@ -48,14 +60,18 @@ struct RemeshSettings {
 
 struct RemeshResult {
     uint64_t input_faces = 0;
+    uint32_t decimated_faces = 0;   // triangles after the pre-decimation (input_faces when it did not run)
     uint32_t split_quads = 0;       // after the first split
     uint32_t simplified_quads = 0;  // after QMS (the quarter variant: before its second split)
     uint32_t quads = 0;             // in the output
     StopReason reason = StopReason::reached;  // why QMS stopped
     uint64_t late_rotations = 0;    // rotations of the pass after the smoothing (improve_after_smooth)
     double error = 0;               // QMS's largest E_q (simplify.h LevelInfo::error)
+    // Stage times in process CPU seconds (all threads; a loaded machine does not inflate them).
+    double decimate_seconds = 0;    // part of split_seconds
     double split_seconds = 0, simplify_seconds = 0, finish_seconds = 0;  // finish: second split, projection, smoothing
-    double seconds = 0;
+    double cpu_seconds = 0;         // the whole remesh, process CPU
+    double seconds = 0;             // the whole remesh, wall clock
     SmoothResult smooth;
 };
 

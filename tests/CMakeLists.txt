@@ -30,6 +30,7 @@ add_executable(qlod_tests
   test_corpus_lod.cpp
   test_memory_budget.cpp
   test_block_simplify.cpp
+  test_global_polychord.cpp
   test_ooc_cli.cpp
   test_catmull_clark.cpp
   test_demo.cpp
@@ -47,6 +48,7 @@ add_executable(qlod_tests
   test_determinism.cpp
   test_smooth.cpp
   test_remesh.cpp
+  test_tri_decimate.cpp
   test_stream_ingest.cpp
   test_view.cpp
 )

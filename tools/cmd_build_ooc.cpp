@@ -2,15 +2,14 @@
 // The out-of-core branch of `qlod build` (see cmd_build_ooc.h).
 #include "cmd_build_ooc.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <memory>
-#include <sstream>
 #include <string_view>
 
 #include <spdlog/spdlog.h>
@@ -18,7 +17,9 @@
 #include "build_store.h"
 #include "gltf_store_level.h"
 #include "line_reader.h"
+#include "ply_header.h"
 #include "mesh_io.h"
+#include "off.h"
 #include "progress.h"
 #include "scratch_dir.h"
 
@@ -43,6 +44,11 @@ BlockSettings block_settings(uint64_t budget, const std::string& scratch) {
 
 uint64_t in_core_command_bytes(const WorkingSetInput& in) {
     return in_core_working_set(in).total() + in.quads * kEncodeBytesPerQuad;
+}
+
+uint32_t streamed_chunk_quads(uint64_t budget) {
+    const uint64_t share = budget > kProcessBytes ? (budget - kProcessBytes) / 2 : budget / 4;
+    return uint32_t(std::clamp<uint64_t>(share / (kStreamedChunksInFlight * kEncodeBytesPerQuad), 1024, 1u << 20));
 }
 
 uint64_t out_of_core_minimum(const WorkingSetInput& in) {
@@ -103,37 +109,15 @@ Status build_lod_chain_out_of_core(QuadStore& store, const SimplifySettings& set
 Status read_ply_counts(const std::string& path, uint64_t& vertices, uint64_t& faces, bool& uv) {
     vertices = faces = 0;
     uv = false;
-    std::ifstream f(path, std::ios::binary);
-    if (!f) return Status::io(path + ": cannot open: " + std::strerror(errno));
-    std::string line;
-    std::string element;
-    bool have_v = false, have_f = false;
-    for (int n = 1; std::getline(f, line); ++n) {
-        if (!line.empty() && line.back() == '\r') line.pop_back();
-        if (n == 1 && line != "ply") return Status::error(ErrorKind::bad_input, path + ":1: not a PLY file");
-        std::istringstream ls(line);
-        std::string word;
-        ls >> word;
-        if (word == "end_header") {
-            if (!have_v || !have_f)
-                return Status::error(ErrorKind::bad_input, path + ":" + std::to_string(n) + ": no vertex or face element");
-            return Status::ok();
-        }
-        if (word == "element") {
-            uint64_t count = 0;
-            ls >> element >> count;
-            if (!ls) return Status::error(ErrorKind::bad_input, path + ":" + std::to_string(n) + ": bad element line");
-            if (element == "vertex" && !have_v) vertices = count, have_v = true;
-            else if (element == "face" && !have_f) faces = count, have_f = true;
-        } else if (word == "property" && element == "vertex") {
-            std::string type, name;
-            ls >> type >> name;
-            if (name == "s" || name == "t" || name == "u" || name == "v" || name == "texture_u" || name == "texture_v")
-                uv = true;
-        }
-        if (n > 10000) break;
-    }
-    return Status::error(ErrorKind::bad_input, path + ": no end_header");
+    LineReader in;
+    ply::Header h;
+    Status s = in.open(path);
+    if (s) s = ply::parse_header(in, h);  // the readers' own header parser, so the same messages
+    if (!s) return s;
+    vertices = h.nv;
+    faces = h.nf;
+    uv = h.vertex_uvs || h.corner_uvs;
+    return Status::ok();
 }
 
 namespace {
@@ -160,44 +144,14 @@ Status count_obj(LineReader& in, uint64_t& vertices, uint64_t& faces, bool& uv) 
     return in.status();
 }
 
-// The counts line of an OFF header: "[ST][C][N]OFF [nv nf ne]" then, if not on that line, "nv nf ne"
-// (comments and blank lines skipped); "OFF BINARY" puts them as big-endian 32-bit integers after it.
+// The counts of an OFF header, read by the OFF reader's own header code (off.h).
 Status count_off(LineReader& in, uint64_t& vertices, uint64_t& faces, bool& uv) {
-    std::string_view line;
-    bool keyword = false;
-    while (in.next_line(line)) {
-        const size_t hash = line.find('#');
-        if (hash != std::string_view::npos) line = line.substr(0, hash);
-        std::istringstream ls{std::string(line)};
-        std::string word;
-        if (!(ls >> word)) continue;
-        if (!keyword && word.size() >= 3 && word.compare(word.size() - 3, 3, "OFF") == 0) {
-            keyword = true;
-            uv = word.rfind("ST", 0) == 0;
-            std::string next;
-            if (ls >> next && next == "BINARY") {
-                const char* p = in.take(12);
-                if (!p) return in.status() ? Status::bad_input(in.path() + ": file ends inside the binary counts")
-                                           : in.status();
-                auto be = [](const char* q) {
-                    return uint32_t(uint8_t(q[0])) << 24 | uint32_t(uint8_t(q[1])) << 16 | uint32_t(uint8_t(q[2])) << 8 |
-                           uint32_t(uint8_t(q[3]));
-                };
-                vertices = be(p);
-                faces = be(p + 4);
-                return Status::ok();
-            }
-            if (next.empty()) continue;
-            std::istringstream rest(next + " " + std::string(std::istreambuf_iterator<char>(ls), {}));
-            if (rest >> vertices >> faces) return Status::ok();
-            return Status::bad_input(in.path() + ":" + std::to_string(in.line_number()) + ": bad OFF counts");
-        }
-        std::istringstream counts{std::string(line)};
-        if (counts >> vertices >> faces) return Status::ok();
-        return Status::bad_input(in.path() + ":" + std::to_string(in.line_number()) + ": expected the OFF counts");
-    }
-    if (!in.status()) return in.status();
-    return Status::bad_input(in.path() + ": no OFF header");
+    OffHeader h;
+    if (Status s = read_off_header(in, h); !s) return s;
+    vertices = h.nv;
+    faces = h.nf;
+    uv = h.st;
+    return Status::ok();
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 
 #include "doublet_collapse.h"
 #include "polychord_collapse.h"
+#include "polychord_terms.h"
 #include "quadric.h"
 
 namespace qlod {
@@ -149,25 +150,13 @@ double Pass::merge_group(const uint32_t* verts, uint32_t n, Vec3f& position) con
 
 bool Pass::evaluate(float& key, double& eq) {
     const uint32_t ng = pc_.num_groups();
-    PolychordValence pv(w_.rule);
-    double ed = 0;
-    for (uint32_t g = 0; g < ng; ++g) {
-        pv.begin_group(int(pc_.group_valence_after[g]), pc_.group_boundary[g] != 0);
-        const uint32_t* gv = pc_.group(g);
-        int old_max = 0;
-        for (uint32_t i = 0; i < pc_.group_size(g); ++i) {
-            const int val = int(std::min(255u, s_.valence(gv[i])));
-            pv.add_vertex(val, s_.is_boundary_vertex(gv[i]));
-            old_max = std::max(old_max, val);
-        }
-        pv.end_group();
-        const int nv = int(pc_.group_valence_after[g]);
-        if (cfg_.max_valence > 0 && nv > int(cfg_.max_valence) && nv > old_max) return false;
-        ed = std::max(ed, double(pc_.group_edge_length[g]));
-    }
-    if (pv.worst() > cfg_.polychord_max_worst) return false;
-    const double ev = pv.value();
-    ed *= frame_.inv_scale;
+    PolychordTerms t;
+    if (!polychord_terms(
+            pc_, w_.rule, cfg_.max_valence, cfg_.polychord_max_worst,
+            [&](uint32_t v) { return int(std::min(255u, s_.valence(v))); },
+            [&](uint32_t v) { return s_.is_boundary_vertex(v); }, t))
+        return false;
+    const double ev = t.ev, ed = t.ed * frame_.inv_scale;
     if (combine(w_, {0, ed, ev}) > cfg_.polychord_max_priority) return false;
     pos_.resize(ng);
     eq = 0;

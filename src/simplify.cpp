@@ -19,6 +19,7 @@
 #include "merge_deviation.h"
 #include "tournament_queue.h"
 #include "polychord_collapse.h"
+#include "polychord_terms.h"
 #include "quad_collapse.h"
 #include "validate.h"
 
@@ -475,23 +476,12 @@ bool Driver::prefilter(uint32_t h, uint32_t budget) {
 // Exact terms of the freshly traced pc_; fills group_pos_. False when beyond the thresholds.
 bool Driver::eval_polychord(float& key, double& eq, bool with_deviation) {
     const uint32_t ng = pc_.num_groups();
-    PolychordValence pv(w_.rule);
-    double ed = 0;
-    for (uint32_t g = 0; g < ng; ++g) {
-        pv.begin_group(int(pc_.group_valence_after[g]), pc_.group_boundary[g] != 0);
-        const uint32_t* gv = pc_.group(g);
-        int old_max = 0;
-        for (uint32_t i = 0; i < pc_.group_size(g); ++i) {
-            pv.add_vertex(valence(gv[i]), boundary(gv[i]));
-            old_max = std::max(old_max, valence(gv[i]));
-        }
-        pv.end_group();
-        if (over_cap(int(pc_.group_valence_after[g]), old_max)) return false;
-        ed = std::max(ed, double(pc_.group_edge_length[g]));
-    }
-    if (pv.worst() > cfg_.polychord_max_worst) return false;
-    const double ev = pv.value();
-    ed *= frame_.inv_scale;
+    PolychordTerms t;
+    if (!polychord_terms(
+            pc_, w_.rule, cfg_.max_valence, cfg_.polychord_max_worst, [&](uint32_t v) { return valence(v); },
+            [&](uint32_t v) { return boundary(v); }, t))
+        return false;
+    const double ev = t.ev, ed = t.ed * frame_.inv_scale;
     const double lower = combine(w_, {0, ed, ev});
     if (lower > cfg_.polychord_max_priority) return false;
     group_pos_.resize(ng);

@@ -762,7 +762,6 @@ Status write_gltf_lods(const std::string& path, const std::vector<LodLevelOut>& 
         if (const GltfStreamedLevel* sl = levels[l].streamed; sl && s.draco && s.streamed_chunk_quads > 0) {
             if (Status st = encode_streamed_draco(*sl, pbox, tbox, s, default_material, L); !st)
                 return Status::error(st.kind(), path + ": level " + std::to_string(l) + ": " + st.message());
-            for (const ViewOut& v : L.views) L.bytes += v.size();
             return Status::ok();
         }
         if (const GltfStreamedLevel* sl = levels[l].streamed) {
@@ -791,7 +790,6 @@ Status write_gltf_lods(const std::string& path, const std::vector<LodLevelOut>& 
             L.prims.push_back(std::move(po));
             L.vertices = nv;
             L.triangles = sl->triangles;
-            for (const ViewOut& v : L.views) L.bytes += v.size();
             return Status::ok();
         }
         for (const GltfPrimitiveMesh& p : prims[l]) {
@@ -807,13 +805,14 @@ Status write_gltf_lods(const std::string& path, const std::vector<LodLevelOut>& 
             L.prims.push_back(std::move(po));
         }
         if (L.prims.empty()) return usage("level " + std::to_string(l) + " has no triangles");
-        for (const ViewOut& v : L.views) L.bytes += v.size();
         prims[l].clear();
         prims[l].shrink_to_fit();
         return Status::ok();
     };
     tbb::parallel_for(size_t(0), levels.size(), [&](size_t l) {
         level_status[l] = encode_level(l);
+        if (level_status[l])
+            for (const ViewOut& v : out[l].views) out[l].bytes += v.size();
         if (!s.progress) return;
         std::lock_guard<std::mutex> lock(progress_mutex);
         s.progress(++levels_done, levels.size());

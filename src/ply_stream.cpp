@@ -52,15 +52,23 @@ Status read_quad_header(LineReader& in, Header& h) {
 }
 
 // Where decoded values go, with the bounding box grown as positions arrive.
-struct Sink {
-    Vec3f* pos;
-    uint32_t* quad;
-    uint64_t nv;
+struct Bounds {
     Vec3f lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
     void grow(const Vec3f& p) {
         lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
         hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
     }
+    void grow(const Bounds& o) {
+        grow(o.lo);
+        grow(o.hi);
+    }
+};
+
+struct Sink {
+    Vec3f* pos;
+    uint32_t* quad;
+    uint64_t nv;
+    Bounds box;
 };
 
 const char* face_size_error(uint64_t n) {
@@ -94,12 +102,11 @@ bool simple_face(const Element& el) {
 constexpr uint64_t kNoError = ~uint64_t(0);
 constexpr size_t kGrain = 16384;
 
-struct Box {
-    Vec3f lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+struct Partial {
+    Bounds box;
     uint64_t bad = kNoError;  // first record in the range that failed
-    void join(const Box& o) {
-        lo = {std::min(lo.x, o.lo.x), std::min(lo.y, o.lo.y), std::min(lo.z, o.lo.z)};
-        hi = {std::max(hi.x, o.hi.x), std::max(hi.y, o.hi.y), std::max(hi.z, o.hi.z)};
+    void join(const Partial& o) {
+        box.grow(o.box);
         bad = std::min(bad, o.bad);
     }
 };
@@ -131,9 +138,9 @@ Status read_binary(LineReader& in, const Header& h, Sink& sink, ProgressLog& pro
                 const char* q = in.take(size_t(m * vsize));
                 if (!q) break;  // the general path below reports it
                 Vec3f* out = sink.pos + vi;
-                const Box box = tbb::parallel_reduce(
-                    tbb::blocked_range<uint64_t>(0, m, kGrain), Box{},
-                    [&](const tbb::blocked_range<uint64_t>& r, Box b) {
+                const Partial part = tbb::parallel_reduce(
+                    tbb::blocked_range<uint64_t>(0, m, kGrain), Partial{},
+                    [&](const tbb::blocked_range<uint64_t>& r, Partial b) {
                         for (uint64_t j = r.begin(); j < r.end(); ++j) {
                             const char* rec = q + j * vsize;
                             const Vec3f p{float(load(rec + off[0], vtype[0], swap)), float(load(rec + off[1], vtype[1], swap)),
@@ -143,17 +150,15 @@ Status read_binary(LineReader& in, const Header& h, Sink& sink, ProgressLog& pro
                                 break;
                             }
                             out[j] = p;
-                            b.lo = {std::min(b.lo.x, p.x), std::min(b.lo.y, p.y), std::min(b.lo.z, p.z)};
-                            b.hi = {std::max(b.hi.x, p.x), std::max(b.hi.y, p.y), std::max(b.hi.z, p.z)};
+                            b.box.grow(p);
                         }
                         return b;
                     },
-                    [](Box a, const Box& b) { a.join(b); return a; });
-                if (box.bad != kNoError)
-                    return Status::bad_input(in.path() + ": byte " + std::to_string(at + box.bad * vsize) + ": vertex " +
-                                             std::to_string(i + box.bad) + ": position is not finite");
-                sink.grow(box.lo);
-                sink.grow(box.hi);
+                    [](Partial a, const Partial& b) { a.join(b); return a; });
+                if (part.bad != kNoError)
+                    return Status::bad_input(in.path() + ": byte " + std::to_string(at + part.bad * vsize) + ": vertex " +
+                                             std::to_string(i + part.bad) + ": position is not finite");
+                sink.box.grow(part.box);
                 vi += m;
                 i += m;
                 progress.tick(in.offset());
@@ -232,7 +237,7 @@ Status read_binary(LineReader& in, const Header& h, Sink& sink, ProgressLog& pro
             }
             if (el.kind == Kind::vertex) {
                 sink.pos[vi++] = p;
-                sink.grow(p);
+                sink.box.grow(p);
             } else if (el.kind == Kind::face) {
                 ++fi;
             }
@@ -313,7 +318,7 @@ Status read_ascii(LineReader& in, const Header& h, Sink& sink, ProgressLog& prog
             if (p != e) return bad("unexpected " + scan::describe(p, e) + " after the last property");
             if (el.kind == Kind::vertex) {
                 sink.pos[vi++] = pos;
-                sink.grow(pos);
+                sink.box.grow(pos);
             } else if (el.kind == Kind::face) {
                 ++fi;
             }
@@ -341,12 +346,12 @@ Status stream_read_ply_quads(const std::string& path, ScratchDir& dir, StreamedQ
     st = make_scratch_column(out.positions, dir, "in.pos", size_t(h.nv));
     if (st) st = make_scratch_column(out.quads, dir, "in.quad", size_t(4 * h.nf));
     if (!st) return st;
-    Sink sink{out.positions.data(), out.quads.data(), h.nv};
+    Sink sink{out.positions.data(), out.quads.data(), h.nv, {}};
     ProgressLog progress("read " + path + " (bytes)", in.file_size());
     st = h.format == Format::ascii ? read_ascii(in, h, sink, progress) : read_binary(in, h, sink, progress);
     if (!st) return st;
-    out.lo = h.nv ? sink.lo : Vec3f{0, 0, 0};
-    out.hi = h.nv ? sink.hi : Vec3f{0, 0, 0};
+    out.lo = h.nv ? sink.box.lo : Vec3f{0, 0, 0};
+    out.hi = h.nv ? sink.box.hi : Vec3f{0, 0, 0};
     out.bytes_read = in.file_size();
     return Status::ok();
 }

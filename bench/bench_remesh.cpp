@@ -10,6 +10,10 @@
 //                                             improve_after_smooth (remesh: rotations after the smoothing),
 //                                             predecimate (remesh: split quads per QMS target quad; 0: off)
 //                     [--only SUBSTR]         remesh runs whose model path contains SUBSTR
+//                     [--quads N]             remesh runs with this requested count only
+//                     [--runs N]              remesh each N times; the times are the fastest run's (CPU), the
+//                                             machine's load inflates the others (the output is the same)
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -73,6 +77,8 @@ int main(int argc, char** argv) {
     SmoothSettings level_smooth;               // what `qlod build` uses
     RemeshSettings base;                       // what `qlod remesh` uses
     std::string only;                          // --only SUBSTR: remesh runs whose model contains it
+    uint32_t only_quads = 0;                   // --quads N: remesh runs of this count
+    uint32_t runs_each = 1;                    // --runs N
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--models") && i + 1 < argc) dir = argv[++i];
         else if (!std::strcmp(argv[i], "--remesh-only")) smooth_table = false;
@@ -96,6 +102,10 @@ int main(int argc, char** argv) {
             }
         } else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) {
             only = argv[++i];
+        } else if (!std::strcmp(argv[i], "--quads") && i + 1 < argc) {
+            only_quads = uint32_t(std::atoi(argv[++i]));
+        } else if (!std::strcmp(argv[i], "--runs") && i + 1 < argc) {
+            runs_each = std::max(1, std::atoi(argv[++i]));
         } else if (!std::strcmp(argv[i], "--set") && i + 1 < argc) {
             const std::string kv = argv[++i];
             if (!apply_set(level_smooth, kv) || !apply_set(base.smoothing, kv)) {
@@ -103,7 +113,7 @@ int main(int argc, char** argv) {
                 return 2;
             }
         } else {
-            std::fprintf(stderr, "usage: qlod_bench_remesh [--models DIR] [--remesh-only|--smooth-only] [--samples N] [--set k=v] [--qms k=v] [--only MODEL]\n");
+            std::fprintf(stderr, "usage: qlod_bench_remesh [--models DIR] [--remesh-only|--smooth-only] [--samples N] [--set k=v] [--qms k=v] [--only MODEL] [--quads N] [--runs N]\n");
             return 2;
         }
     }
@@ -126,6 +136,7 @@ int main(int argc, char** argv) {
         std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
         for (const Run& run : runs) {
             if (!only.empty() && std::string(run.model).find(only) == std::string::npos) continue;
+            if (only_quads && run.quads != only_quads) continue;
             PolygonSoup in;
             if (Status s = read_mesh(dir + "/" + run.model, in); !s) {
                 std::fprintf(stderr, "%s\n", s.message().c_str());
@@ -143,7 +154,19 @@ int main(int argc, char** argv) {
                     std::fprintf(stderr, "%s\n", s.message().c_str());
                     continue;
                 }
-                const double secs = clock.wall();
+                double secs = clock.wall();
+                for (uint32_t again = 1; again < runs_each; ++again) {  // the fastest run's times
+                    PolygonSoup o2;
+                    RemeshResult r2;
+                    bench::Clock c2;
+                    if (!remesh(in, o2, rs, &r2)) break;
+                    secs = std::min(secs, c2.wall());
+                    if (r2.cpu_seconds < rr.cpu_seconds) {
+                        rr.cpu_seconds = r2.cpu_seconds, rr.decimate_seconds = r2.decimate_seconds;
+                        rr.split_seconds = r2.split_seconds, rr.simplify_seconds = r2.simplify_seconds;
+                        rr.finish_seconds = r2.finish_seconds;
+                    }
+                }
                 const MeshStats st = compute_stats(out);
                 const HausdorffResult hd = hausdorff(in, out, hs);
                 std::printf("| %s | %llu (%llu) | %u | %s | %u | %llu | %.1f | %u | %.3f | %.3f | %llu | %.2f | %.2f | %.2f (%.2f + %.2f + %.2f + %.2f) | %s |\n", run.model,

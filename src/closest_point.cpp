@@ -47,39 +47,50 @@ double box_dist2(const double lo[3], const double hi[3], Vec3d p) {
     return d;
 }
 
-double get(Vec3d v, int axis) { return axis == 0 ? v.x : (axis == 1 ? v.y : v.z); }
+double get(Vec3f v, int axis) { return axis == 0 ? v.x : (axis == 1 ? v.y : v.z); }
 
 }  // namespace
 
 void SurfaceProjector::build(const PolygonSoup& m) {
     tris_.clear();
     nodes_.clear();
+    // The triangles' corners (faces fanned from their first corner), their centroids' box, then their
+    // Morton codes; tris_ is written once, in code order (fresh memory costs page faults: amo's 180k
+    // triangles took 0.17 s to index with a copy of the corners in double and its permutation, 0.12 s
+    // with one copy, less in float).
+    std::vector<uint32_t> corner;
+    corner.reserve(3 * (m.num_corners() >= 2 * m.num_faces() ? m.num_corners() - 2 * m.num_faces() : 0));
     for (size_t f = 0; f < m.num_faces(); ++f) {
         const uint32_t* v = m.face(f);
-        for (uint32_t k = 1; k + 1 < m.face_size(f); ++k)
-            tris_.push_back({to_d(m.positions[v[0]]), to_d(m.positions[v[k]]), to_d(m.positions[v[k + 1]])});
+        for (uint32_t k = 1; k + 1 < m.face_size(f); ++k) corner.insert(corner.end(), {v[0], v[k], v[k + 1]});
     }
-    if (tris_.empty()) return;
+    const size_t nt = corner.size() / 3;
+    if (nt == 0) return;
+    auto centroid = [&](size_t t) {
+        const uint32_t* c = &corner[3 * t];
+        return to_f((to_d(m.positions[c[0]]) + to_d(m.positions[c[1]]) + to_d(m.positions[c[2]])) * (1.0 / 3));
+    };
     // Triangles in Morton order of their centroids: the tree then splits ranges in half, and every node's
     // triangles are contiguous in memory (a median split along the curve, no per-node partitioning).
     Vec3f lo{std::numeric_limits<float>::max(), std::numeric_limits<float>::max(), std::numeric_limits<float>::max()};
     Vec3f hi{-lo.x, -lo.y, -lo.z};
-    std::vector<std::pair<uint64_t, uint32_t>> key(tris_.size());
-    std::vector<Vec3f> centroid(tris_.size());
-    for (size_t t = 0; t < tris_.size(); ++t) {
-        centroid[t] = to_f((tris_[t].a + tris_[t].b + tris_[t].c) * (1.0 / 3));
-        lo = {std::min(lo.x, centroid[t].x), std::min(lo.y, centroid[t].y), std::min(lo.z, centroid[t].z)};
-        hi = {std::max(hi.x, centroid[t].x), std::max(hi.y, centroid[t].y), std::max(hi.z, centroid[t].z)};
+    for (size_t t = 0; t < nt; ++t) {
+        const Vec3f c = centroid(t);
+        lo = {std::min(lo.x, c.x), std::min(lo.y, c.y), std::min(lo.z, c.z)};
+        hi = {std::max(hi.x, c.x), std::max(hi.y, c.y), std::max(hi.z, c.z)};
     }
     const MortonFrame frame = morton_frame(lo, hi);
-    for (size_t t = 0; t < tris_.size(); ++t) key[t] = {morton_code(frame, centroid[t]), uint32_t(t)};
+    std::vector<std::pair<uint64_t, uint32_t>> key(nt);
+    for (size_t t = 0; t < nt; ++t) key[t] = {morton_code(frame, centroid(t)), uint32_t(t)};
     std::sort(key.begin(), key.end());
-    std::vector<Tri> sorted(tris_.size());
-    for (size_t i = 0; i < key.size(); ++i) sorted[i] = tris_[key[i].second];
-    tris_.swap(sorted);
-    nodes_.reserve(2 * tris_.size() / 4 + 2);
-    std::vector<uint64_t> codes(key.size());
-    for (size_t i = 0; i < key.size(); ++i) codes[i] = key[i].first;
+    tris_.resize(nt);
+    std::vector<uint64_t> codes(nt);
+    for (size_t i = 0; i < nt; ++i) {
+        const uint32_t* c = &corner[3 * key[i].second];
+        tris_[i] = {m.positions[c[0]], m.positions[c[1]], m.positions[c[2]]};
+        codes[i] = key[i].first;
+    }
+    nodes_.reserve(2 * nt / 4 + 2);
     nodes_.push_back({});
     build_nodes(codes);
 }
@@ -97,10 +108,6 @@ void SurfaceProjector::build_nodes(const std::vector<uint64_t>& codes) {
         const Job j = stack.back();
         stack.pop_back();
         Node& n = nodes_[j.node];
-        for (int i = 0; i < 3; ++i) n.lo[i] = std::numeric_limits<double>::max(), n.hi[i] = -std::numeric_limits<double>::max();
-        for (uint32_t t = j.begin; t < j.end; ++t)
-            for (Vec3d p : {tris_[t].a, tris_[t].b, tris_[t].c})
-                for (int k = 0; k < 3; ++k) n.lo[k] = std::min(n.lo[k], get(p, k)), n.hi[k] = std::max(n.hi[k], get(p, k));
         if (j.end - j.begin <= 4) {
             n.first = j.begin;
             n.count = j.end - j.begin;
@@ -125,13 +132,33 @@ void SurfaceProjector::build_nodes(const std::vector<uint64_t>& codes) {
         stack.push_back({child, j.begin, mid});
         stack.push_back({child + 1, mid, j.end});
     }
+    // Boxes bottom up (children come after their parent): a leaf's from its triangles, an inner node's
+    // from its two children (the same boxes as from all its triangles, in one pass over them).
+    for (size_t i = nodes_.size(); i-- > 0;) {
+        Node& n = nodes_[i];
+        for (int k = 0; k < 3; ++k) n.lo[k] = std::numeric_limits<double>::max(), n.hi[k] = -std::numeric_limits<double>::max();
+        if (n.count > 0) {
+            for (uint32_t t = n.first; t < n.first + n.count; ++t)
+                for (Vec3f p : {tris_[t].a, tris_[t].b, tris_[t].c})
+                    for (int k = 0; k < 3; ++k) n.lo[k] = std::min(n.lo[k], get(p, k)), n.hi[k] = std::max(n.hi[k], get(p, k));
+            continue;
+        }
+        for (const Node* c : {&nodes_[n.first], &nodes_[n.first + 1]})
+            for (int k = 0; k < 3; ++k) n.lo[k] = std::min(n.lo[k], c->lo[k]), n.hi[k] = std::max(n.hi[k], c->hi[k]);
+    }
 }
 
-Vec3d SurfaceProjector::closest(Vec3d p, Vec3d* normal) const {
+Vec3d SurfaceProjector::closest(Vec3d p, Vec3d* normal, uint32_t* hint) const {
     if (tris_.empty()) return p;
     double best = std::numeric_limits<double>::infinity();
     Vec3d best_p = p;
     uint32_t best_t = 0;
+    if (hint && *hint < tris_.size()) {
+        best_t = *hint;
+        const Tri& t = tris_[best_t];
+        best_p = closest_on_triangle(p, to_d(t.a), to_d(t.b), to_d(t.c));
+        best = dot(best_p - p, best_p - p);
+    }
     uint32_t stack[64];
     int sp = 0;
     stack[sp++] = 0;
@@ -140,7 +167,7 @@ Vec3d SurfaceProjector::closest(Vec3d p, Vec3d* normal) const {
         if (box_dist2(n.lo, n.hi, p) >= best) continue;
         if (n.count > 0) {
             for (uint32_t t = n.first; t < n.first + n.count; ++t) {
-                const Vec3d q = closest_on_triangle(p, tris_[t].a, tris_[t].b, tris_[t].c);
+                const Vec3d q = closest_on_triangle(p, to_d(tris_[t].a), to_d(tris_[t].b), to_d(tris_[t].c));
                 const double d = dot(q - p, q - p);
                 if (d < best) best = d, best_p = q, best_t = t;
             }
@@ -161,8 +188,9 @@ Vec3d SurfaceProjector::closest(Vec3d p, Vec3d* normal) const {
     }
     if (normal) {
         const Tri& t = tris_[best_t];
-        *normal = normalized(cross(t.b - t.a, t.c - t.a));
+        *normal = normalized(cross(to_d(t.b) - to_d(t.a), to_d(t.c) - to_d(t.a)));
     }
+    if (hint) *hint = best_t;
     return best_p;
 }
 

@@ -29,15 +29,18 @@ public:
     bool empty() const { return tris_.empty(); }
 
     // The point of the surface nearest to p (p itself when there is no surface); `normal` (optional)
-    // receives the unit normal of the triangle it lies on.
-    Vec3d closest(Vec3d p, Vec3d* normal = nullptr) const;
+    // receives the unit normal of the triangle it lies on. `hint` (optional, in and out): a triangle
+    // to measure first, e.g. the one the previous query of a nearby point returned (~0u: none); the
+    // walk then skips every box farther than it from the start. Receives the triangle found. The distance
+    // is the same with or without it, and so is the point but where two triangles tie (a shared edge).
+    Vec3d closest(Vec3d p, Vec3d* normal = nullptr, uint32_t* hint = nullptr) const;
 
-    // Working memory: 72 B per triangle and about 64 B per leaf.
+    // Working memory: 36 B per triangle and about 64 B per leaf.
     size_t bytes() const;
 
 private:
     struct Tri {
-        Vec3d a, b, c;
+        Vec3f a, b, c;  // the soup's float corners (exact in double: the same closest points)
     };
     struct Node {
         double lo[3], hi[3];

@@ -134,6 +134,10 @@ struct Smoother {
     const SmoothSettings& s;
     SmoothResult& r;
     std::vector<Vec3d> p;
+    std::vector<uint32_t> hint;  // per vertex: the reference triangle its last projection found (a
+                                 // query's first guess: the moves are short, SurfaceProjector::closest)
+
+    Vec3d project(uint32_t v, Vec3d x) { return ref->closest(x, nullptr, &hint[v]); }
 
     Vec3d vertex_normal(uint32_t v) const {
         Vec3d n{0, 0, 0};
@@ -287,10 +291,10 @@ struct Smoother {
             if (!ref || s.reproject == SmoothSettings::Reproject::none) {
                 try_move(v, d, true, [](Vec3d x) { return x; });
             } else if (s.reproject == SmoothSettings::Reproject::surface) {
-                try_move(v, d, true, [this](Vec3d x) { return ref->closest(x); });
+                try_move(v, d, true, [this, v](Vec3d x) { return project(v, x); });
             } else {
-                const Vec3d offset = p[v] - ref->closest(p[v]);
-                try_move(v, d, true, [this, offset](Vec3d x) { return ref->closest(x) + offset; });
+                const Vec3d offset = p[v] - project(v, p[v]);
+                try_move(v, d, true, [this, v, offset](Vec3d x) { return project(v, x) + offset; });
             }
         }
     }
@@ -437,7 +441,7 @@ Status smooth_quads(PolygonSoup& mesh, const SurfaceProjector* reference, const 
         own.build(mesh);
         reference = &own;
     }
-    Smoother sm{mesh, t, reference, s, r, std::move(p)};
+    Smoother sm{mesh, t, reference, s, r, std::move(p), std::vector<uint32_t>(mesh.num_vertices(), kInvalid)};
     sm.quad_sj(r.sj_mean_before, r.sj_min_before);
     double volume0 = 0, area0 = 0;
     if (t.closed && s.keep_volume) sm.volume_area(volume0, area0);
@@ -445,7 +449,7 @@ Status smooth_quads(PolygonSoup& mesh, const SurfaceProjector* reference, const 
     // 0. Onto the reference surface, where the quality check allows it.
     if (s.project_first && reference)
         for (uint32_t v = 0; v < sm.p.size(); ++v)
-            if (t.kind[v] == kFree) sm.try_move(v, reference->closest(sm.p[v]) - sm.p[v], false, [](Vec3d x) { return x; });
+            if (t.vf_start[v] != t.vf_start[v + 1]) sm.try_move(v, sm.project(v, sm.p[v]) - sm.p[v], false, [](Vec3d x) { return x; });
     if (s.untangle) sm.untangle();
     for (uint32_t it = 0; it < s.iterations; ++it) {
         // 1. Normal step: noise removal, then the volume back (closed meshes).

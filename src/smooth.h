@@ -51,8 +51,10 @@ struct SmoothSettings {
     bool keep_distance = true;          // with a reference: refuse tangential moves that take v, its edge
                                         // midpoints or face centres farther from it than they were ...
     double distance_slack = 1.0;        // ... times this (so the Hausdorff distance barely moves)
-    bool project_first = false;         // before the iterations, put every free vertex on the reference
-                                        // surface (checked like every move; remesh.h's quarter variant)
+    bool project_first = false;         // before the iterations, put every vertex on the reference surface,
+                                        // crease, curve and corner vertices too (checked like every move;
+                                        // remesh.h's quarter variant: its split's crease points sat off the
+                                        // surface, rocker-arm's worst vertex 0.84 -> 0.51 % of the diagonal)
     bool untangle = false;              // before and after the iterations, move the vertices of quads with a
                                         // negative scaled Jacobian (not those on an open edge or a given
                                         // feature edge) by compass search to raise their quads' worst

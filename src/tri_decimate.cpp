@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "morton_order.h"
 #include "quadric.h"
 
 namespace qlod {
@@ -17,6 +18,7 @@ constexpr uint8_t kLocked = 4;    // touched by a collapse of this pass (cleared
 
 struct Candidate {
     float cost;
+    uint32_t tie;  // equal costs go in input vertex order (scattered over the surface, not along the curve)
     uint32_t from, to;
 };
 
@@ -26,6 +28,7 @@ public:
     Status run(PolygonSoup& out, TriDecimateResult& r);
 
 private:
+    void reorder_spatially();
     void build_frame_and_quadrics();
     void build_fans();
     bool try_collapse(uint32_t a, uint32_t b);
@@ -33,21 +36,65 @@ private:
 
     const PolygonSoup& in_;
     const TriDecimateSettings& s_;
+    std::vector<uint32_t> order_;   // vertex i of the decimator is input vertex order_[i] (Morton order)
     std::vector<Vec3d> p_;          // local frame (bbox centre at 0, diagonal 1)
     std::vector<QuadricD> q_;
     std::vector<uint8_t> flags_;
     std::vector<uint32_t> tri_;     // 3 per triangle; kInvalid: removed
+    std::vector<uint32_t> tri_id_;  // per triangle: its index in the input
     std::vector<uint32_t> fan_start_, fan_;  // triangles around each vertex (this pass)
     std::vector<uint32_t> stamp_;   // per vertex: marks of the link condition
     uint32_t stamp_now_ = 0;
     uint32_t live_ = 0;
 };
 
+// Vertices in Morton order of their positions, triangles by their first vertex in that order (counting
+// sort): a vertex's fan, its neighbours, their positions and quadrics are then near in memory. The input's
+// order may be arbitrary (amo's triangles reference vertices 40k indices apart, median), and the candidate
+// scan then missed the cache on nearly every neighbour. Every order-dependent step still follows the
+// input's order (tri_id_ for the face quadric sums, the fans and the output; the candidates' ties), so the
+// output is the one the input order gives (up to the rounding of boundary quadric sums).
+void Decimator::reorder_spatially() {
+    const size_t nv = in_.num_vertices();
+    Vec3f lo{3e38f, 3e38f, 3e38f}, hi{-3e38f, -3e38f, -3e38f};
+    for (const Vec3f& x : in_.positions) {
+        lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
+        hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
+    }
+    const MortonFrame frame = morton_frame(lo, hi);
+    std::vector<std::pair<uint64_t, uint32_t>> key(nv);
+    for (size_t v = 0; v < nv; ++v) key[v] = {morton_code(frame, in_.positions[v]), uint32_t(v)};
+    std::sort(key.begin(), key.end());
+    order_.resize(nv);
+    std::vector<uint32_t> rank(nv);
+    for (size_t i = 0; i < nv; ++i) {
+        order_[i] = key[i].second;
+        rank[key[i].second] = uint32_t(i);
+    }
+    const size_t nt = tri_.size() / 3;
+    std::vector<uint32_t> start(nv + 1, 0);
+    for (size_t t = 0; t < nt; ++t) {
+        uint32_t* c = &tri_[3 * t];
+        for (int k = 0; k < 3; ++k) c[k] = rank[c[k]];
+        ++start[std::min({c[0], c[1], c[2]}) + 1];
+    }
+    for (size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+    std::vector<uint32_t> sorted(tri_.size());
+    tri_id_.resize(nt);
+    for (size_t t = 0; t < nt; ++t) {
+        const uint32_t* c = &tri_[3 * t];
+        const uint32_t at = start[std::min({c[0], c[1], c[2]})]++;
+        tri_id_[at] = uint32_t(t);
+        for (int k = 0; k < 3; ++k) sorted[3 * at + k] = c[k];
+    }
+    tri_.swap(sorted);
+}
+
 void Decimator::build_frame_and_quadrics() {
     const size_t nv = in_.num_vertices();
     Vec3d lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
     for (size_t v = 0; v < nv; ++v) {
-        const Vec3d x = to_d(in_.positions[v]);
+        const Vec3d x = to_d(in_.positions[order_[v]]);
         lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
         hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
     }
@@ -55,57 +102,64 @@ void Decimator::build_frame_and_quadrics() {
     const double diag = nv ? norm(hi - lo) : 1.0;
     const double inv = diag > 0 ? 1.0 / diag : 1.0;
     p_.resize(nv);
-    for (size_t v = 0; v < nv; ++v) p_[v] = (to_d(in_.positions[v]) - centre) * inv;
-    q_.assign(nv, QuadricD{});
-    const uint32_t nt = uint32_t(tri_.size() / 3);
-    for (uint32_t t = 0; t < nt; ++t) {
+    for (size_t v = 0; v < nv; ++v) p_[v] = (to_d(in_.positions[order_[v]]) - centre) * inv;
+    build_fans();
+    // Face planes, each vertex's summed over its fan in input triangle order (the fans' order).
+    q_.resize(nv);
+    auto face_normal = [this](uint32_t t) {
         const uint32_t* c = &tri_[3 * t];
-        const Vec3d n = cross(p_[c[1]] - p_[c[0]], p_[c[2]] - p_[c[0]]);
-        const double len = norm(n);
-        if (!(len > 0)) continue;
-        const Vec3d u = n * (1.0 / len);
-        const QuadricD pq = plane_quadric(u, -dot(u, p_[c[0]]), 0.5 * len);
-        for (int k = 0; k < 3; ++k) add(q_[c[k]], pq);
-    }
-    // Open boundary edges: a directed edge without its reverse. Edges of 3+ triangles: fixed ends.
-    struct E {
-        uint32_t lo, hi, t;
-        bool fwd;
+        return cross(p_[c[1]] - p_[c[0]], p_[c[2]] - p_[c[0]]);
     };
-    std::vector<E> edges;
-    edges.reserve(tri_.size());
-    for (uint32_t t = 0; t < nt; ++t)
-        for (int k = 0; k < 3; ++k) {
-            const uint32_t a = tri_[3 * t + k], b = tri_[3 * t + (k + 1) % 3];
-            edges.push_back({std::min(a, b), std::max(a, b), t, a < b});
+    for (size_t v = 0; v < nv; ++v) {
+        QuadricD q{};
+        for (uint32_t i = fan_start_[v]; i < fan_start_[v + 1]; ++i) {
+            const uint32_t t = fan_[i];
+            const Vec3d n = face_normal(t);
+            const double len = norm(n);
+            if (!(len > 0)) continue;
+            const Vec3d u = n * (1.0 / len);
+            add(q, plane_quadric(u, -dot(u, p_[tri_[3 * t]]), 0.5 * len));
         }
-    std::sort(edges.begin(), edges.end(),
-              [](const E& x, const E& y) { return x.lo != y.lo ? x.lo < y.lo : x.hi < y.hi; });
+        q_[v] = q;
+    }
+    // Open boundary edges (one triangle) and edges of 3+ triangles or of two alike oriented (fixed ends),
+    // each edge a-b seen once from a < b: the triangles of a's fan that hold b, by direction.
     flags_.assign(nv, 0);
-    for (size_t i = 0; i < edges.size();) {
-        size_t j = i;
-        while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi) ++j;
-        const size_t n = j - i;
-        if (n > 2 || (n == 2 && edges[i].fwd == edges[i + 1].fwd)) {
-            flags_[edges[i].lo] |= kFixed;
-            flags_[edges[i].hi] |= kFixed;
-        } else if (n == 1) {
-            const E& e = edges[i];
-            flags_[e.lo] |= kBoundary;
-            flags_[e.hi] |= kBoundary;
-            const uint32_t* c = &tri_[3 * e.t];
-            const Vec3d fn = cross(p_[c[1]] - p_[c[0]], p_[c[2]] - p_[c[0]]);
-            const Vec3d d = p_[e.hi] - p_[e.lo];
-            Vec3d m = cross(d, fn);
-            const double ml = norm(m);
-            if (ml > 0) {
-                m = m * (1.0 / ml);
-                const QuadricD bq = plane_quadric(m, -dot(m, p_[e.lo]), s_.boundary_weight * dot(d, d));
-                add(q_[e.lo], bq);
-                add(q_[e.hi], bq);
+    for (uint32_t a = 0; a < uint32_t(nv); ++a) {
+        for (uint32_t i = fan_start_[a]; i < fan_start_[a + 1]; ++i) {
+            const uint32_t* c = &tri_[3 * fan_[i]];
+            const uint32_t k = c[0] == a ? 0 : c[1] == a ? 1 : 2;
+            for (const uint32_t b : {c[(k + 1) % 3], c[(k + 2) % 3]}) {
+                if (b <= a) continue;
+                uint32_t fwd = 0, bwd = 0, first = kInvalid, one = kInvalid;
+                for (uint32_t j = fan_start_[a]; j < fan_start_[a + 1]; ++j) {
+                    const uint32_t* d = &tri_[3 * fan_[j]];
+                    const uint32_t m = d[0] == a ? 0 : d[1] == a ? 1 : 2;
+                    const bool out = d[(m + 1) % 3] == b, in = d[(m + 2) % 3] == b;
+                    if (!out && !in) continue;
+                    if (first == kInvalid) first = j;
+                    fwd += out, bwd += in, one = fan_[j];
+                }
+                if (first != i) continue;  // seen at its first triangle only
+                const uint32_t n = fwd + bwd;
+                if (n > 2 || (n == 2 && fwd != 1)) {
+                    flags_[a] |= kFixed;
+                    flags_[b] |= kFixed;
+                } else if (n == 1) {
+                    flags_[a] |= kBoundary;
+                    flags_[b] |= kBoundary;
+                    const Vec3d d = p_[b] - p_[a];
+                    Vec3d m = cross(d, face_normal(one));
+                    const double ml = norm(m);
+                    if (ml > 0) {
+                        m = m * (1.0 / ml);
+                        const QuadricD bq = plane_quadric(m, -dot(m, p_[a]), s_.boundary_weight * dot(d, d));
+                        add(q_[a], bq);
+                        add(q_[b], bq);
+                    }
+                }
             }
         }
-        i = j;
     }
 }
 
@@ -122,6 +176,11 @@ void Decimator::build_fans() {
     for (uint32_t t = 0; t < nt; ++t)
         if (tri_[3 * t] != kInvalid)
             for (int k = 0; k < 3; ++k) fan_[fill[tri_[3 * t + k]]++] = t;
+    // Each fan in input triangle order (the order its choices and ties follow).
+    for (size_t v = 0; v < nv; ++v)
+        for (uint32_t i = fan_start_[v] + 1; i < fan_start_[v + 1]; ++i)
+            for (uint32_t j = i; j > fan_start_[v] && tri_id_[fan_[j - 1]] > tri_id_[fan_[j]]; --j)
+                std::swap(fan_[j - 1], fan_[j]);
 }
 
 // Collapse a -> b if legal on this pass's adjacency; marks the one-ring of a locked.
@@ -206,13 +265,13 @@ Status Decimator::run(PolygonSoup& out, TriDecimateResult& r) {
         for (int k = 0; k < 3; ++k) tri_[3 * f + k] = c[k];
     }
     live_ = uint32_t(nf);
+    reorder_spatially();
     build_frame_and_quadrics();
     stamp_.assign(p_.size(), 0);
     std::vector<Candidate> cand;
     std::vector<double> self(p_.size());
     while (live() > s_.target_triangles) {
-        ++r.passes;
-        build_fans();
+        if (r.passes++ > 0) build_fans();  // the first pass has the fans build_frame_and_quadrics made
         // One candidate per vertex: its cheapest collapse onto a neighbour, (Q_a + Q_b)(p_b).
         for (size_t v = 0; v < p_.size(); ++v) self[v] = fan_start_[v + 1] > fan_start_[v] ? evaluate(q_[v], p_[v]) : 0;
         cand.clear();
@@ -240,11 +299,11 @@ Status Decimator::run(PolygonSoup& out, TriDecimateResult& r) {
                 const double cost = evaluate(q_[a], p_[b]) + self[b];
                 if (cost < best) best = cost, to = b;
             }
-            if (to != kInvalid) cand.push_back({float(std::max(0.0, best)), a, to});
+            if (to != kInvalid) cand.push_back({float(std::max(0.0, best)), order_[a], a, to});
         }
         if (cand.empty()) break;
         auto order = [](const Candidate& x, const Candidate& y) {
-            return x.cost != y.cost ? x.cost < y.cost : x.from < y.from;
+            return x.cost != y.cost ? x.cost < y.cost : x.tie < y.tie;
         };
         const size_t look = std::min(cand.size(), std::max<size_t>(1, size_t(s_.pass_share * double(cand.size()))));
         std::nth_element(cand.begin(), cand.begin() + (look - 1), cand.end(), order);
@@ -258,24 +317,33 @@ Status Decimator::run(PolygonSoup& out, TriDecimateResult& r) {
         for (size_t t = 0; t < nt; ++t)
             if (tri_[3 * t] != kInvalid) {
                 for (int k = 0; k < 3; ++k) tri_[3 * w + k] = tri_[3 * t + k];
+                tri_id_[w] = tri_id_[t];
                 ++w;
             }
         tri_.resize(3 * w);
+        tri_id_.resize(w);
         if (done == 0) break;
     }
-    // Output: the vertices still used, in order of first use.
+    // Output: the triangles in input order, the vertices still used in order of first use.
     out = PolygonSoup();
+    const uint32_t nt = uint32_t(tri_.size() / 3);
+    std::vector<std::pair<uint32_t, uint32_t>> by_id(nt);
+    for (uint32_t t = 0; t < nt; ++t) by_id[t] = {tri_id_[t], t};
+    std::sort(by_id.begin(), by_id.end());
     std::vector<uint32_t> map(p_.size(), kInvalid);
     uint32_t next = 0;
-    for (uint32_t& v : tri_) {
-        if (map[v] == kInvalid) {
-            map[v] = next++;
-            out.positions.push_back(in_.positions[v]);
+    for (const auto& [id, t] : by_id) {
+        uint32_t c[3];
+        for (int k = 0; k < 3; ++k) {
+            const uint32_t v = tri_[3 * t + k];
+            if (map[v] == kInvalid) {
+                map[v] = next++;
+                out.positions.push_back(in_.positions[order_[v]]);
+            }
+            c[k] = map[v];
         }
-        v = map[v];
+        out.add_face(c, 3);
     }
-    const uint32_t nt = uint32_t(tri_.size() / 3);
-    for (uint32_t t = 0; t < nt; ++t) out.add_face(&tri_[3 * t], 3);
     r.triangles = nt;
     r.vertices = next;
     return Status::ok();

@@ -12,6 +12,9 @@
 // by more than max_normal_turn or degenerates. Kept vertices never move: the output's vertices are input
 // vertices, on the input surface. Open boundary vertices slide only along boundary edges, a vertex of a
 // non-manifold edge stays. Stops at the target triangle count, or when a pass collapses nothing.
+// Internally vertices are in Morton order and triangles by their first vertex (cache locality; the
+// input's order may be random), while every order-dependent choice follows the input's order: the same
+// output as without the reordering.
 #pragma once
 
 #include <cstdint>

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "closest_point.h"
 #include "hausdorff.h"
 #include "mesh_io.h"
 #include "metrics.h"
@@ -59,8 +60,19 @@ TEST_CASE("remesh CLI: rocker-arm to 5000 quads, direct and quarter", "[remesh][
         HausdorffSettings hs;
         hs.face_samples = 50000;
         const HausdorffResult hd = hausdorff(in, m, hs);
-        // QuadriFlow: 0.90 % at this count (issue 5); direct measured 0.76 %, quarter 2.0 %.
+        // QuadriFlow: 0.90 % at this count (issue 5); direct measured 0.77 %, quarter 0.74 %.
         CHECK(hd.max_rel < (std::string(variant) == "direct" ? 0.01 : 0.03));
+        // The quarter variant puts every vertex of the second split on the input, crease and corner
+        // vertices too (they used to keep the split's smoothed position: worst vertex 0.84 % of the
+        // diagonal off the surface, now 0.51 %; direct 0.34 %).
+        SurfaceProjector surface;
+        surface.build(in);
+        double worst = 0;
+        for (size_t v = 0; v < m.num_vertices(); ++v) {
+            const Vec3d p = to_d(m.positions[v]);
+            worst = std::max(worst, norm(surface.closest(p) - p));
+        }
+        CHECK(worst < 0.0065 * hd.diagonal);
     }
 }
 
@@ -155,7 +167,9 @@ TEST_CASE("remesh: the quarter variant leaves no inverted quad (amo, sword)", "[
         CHECK(std::abs(double(out.num_faces()) - c.quads) <= 0.05 * c.quads);
         CHECK(negative_quads(out) == 0);
         CHECK(rr.smooth.inverted_after == 0);
-        CHECK(rr.smooth.untangled > 0);  // there was something to repair
+        // There was something to repair on the sword; on amo the projection of the crease vertices onto
+        // the input (smooth.h project_first) already unfolds the 4 quads the untangling used to move.
+        if (c.quads == 5000) CHECK(rr.smooth.untangled > 0);
         // amo (triangles only) is decimated to 8 x 500 quads' worth, 1334 triangles (two per collapse:
         // it lands on the target); the sword (quads and some triangles) is split as it is.
         CHECK(rr.decimated_faces == (c.quads == 2000 ? 1334u : uint32_t(in.num_faces())));

@@ -306,3 +306,47 @@ TEST_CASE("smooth: untangling repairs an inverted quad, boundary kept", "[smooth
             }
     }
 }
+
+// The BVH (boxes built bottom up) against a brute-force scan of every triangle, on rocker-arm, for points
+// around the surface; the hint (a triangle to measure first, given back as the one found) gives the same
+// distances whether it is the right triangle, a far one, or none.
+TEST_CASE("closest_point: brute force agrees, with and without hints", "[smooth][models]") {
+    const std::string path = test::model("tri/rocker-arm.obj");
+    if (path.empty()) return;
+    PolygonSoup m;
+    REQUIRE(read_mesh(path, m));
+    SurfaceProjector pr;
+    pr.build(m);
+    REQUIRE(pr.bytes() >= 36 * m.num_faces());
+    uint32_t state = 12345;
+    auto next = [&] { return (state = state * 1664525u + 1013904223u) >> 8; };
+    uint32_t far_hint = 0, mismatches = 0, hint_mismatches = 0;
+    for (int i = 0; i < 300; ++i) {
+        const uint32_t f = next() % uint32_t(m.num_faces());
+        const uint32_t* c = m.face(f);
+        const Vec3d centre = (to_d(m.positions[c[0]]) + to_d(m.positions[c[1]]) + to_d(m.positions[c[2]])) * (1.0 / 3);
+        const Vec3d p = centre + Vec3d{double(next() % 1000) / 250 - 2, double(next() % 1000) / 250 - 2,
+                                       double(next() % 1000) / 250 - 2};
+        double best = 1e300;
+        for (size_t g = 0; g < m.num_faces(); ++g) {
+            const uint32_t* d = m.face(g);
+            const Vec3d q = closest_on_triangle(p, to_d(m.positions[d[0]]), to_d(m.positions[d[1]]), to_d(m.positions[d[2]]));
+            best = std::min(best, dot(q - p, q - p));
+        }
+        const Vec3d a = pr.closest(p);
+        mismatches += dot(a - p, a - p) != best;
+        uint32_t hint = kInvalid;
+        const Vec3d b = pr.closest(p, nullptr, &hint);
+        REQUIRE(hint != kInvalid);
+        uint32_t again = hint;
+        const Vec3d c2 = pr.closest(p + Vec3d{1e-3, 0, 0}, nullptr, &again);  // a nearby query, hinted
+        const Vec3d c3 = pr.closest(p + Vec3d{1e-3, 0, 0});
+        const Vec3d d = pr.closest(p, nullptr, &far_hint);  // the hint of the previous, unrelated point
+        // The same distance (the point too but where two triangles tie, e.g. at their shared edge).
+        const Vec3d p2 = p + Vec3d{1e-3, 0, 0};
+        hint_mismatches += (dot(b - p, b - p) != dot(a - p, a - p)) + (dot(c2 - p2, c2 - p2) != dot(c3 - p2, c3 - p2)) +
+                           (dot(d - p, d - p) != dot(a - p, a - p));
+    }
+    CHECK(mismatches == 0);
+    CHECK(hint_mismatches == 0);
+}

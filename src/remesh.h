@@ -43,14 +43,24 @@ struct RemeshSettings {
     double predecimate = 8.0;
     SimplifySettings simplify;  // weights and thresholds; its targets and max_error are set from the above
     bool smooth = true;         // smoothing at the end, reprojected onto the input
-    bool improve_after_smooth = false;  // with smooth: one more pass of edge and vertex rotations over the
+    bool improve_after_smooth = true;   // with smooth: one more pass of edge and vertex rotations over the
                                         // smoothed output (better shaped quads let more rotations pass their
-                                        // scaled Jacobian floor), then the smoothing once more. Off: measured
-                                        // +0.6 to +1.1 points ideal (rocker-arm, amo, sword direct) but amo's
-                                        // Hausdorff at 8000 0.67 -> 1.02 % (QuadriFlow 0.87)
+                                        // scaled Jacobian floor), then the smoothing once more. Without the
+                                        // pre-decimation it cost amo's Hausdorff at 8000 0.67 -> 1.02 %; with it
+                                        // and 3 + 3 smoothing rounds instead of 5 (bench_remesh, session 7):
+                                        // direct % ideal rocker-arm 76.8 -> 77.8, amo 8000 75.1 -> 76.2, amo
+                                        // 2000 75.4 -> 76.5, sword 80.6 -> 81.3; Hausdorff 0.77 -> 0.79, 0.29 ->
+                                        // 0.28, 1.37, 0.29 (the same); quarter: no rotation pays, Hausdorff
+                                        // 0.74 / 0.55 / 2.34 / 0.51 -> 0.77 / 0.50 / 2.34 / 0.51; about the
+                                        // same CPU time. What limits the rotations: after QMS on amo 8000 only
+                                        // 156 of ~2000 irregular vertices sit where a rotation lowers the
+                                        // energy, and the SJ floor refuses all 156 (0.0: 55 pass, +1.3 points);
+                                        // after the smoothing 47 pass, 162 refused. The rest are isolated 3s
+                                        // and 5s that no rotation improves.
     SmoothSettings smoothing = [] {
         SmoothSettings s;
         s.reproject = SmoothSettings::Reproject::surface;
+        s.iterations = 3;         // per smoothing: 3 before and 3 after improve_after_smooth's rotations
         s.keep_distance = false;  // the vertices start on the input: the guard would refuse nearly every move
         s.crease_angle_deg = 60;  // measured: on rocker-arm at 5000 mean SJ 0.77 at 40 degrees, 0.82 at 60
         s.untangle = true;        // the quarter variant's split leaves inverted children of folded quads

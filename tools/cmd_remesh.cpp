@@ -28,7 +28,7 @@ struct RemeshOptions {
     bool no_smooth = false;
     bool json = false;    // --json: a summary object on stdout
     bool strict = false;  // --strict: more than 5 % from --quads is an error (exit 7), nothing written
-    uint32_t iterations = SmoothSettings{}.iterations;
+    uint32_t iterations = RemeshSettings{}.smoothing.iterations;  // per smoothing (remesh.h)
 };
 
 Status run_remesh(const RemeshOptions& o, nlohmann::json& summary) {

@@ -8,7 +8,8 @@
 //                                             reproject (none|surface|offset), target (mass|parallelogram)
 //                     [--qms key=value ...]   QMS keys: improve_levels, improve_interleaved, improve_vertex, improve_min_sj,
 //                                             improve_after_smooth (remesh: rotations after the smoothing),
-//                                             predecimate (remesh: split quads per QMS target quad; 0: off)
+//                                             predecimate (remesh: split quads per QMS target quad; 0: off),
+//                                             deviation, move_gate (simplify.h)
 //                     [--only SUBSTR]         remesh runs whose model path contains SUBSTR
 //                     [--quads N]             remesh runs with this requested count only
 //                     [--runs N]              remesh each N times; the times are the fastest run's (CPU), the
@@ -96,6 +97,8 @@ int main(int argc, char** argv) {
             else if (k == "improve_min_sj") base.simplify.improve.min_sj = v;
             else if (k == "improve_after_smooth") base.improve_after_smooth = v != 0;
             else if (k == "predecimate") base.predecimate = v;
+            else if (k == "deviation") base.simplify.deviation = v;
+            else if (k == "move_gate") base.simplify.move_gate = v;
             else {
                 std::fprintf(stderr, "bench_remesh: bad --qms %s\n", kv.c_str());
                 return 2;

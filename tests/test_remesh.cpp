@@ -176,3 +176,28 @@ TEST_CASE("remesh: the quarter variant leaves no inverted quad (amo, sword)", "[
         if (c.quads == 2000) CHECK(rr.split_quads == 3u * 1334u);
     }
 }
+
+// The rotations after the smoothing (RemeshSettings::improve_after_smooth, on by default): on rocker-arm
+// to 5000, direct, they apply and raise the share of ideal vertices (measured 76.8 % without, 77.8 %
+// with), the count and the quads' orientation kept.
+TEST_CASE("remesh: rotations after the smoothing raise % ideal (rocker-arm direct)", "[remesh][models]") {
+    const std::string path = test::model("tri/rocker-arm.obj");
+    if (path.empty()) return;
+    PolygonSoup in;
+    REQUIRE(read_mesh(path, in));
+    double ideal[2] = {0, 0};
+    for (const bool late : {false, true}) {
+        RemeshSettings rs;
+        rs.quads = 5000;
+        rs.improve_after_smooth = late;
+        PolygonSoup out;
+        RemeshResult rr;
+        REQUIRE(remesh(in, out, rs, &rr));
+        CHECK(out.num_faces() == 5000);
+        CHECK(negative_quads(out) == 0);
+        CHECK((rr.late_rotations > 0) == late);
+        ideal[late] = compute_stats(out).ideal_pct;
+    }
+    CHECK(ideal[1] >= ideal[0] + 0.5);
+    CHECK(ideal[1] >= 77.5);
+}

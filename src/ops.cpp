@@ -252,6 +252,21 @@ void blend_uvs(QuadStore& s, const std::vector<uint32_t>& corners, const std::ve
             for (size_t k = i; k < j && fresh; ++k) fresh = s.he_uv[corners[k]] != s.he_uv[corners[j]];
             charts += fresh && j > i;
         }
+        // The member's corners in the removed quads count too: a seam vertex whose only quad on one side
+        // of the seam is removed shows one UV among its surviving corners, yet the other members' corners
+        // come from that side and must take its UV there (spot with crease planes: a projected UV on
+        // every corner closed the seam and joined two charts).
+        const uint32_t v = s.he_vert[corners[i]];
+        auto removed_corner = [&](uint32_t x) { return 4 * removed[x >> 2] + (x & 3); };
+        for (uint32_t x = 0; x < 4 * n_removed; ++x) {
+            const uint32_t h = removed_corner(x);
+            if (s.he_vert[h] != v || s.he_uv[h] == kInvalid) continue;
+            bool fresh = true;
+            for (size_t c = i; c < j && fresh; ++c) fresh = s.he_uv[corners[c]] != s.he_uv[h];
+            for (uint32_t y = 0; y < x && fresh; ++y)
+                fresh = !(s.he_vert[removed_corner(y)] == v && s.he_uv[removed_corner(y)] == s.he_uv[h]);
+            charts += fresh;
+        }
         if (charts > 1) ++seam_members;
         if (charts > most_charts) most_charts = charts, seam_member = member[i];
         if (first_index == kInvalid) first_index = first;

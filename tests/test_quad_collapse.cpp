@@ -212,6 +212,40 @@ TEST_CASE("quad collapse: UVs of the two merged corners are blended", "[quad_col
         CHECK(s.he_uv[4 * 0 + 2] == 16);
         CHECK(s.he_uv[4 * 8 + 0] == 5);  // vertex 10's corner in quad 8, now vertex 5's: 5's UV nearest to 10's
     }
+    SECTION("a seam whose only quad on one side of the seam vertex is the collapsed one") {
+        // Chart A = quads 4, 5, 7, 8 (the upper right 2 x 2), chart B = the other five; the seam is the
+        // path 7 - 6 - 5 - 9 - 13, so vertex 5's only quad in chart A is quad 4 = (5, 6, 10, 9), which dies.
+        // Its surviving corners all carry chart B's UV (index 5), the moved vertex 10's all chart A's: they
+        // must take 5's UV in chart A (index 21, from the removed quad), not a projected UV on every corner
+        // (which closed the seam: found on spot, two charts joined into one).
+        make_grid(s, 3, 3);
+        s.uv.clear();
+        for (uint32_t k = 0; k < 2; ++k)
+            for (uint32_t v = 0; v < s.num_vertices(); ++v) s.uv.push_back({s.v_pos[v].x / 2 + 5 * k, s.v_pos[v].y / 2});
+        s.he_uv.resize(s.num_halfedges());
+        for (uint32_t h = 0; h < s.num_halfedges(); ++h) {
+            const uint32_t f = he_face(h);
+            const bool in_a = f == 4 || f == 5 || f == 7 || f == 8;
+            s.he_uv[h] = s.he_vert[h] + (in_a ? 16 : 0);
+        }
+        collapse(s, 4, 0, {1.2f, 1.2f, 0}, sc, t);
+        CHECK(s.uv.size() == 32);  // no new UV
+        uint32_t in_b = 0, in_a = 0;
+        for (uint32_t h = 0; h < s.num_halfedges(); ++h) {
+            if (s.face_dead(he_face(h)) || s.he_vert[h] != 5) continue;
+            const uint32_t f = he_face(h);
+            if (f == 0 || f == 1 || f == 3) {
+                CHECK(s.he_uv[h] == 5);
+                ++in_b;
+            }
+            if (f == 5 || f == 7 || f == 8) {
+                CHECK(s.he_uv[h] == 21);
+                ++in_a;
+            }
+        }
+        CHECK(in_b == 3);
+        CHECK(in_a == 3);
+    }
 }
 
 namespace {

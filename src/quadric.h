@@ -62,11 +62,14 @@ double weight(const QuadricD& q);  // trace(A): the summed plane weights
 struct QuadricSettings {
     double boundary_weight = 1.0;   // boundary planes: this * edge length^2 (local units)
     // Crease planes: this * (1 - cos theta) / 2 * edge length^2 (see above), on edges whose (1 - cos theta)
-    // / 2 exceeds crease_min and that are not feature edges. Off by default: 1 meets issue 3's fidelity
-    // bound on the four bench models with deviation 0.6 (simplify.h) but changes the collapse order on the
-    // feature models enough that spot keeps 12 of its 13 UV charts and gear / rocker-arm stop above the
-    // bounds of tests/test_features.cpp (crease_min 0.5, sharp creases only: still fails, and bench worse).
-    double crease_weight = 0.0;
+    // / 2 exceeds crease_min and that are not feature edges. On (session 7) once the UV blend kept seams
+    // whose vertex loses its only quad on one side (ops.cpp): measured with qlod_bench_qms --quality
+    // --samples 100000, the twelve levels' Hausdorff ratio against meshopt: 0 (off) geometric mean 1.87,
+    // worst 5.36 (horse 1/64 stuck at 70 quads for 37), three levels above 3; 1 (the default) 1.82, worst
+    // 2.87, none above 3 (horse 1/64 reaches 51); 0.5 and 2 put one or two levels above 3 again (3.1 to
+    // 4.4): the level figures hang on a few collapses. The feature models stop elsewhere with it (gear
+    // 656 for 621 at 1/16, fandisk 138, rocker-arm 1637: tests/test_features.cpp).
+    double crease_weight = 1.0;
     double crease_min = 1e-6;
     double regularization = 1e-3;   // pull towards the centroid, relative to trace(A)
     double max_offset = 2.0;        // a minimiser farther than this * group radius from the centroid is refused

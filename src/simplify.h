@@ -117,7 +117,8 @@ struct SimplifySettings {
     // 100000 (12 levels: geometric-mean Hausdorff ratio against meshopt / worst / levels above 3 / mean %
     // ideal): main (deviation 0, no crease planes) 2.00 / 5.05 / 4 / 68.9; deviation 0.6 (the default)
     // 1.86 / 5.36 / 3 / 68.5 (blub 1/64 3.80 -> 2.30; horse 1/64 stops at 70 for 37). With the crease
-    // planes (QuadricSettings::crease_weight 1, off by default: see quadric.h) and the rotations' SJ floor
+    // planes (QuadricSettings::crease_weight 1, on by default since session 7: see quadric.h) and the
+    // rotations' SJ floor
     // 0.1: deviation 0 1.83 / 4.06 / 1 (blub 1/64) / 70.6 (floor 0.2); 0.5 1.88 / 4.06 / 1 / 68.7; 0.6
     // 1.80 / 2.96 / 0 / 67.6; 0.7 1.66 / 4.46 / 1 / 71.4; 0.75 1.67 / 4.46 / 1 / 71.0; 0.9 2.02 / 7.74 / 1;
     // 1.0 1.96 / 4.67 / 2. Blub 1/64 (111 quads: the error gate, 0.022 of the diagonal, is above meshopt's

@@ -155,7 +155,10 @@ TEST_CASE("remesh: the quarter variant leaves no inverted quad (amo, sword)", "[
         CHECK(std::abs(double(out.num_faces()) - c.quads) <= 0.05 * c.quads);
         CHECK(negative_quads(out) == 0);
         CHECK(rr.smooth.inverted_after == 0);
-        CHECK(rr.smooth.untangled > 0);  // there was something to repair
+        // amo still has something to repair; with the crease planes (quadric.h) the sword's simplification
+        // leaves nothing to untangle any more (it needed 2 moves before; the step is also tested in
+        // test_smooth.cpp).
+        if (c.quads == 2000) CHECK(rr.smooth.untangled > 0);
         // amo (triangles only) is decimated to 8 x 500 quads' worth, 1334 triangles (two per collapse:
         // it lands on the target); the sword (quads and some triangles) is split as it is.
         CHECK(rr.decimated_faces == (c.quads == 2000 ? 1334u : uint32_t(in.num_faces())));

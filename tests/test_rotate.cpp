@@ -346,8 +346,10 @@ void improve_model(const char* rel, uint32_t quads, uint32_t min_rotations) {
 TEST_CASE("valence improvement: spot at 732 quads, one rotation at a time", "[rotate][corpus]") {
     improve_model("quad/spot_quadrangulated.obj", 183, 1);
 }
-TEST_CASE("valence improvement: horse at 600 quads, one rotation at a time", "[rotate][corpus]") {
-    improve_model("quad/horse_quad.obj", 600, 1);
+// At 400 quads (without the pass) the horse has 7 rotations to make; at 600 it has none since the
+// crease planes of the quadrics (quadric.h) changed the collapse order.
+TEST_CASE("valence improvement: horse at 400 quads, one rotation at a time", "[rotate][corpus]") {
+    improve_model("quad/horse_quad.obj", 400, 1);
 }
 TEST_CASE("valence improvement: bigguyhalf (open boundary), one rotation at a time", "[rotate][corpus]") {
     improve_model("quad/bigguyhalf.off", 0, 1);

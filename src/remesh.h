@@ -41,7 +41,16 @@ struct RemeshSettings {
     // 6: 73.4 / 73.4 / 91.5, 0.23 / 1.03 / 5.14; 8: 75.1 / 75.0 / 91.9, 0.29 / 1.31 / 2.38; 12: 78.1 / 76.6 /
     // 91.5, 0.50 / 0.90 / 1.93 at 1.5x the QMS time of 8; off: 78.8 / 70.6 / 88.9, 0.67 / 2.36 / 3.06.
     double predecimate = 8.0;
-    SimplifySettings simplify;  // weights and thresholds; its targets and max_error are set from the above
+    // Weights and thresholds; its targets and max_error are set from the above. The crease planes
+    // (quadric.h crease_weight) are off here: measured with bench_remesh (session 7, Hausdorff % of the
+    // diagonal, direct / quarter) with them: rocker-arm 0.66 / 1.42, amo 8000 0.64 / 0.60, amo 2000 1.14 /
+    // 3.06, sword 0.20 / 0.37; without: 0.79 / 0.77, 0.28 / 0.50, 1.37 / 2.34, 0.29 / 0.51. With them the
+    // quarter variant misses QuadriFlow's 0.90 and 2.4 % on rocker-arm and amo 2000.
+    SimplifySettings simplify = [] {
+        SimplifySettings s;
+        s.quadric.crease_weight = 0;
+        return s;
+    }();
     bool smooth = true;         // smoothing at the end, reprojected onto the input
     bool improve_after_smooth = true;   // with smooth: one more pass of edge and vertex rotations over the
                                         // smoothed output (better shaped quads let more rotations pass their

@@ -167,8 +167,9 @@ TEST_CASE("remesh: the quarter variant leaves no inverted quad (amo, sword)", "[
         CHECK(std::abs(double(out.num_faces()) - c.quads) <= 0.05 * c.quads);
         CHECK(negative_quads(out) == 0);
         CHECK(rr.smooth.inverted_after == 0);
-        // There was something to repair on the sword; on amo the projection of the crease vertices onto
-        // the input (smooth.h project_first) already unfolds the 4 quads the untangling used to move.
+        // There was something to repair on the sword (8 moves); on amo the projection of the crease
+        // vertices onto the input (smooth.h project_first) already unfolds the quads the untangling used
+        // to move (4). (With the crease planes, off in remesh.h, it was the other way round.)
         if (c.quads == 5000) CHECK(rr.smooth.untangled > 0);
         // amo (triangles only) is decimated to 8 x 500 quads' worth, 1334 triangles (two per collapse:
         // it lands on the target); the sword (quads and some triangles) is split as it is.

@@ -88,10 +88,12 @@ struct SimplifySettings {
     // Valence cap (issue 3: worst valence at most 6): a collapse that makes a vertex of valence above this
     // (and above the valences it merges, so inputs that have such vertices are not stuck) is put off: a
     // quad collapse goes one error tier up (a last tier made horse stop with valence 12), a poly-chord is
-    // not eligible. 0: no cap (the default: measured with 6 on the four shared models, horse at 1/16 keeps
-    // valence 6 instead of 7 but its 1/64 level falls from 46 to 26 % ideal and bigguyhalf stops at 26
-    // quads instead of 18).
-    uint32_t max_valence = 0;
+    // not eligible. 0: no cap. 6 is the default since the crease planes (session 7): qlod_bench_qms
+    // --quality --samples 200000, twelve levels, geometric-mean Hausdorff ratio against meshopt 1.82 ->
+    // 1.70 (worst 2.87 both), horse 1/64 reaches 38 quads for 37 (was 51), bigguyhalf 11 for 11 (was 17),
+    // spot 1/64 56 % ideal (was 46); blub 1/64 55 (57). Before the crease planes the cap cost horse's
+    // 1/64 level 20 points of % ideal and bigguyhalf stopped at 26 quads instead of 18.
+    uint32_t max_valence = 6;
     // Doublet loss (not in the paper; doublet_loss.h): a quad collapse that leaves a doublet deletes that
     // vertex, and no quadric sees it. The error gate sees the larger of E_q and doublet_loss times the
     // doublet vertex's distance to the quad that replaces it (diagonal units); E itself and max_error keep

@@ -164,9 +164,12 @@ bool Pass::evaluate(float& key, double& eq) {
     for (uint32_t g = 0; g < ng; ++g) {
         eq = std::max(eq, merge_group(pc_.group(g), pc_.group_size(g), pos_[g]));
         if (move_limit_ > 0) {
+            // Moves within the gate's share cannot fail it: no coherence walk for them (folded_move).
+            const double f = cfg_.polychord_gate_factor > 0 ? cfg_.polychord_gate_factor : 1.0;
+            const double moot = move_limit_ * std::min(1.0, f) * frame_.scale * (1 - 1e-9);
             const Vec3d p = to_d(pos_[g]);
             for (uint32_t i = 0; i < pc_.group_size(g); ++i)
-                move = std::max(move, folded_move(s_, pc_.group(g)[i], p, cfg_.move_fold) * frame_.inv_scale);
+                move = std::max(move, folded_move(s_, pc_.group(g)[i], p, cfg_.move_fold, moot) * frame_.inv_scale);
         }
     }
     if (eq > cfg_.max_error || eq > cfg_.polychord_max_error) return false;

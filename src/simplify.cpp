@@ -132,9 +132,13 @@ private:
         if (tier_log_ > 0) return merge_deviation(s_, group, n, p) / to_world;
         return merge_deviation_exceeds(s_, group, n, p, gate_ * scale * to_world) ? 2 * gate_ * scale : 0.0;
     }
-    // The move of vertex v to p (diagonal units) as the move gate sees it (0 when the gate is off).
+    // The move of vertex v to p (diagonal units) as the move gate sees it (0 when the gate is off). Moves
+    // within the gate (for poly-chords: its share polychord_gate_factor, when below 1) cannot change a
+    // tier, so they skip the coherence walk.
     double gated_move(uint32_t v, Vec3d p) const {
-        return move_limit_ > 0 ? folded_move(s_, v, p, cfg_.move_fold) * frame_.inv_scale : 0.0;
+        if (!(move_limit_ > 0)) return 0.0;
+        const double moot = move_limit_ * std::min(1.0, cfg_.polychord_gate_factor) * frame_.scale * (1 - 1e-9);
+        return folded_move(s_, v, p, cfg_.move_fold, moot) * frame_.inv_scale;
     }
 
     // Quad candidates.
@@ -231,9 +235,11 @@ double normal_coherence(const QuadStore& s_, uint32_t v) {
     return total > 0 ? norm(sum) / total : 1.0;
 }
 
-double folded_move(const QuadStore& s, uint32_t v, Vec3d p, double fold) {
+double folded_move(const QuadStore& s, uint32_t v, Vec3d p, double fold, double moot) {
+    const double d = norm(to_d(s.v_pos[v]) - p);
+    if (d <= moot) return d;
     if (fold < 1 && normal_coherence(s, v) >= fold) return 0;
-    return norm(to_d(s.v_pos[v]) - p);
+    return d;
 }
 
 namespace {

@@ -172,8 +172,11 @@ struct SimplifySettings {
 // fold of 180 degrees (a thin sheet's rim) and near 0 at a sharp tip. 1 for a vertex without quads.
 double normal_coherence(const QuadStore& s, uint32_t v);
 // What the move gate (SimplifySettings::move_gate) counts of moving v to p: |v - p| (world units) when
-// normal_coherence(v) < fold (or fold >= 1), else 0.
-double folded_move(const QuadStore& s, uint32_t v, Vec3d p, double fold);
+// normal_coherence(v) < fold (or fold >= 1), else 0. A move of at most `moot` (world units) is returned as
+// it is without the coherence walk: callers whose gate cannot be passed by such a move (moot at most
+// the gate's limit) get the same decisions, and most candidates' moves are short (issue 3's speed: the
+// walk was 15 % of simplify() on the dragon split).
+double folded_move(const QuadStore& s, uint32_t v, Vec3d p, double fold, double moot = 0);
 
 // The target quad counts for a mesh of `quads` quads: explicit counts, or quads * ratio^k for k = 1..levels
 // (rounded, at least 1, strictly decreasing; duplicates dropped).

@@ -9,7 +9,7 @@
 //                     [--qms key=value ...]   QMS keys: improve_levels, improve_interleaved, improve_vertex, improve_min_sj,
 //                                             improve_after_smooth (remesh: rotations after the smoothing),
 //                                             predecimate (remesh: split quads per QMS target quad; 0: off),
-//                                             deviation, move_gate (simplify.h), crease_weight (quadric.h)
+//                                             deviation, move_gate, max_valence (simplify.h), crease_weight (quadric.h)
 //                     [--only SUBSTR]         remesh runs whose model path contains SUBSTR
 //                     [--quads N]             remesh runs with this requested count only
 //                     [--runs N]              remesh each N times; the times are the fastest run's (CPU), the
@@ -99,6 +99,7 @@ int main(int argc, char** argv) {
             else if (k == "predecimate") base.predecimate = v;
             else if (k == "deviation") base.simplify.deviation = v;
             else if (k == "crease_weight") base.simplify.quadric.crease_weight = v;
+            else if (k == "max_valence") base.simplify.max_valence = uint32_t(v);
             else if (k == "move_gate") base.simplify.move_gate = v;
             else {
                 std::fprintf(stderr, "bench_remesh: bad --qms %s\n", kv.c_str());

@@ -45,10 +45,14 @@ struct RemeshSettings {
     // (quadric.h crease_weight) are off here: measured with bench_remesh (session 7, Hausdorff % of the
     // diagonal, direct / quarter) with them: rocker-arm 0.66 / 1.42, amo 8000 0.64 / 0.60, amo 2000 1.14 /
     // 3.06, sword 0.20 / 0.37; without: 0.79 / 0.77, 0.28 / 0.50, 1.37 / 2.34, 0.29 / 0.51. With them the
-    // quarter variant misses QuadriFlow's 0.90 and 2.4 % on rocker-arm and amo 2000.
+    // quarter variant misses QuadriFlow's 0.90 and 2.4 % on rocker-arm and amo 2000. The valence cap
+    // (simplify.h max_valence, 6 for qlod build since session 7) is off here too: with it (and no crease
+    // planes) rocker-arm quarter 0.91 % (QuadriFlow 0.90), sword quarter 0.51 -> 0.71 %, amo 2000 direct
+    // 1.37 -> 1.18 %, worst valence 6 on every run, % ideal within 0.8 points (bench_remesh --qms max_valence=6).
     SimplifySettings simplify = [] {
         SimplifySettings s;
         s.quadric.crease_weight = 0;
+        s.max_valence = 0;
         return s;
     }();
     bool smooth = true;         // smoothing at the end, reprojected onto the input

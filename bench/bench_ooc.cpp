@@ -9,7 +9,10 @@
 //                                               (blocks of Q quads when given: a small model forced into
 //                                               blocks); every level written to OUT_lodK.ply from the store;
 //                                               --global-polychords 0: without the global poly-chord rounds
-//                                               (global_polychord.h) before each block pass
+//                                               (global_polychord.h) before each block pass;
+//                                               --carry-quadrics 0: quadrics re-derived from the current
+//                                               surface by every pass; --global-frame 0 (with it): each
+//                                               block in its own frame (block_simplify.h BlockSettings)
 //   qlod_bench_ooc incore IN OUT [--levels L]   build_store + simplify() in core, levels to OUT_lodK.ply
 //                                               (positions and quads only, as stream_ingest reads them)
 //   qlod_bench_ooc compare IN A B [--levels L] [--samples N]
@@ -18,6 +21,9 @@
 // The run modes print one line: mode, seconds (wall, CPU), ru_maxrss, minor and major faults.
 #include <sys/resource.h>
 
+#include <algorithm>
+#include <atomic>
+#include <mutex>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -36,6 +42,7 @@
 #include "scratch_dir.h"
 #include "simplify.h"
 #include "stream_ingest.h"
+#include "valence_improve.h"
 
 using namespace qlod;
 
@@ -117,8 +124,63 @@ int main(int argc, char** argv) {
     }
     const std::string mode = argv[1];
     SimplifySettings cfg;
-    cfg.target_ratio = 0.25;
+    cfg.target_ratio = std::atof(arg(argc, argv, "--ratio", "0.25").c_str());
     cfg.levels = uint32_t(std::atoi(arg(argc, argv, "--levels", "3").c_str()));
+    // Explicit targets (comma-separated quad counts) instead of the ratio chain, for diagnosis.
+    for (std::string t = arg(argc, argv, "--targets", ""); !t.empty();) {
+        const size_t c = t.find(',');
+        cfg.target_quads.push_back(uint32_t(std::atoll(t.substr(0, c).c_str())));
+        t = c == std::string::npos ? "" : t.substr(c + 1);
+    }
+    // Poly-chord walk amortisation (simplify.h), for diagnosis.
+    cfg.polychord_walk_credit = std::atof(arg(argc, argv, "--walk-credit", "64").c_str());
+    cfg.polychord_walk_reserve = uint32_t(std::atoll(arg(argc, argv, "--walk-reserve", "65536").c_str()));
+    // Collapses taken past the error or move gate (heap key in tier 1 or above, simplify.h), per level: with
+    // --count-gate 1 the sinks print them (a diagnosis of the block path's forced per-block shares).
+    // With it, also the largest heap key each simplify() run (a block, or the in-core run) applied:
+    // quantiles printed at the end (does a count share make blocks stop at very different keys?).
+    static std::atomic<uint64_t> ops_all{0}, ops_past{0};
+    static std::mutex keys_mutex;
+    static std::vector<float> run_keys;
+    struct RunKey {
+        const QuadStore* s = nullptr;
+        uint32_t live = 0;
+        float max_key = -10;
+        ~RunKey() { flush(); }
+        void flush() {
+            if (!s) return;
+            std::lock_guard<std::mutex> l(keys_mutex);
+            run_keys.push_back(max_key);
+            s = nullptr;
+        }
+    };
+    static thread_local RunKey rk;
+    if (arg(argc, argv, "--count-gate", "0") != "0")
+        cfg.on_op = [](const QuadStore& s, const SimplifySettings::OpEvent& e) {
+            ops_all.fetch_add(1, std::memory_order_relaxed);
+            if (e.key > 1.0) ops_past.fetch_add(1, std::memory_order_relaxed);
+            if (rk.s != &s || e.live > rk.live) {
+                rk.flush();
+                rk.s = &s;
+                rk.max_key = -10;
+            }
+            rk.live = e.live;
+            rk.max_key = std::max(rk.max_key, float(e.key));
+        };
+    auto key_quantiles = [] {
+        rk.flush();
+        std::lock_guard<std::mutex> l(keys_mutex);
+        std::sort(run_keys.begin(), run_keys.end());
+        if (run_keys.empty()) return;
+        const size_t n = run_keys.size();
+        std::printf("largest applied key per simplify() run: %zu runs, min %.4f, q10 %.4f, median %.4f, q90 %.4f, max %.4f\n", n,
+                    run_keys[0], run_keys[n / 10], run_keys[n / 2], run_keys[n * 9 / 10], run_keys[n - 1]);
+        run_keys.clear();
+    };
+    auto gate_counts = [] {
+        const uint64_t a = ops_all.exchange(0), p = ops_past.exchange(0);
+        return a ? " (" + std::to_string(p) + " of " + std::to_string(a) + " collapses past the gate)" : std::string();
+    };
     const auto t0 = std::chrono::steady_clock::now();
     auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
 
@@ -135,6 +197,10 @@ int main(int argc, char** argv) {
         is.memory_budget = size_t(bs.budget > 2 * kProcessBytes ? (bs.budget - kProcessBytes) / 2 : bs.budget / 4);
         bs.block_quads = uint32_t(std::atoi(arg(argc, argv, "--block-quads", "0").c_str()));
         bs.global_polychords = arg(argc, argv, "--global-polychords", "1") != "0";
+        bs.carry_quadrics = arg(argc, argv, "--carry-quadrics", "0") != "0";
+        bs.area_shares = arg(argc, argv, "--area-shares", "1") != "0";
+        bs.passes_per_level = uint32_t(std::atoi(arg(argc, argv, "--passes-per-level", "2").c_str()));
+        bs.global_frame = arg(argc, argv, "--global-frame", "1") != "0";
         if (Status st = stream_ingest(argv[2], scratch, s, ir, is); !st) return fail(st);
         std::printf("ingest: %u quads, %u vertices, %.2f s\n", s.live_faces, s.live_vertices, wall());
         std::fflush(stdout);
@@ -144,12 +210,16 @@ int main(int argc, char** argv) {
         bool written = true;
         auto sink = [&](const QuadStore& q, const LevelInfo& info) {
             written &= write_store_ply(q, out + "_lod" + std::to_string(info.index) + ".ply");
-            std::printf("level %u: %u quads (target %u)%s at %.2f s\n", info.index, info.quads, info.target,
-                        info.reached ? "" : " NOT REACHED", wall());
+            std::printf("level %u: %u quads (target %u)%s at %.2f s%s; so far %llu poly-chords (%llu quads), %llu quad "
+                        "and %llu doublet collapses\n", info.index, info.quads, info.target,
+                        info.reached ? "" : " NOT REACHED", wall(), gate_counts().c_str(),
+                        (unsigned long long)info.ops.polychord, (unsigned long long)info.ops.polychord_quads,
+                        (unsigned long long)info.ops.quad, (unsigned long long)info.ops.doublet);
             std::fflush(stdout);
         };
         BlockResult r;
         if (Status st = block_simplify(s, cfg, bs, sink, r); !st) return fail(st);
+        key_quantiles();
         for (const BlockPassInfo& p : r.passes)
             std::printf("pass %u: %u -> %u quads (target %u), %u blocks of up to %u, %.2f s; global poly-chords "
                         "%u (%u quads) in %.2f s\n",
@@ -178,12 +248,16 @@ int main(int argc, char** argv) {
         bool written = true;
         auto sink = [&](const QuadStore& q, const LevelInfo& info) {
             written &= write_store_ply(q, out + "_lod" + std::to_string(info.index) + ".ply");
-            std::printf("level %u: %u quads (target %u)%s at %.2f s\n", info.index, info.quads, info.target,
-                        info.reached ? "" : " NOT REACHED", wall());
+            std::printf("level %u: %u quads (target %u)%s at %.2f s%s; so far %llu poly-chords (%llu quads), %llu quad "
+                        "and %llu doublet collapses\n", info.index, info.quads, info.target,
+                        info.reached ? "" : " NOT REACHED", wall(), gate_counts().c_str(),
+                        (unsigned long long)info.ops.polychord, (unsigned long long)info.ops.polychord_quads,
+                        (unsigned long long)info.ops.quad, (unsigned long long)info.ops.doublet);
             std::fflush(stdout);
         };
         SimplifyResult r;
         if (Status st = simplify(s, cfg, sink, r); !st) return fail(st);
+        key_quantiles();
         std::printf("incore: read and split %.2f s\n", read_s);
         print_usage("incore", wall(), cpu_seconds());
         return written ? 0 : 1;
@@ -207,6 +281,19 @@ int main(int argc, char** argv) {
             }
         }
         return 0;
+    }
+    if (mode == "improve") {  // diagnosis: IN -> OUT after one improve_valences_all sweep over the whole mesh
+        PolygonSoup in;
+        if (!read_quads(argv[2], in)) return 1;
+        QuadStore s;
+        BuildReport br;
+        if (Status st = build_store(in, s, br); !st) return fail(st);
+        OpScratch sc;
+        Touched t;
+        ValenceImproveStats vs;
+        const uint64_t n = improve_valences_all(s, cfg.improve, sc, t, &vs);
+        std::printf("improve: %llu rotations\n", (unsigned long long)n);
+        return write_store_ply(s, argv[3]) ? 0 : 1;
     }
     std::fprintf(stderr, "unknown mode %s\n", mode.c_str());
     return 2;

@@ -56,7 +56,7 @@ void advise_random(const Column<T>& c) {
 void advise_random(const QuadStore& s) {
     advise_random(s.he_vert), advise_random(s.he_twin), advise_random(s.he_flags), advise_random(s.v_pos);
     advise_random(s.v_out), advise_random(s.v_flags), advise_random(s.he_uv), advise_random(s.uv);
-    advise_random(s.he_nrm), advise_random(s.nrm), advise_random(s.f_material);
+    advise_random(s.he_nrm), advise_random(s.nrm), advise_random(s.f_material), advise_random(s.v_quadric);
 }
 
 // Bits of x spread to every third position (21 bits).
@@ -85,6 +85,7 @@ struct BlockOut {
     std::vector<uint16_t> material;
     std::vector<Vec3f> pos;        // new vertices
     std::vector<uint8_t> vflags;
+    std::vector<Quadric> quadric;  // their carried quadrics (BlockSettings::carry_quadrics)
     std::vector<Vec2f> uv;
     std::vector<Vec3f> nrm;
     std::vector<std::pair<uint64_t, uint32_t>> cuts;  // (global edge key, output half-edge) of cut edges
@@ -117,16 +118,19 @@ void renumber_first_use(QuadStore& s, std::vector<uint32_t>& gid, std::vector<ui
     if (identity) return;
     Column<Vec3f> pos(nv);
     Column<uint8_t> flags(nv);
+    Column<Quadric> quad(s.v_quadric.empty() ? 0 : nv);
     std::vector<uint32_t> g(nv);
     std::vector<uint8_t> c(nv);
     for (uint32_t v = 0; v < nv; ++v) {
         pos[map[v]] = s.v_pos[v];
         flags[map[v]] = s.v_flags[v];
+        if (!quad.empty()) quad[map[v]] = s.v_quadric[v];
         g[map[v]] = gid[v];
         c[map[v]] = cut[v];
     }
     std::copy(pos.begin(), pos.end(), s.v_pos.begin());
     std::copy(flags.begin(), flags.end(), s.v_flags.begin());
+    std::copy(quad.begin(), quad.end(), s.v_quadric.begin());
     gid.swap(g);
     cut.swap(c);
     for (uint32_t h = 0; h < nh; ++h) s.he_vert[h] = map[s.he_vert[h]];
@@ -134,9 +138,12 @@ void renumber_first_use(QuadStore& s, std::vector<uint32_t>& gid, std::vector<ui
 
 // Copies the faces at pass positions [lo, hi) into a sub-store, locks the vertices of cut edges,
 // simplifies toward `share` quads and collects the survivors.
+// base: the settings of the whole run, with the whole model's frame (given_frame) and, when quadrics are
+// carried (given_quadrics and g.v_quadric filled), the block's vertices take their quadrics along.
 void run_block(const QuadStore& g, const PassOrder& po, uint32_t lo, uint32_t hi, uint32_t share,
                const SimplifySettings& base, const BlockSettings& bs, double global_diag, BlockOut& out) {
     const uint32_t m = hi - lo;
+    const bool carry = base.given_quadrics && g.v_quadric.size() == g.num_vertices();
     QuadStore s;
     s.init();
     s.materials = g.materials;
@@ -166,6 +173,7 @@ void run_block(const QuadStore& g, const PassOrder& po, uint32_t lo, uint32_t hi
             s.v_pos.push_back(g.v_pos[v]);
             s.v_flags.push_back(uint8_t(g.v_flags[v] & kKeepFlags));
             s.v_out.push_back(kInvalid);
+            if (carry) s.v_quadric.push_back(g.v_quadric[v]);
         }
         return it.first->second;
     };
@@ -260,6 +268,7 @@ void run_block(const QuadStore& g, const PassOrder& po, uint32_t lo, uint32_t hi
                 s.v_pos.push_back(s.v_pos[v]);
                 s.v_flags.push_back(s.v_flags[v]);
                 s.v_out.push_back(kInvalid);
+                if (carry) s.v_quadric.push_back(s.v_quadric[v]);
                 ++s.live_vertices;
                 uint32_t x = h;
                 do {
@@ -282,13 +291,14 @@ void run_block(const QuadStore& g, const PassOrder& po, uint32_t lo, uint32_t hi
     }
 
     // Simplify toward the block's share.
-    const double diag = compute_quadric_frame(s).scale;
+    const double diag = base.given_frame ? base.frame.scale : compute_quadric_frame(s).scale;
     const double rescale = global_diag > 0 ? diag / global_diag : 1;
     if (share < m) {
         SimplifySettings cfg = base;
         cfg.progress = nullptr;  // blocks run in parallel: BlockSettings::progress reports the pass instead
         cfg.target_quads = {share + nh};  // the halo's quads stay
         cfg.check_levels = bs.check;
+        cfg.given_quadrics = carry;
         if (std::isfinite(base.max_error) && rescale > 0) cfg.max_error = base.max_error / rescale;
         if (Status st = simplify(s, cfg, nullptr, out.sr); !st) {
             out.status = st;
@@ -329,6 +339,7 @@ void run_block(const QuadStore& g, const PassOrder& po, uint32_t lo, uint32_t hi
                     vnew[v] = uint32_t(out.pos.size());
                     out.pos.push_back(s.v_pos[v]);
                     out.vflags.push_back(uint8_t(s.v_flags[v] & kKeepFlags));
+                    if (carry) out.quadric.push_back(s.v_quadric[v]);
                 }
                 out.vref[oh] = kNew | vnew[v];
             }
@@ -353,6 +364,7 @@ struct Assembler {
     const QuadStore& g;
     QuadStore& next;
     Column<uint32_t>& gmap;  // global vertex -> next vertex
+    bool carry;              // quadrics carried: next.v_quadric gets one per vertex
     std::vector<std::pair<uint64_t, uint32_t>> cuts;
 
     void append(const BlockOut& b) {
@@ -372,6 +384,7 @@ struct Assembler {
                     next.v_pos.push_back(b.pos[r & ~kNew]);
                     next.v_flags.push_back(b.vflags[r & ~kNew]);
                     next.v_out.push_back(kInvalid);
+                    if (carry) next.v_quadric.push_back(b.quadric[r & ~kNew]);
                 }
                 v = m;
             } else {
@@ -381,6 +394,7 @@ struct Assembler {
                     next.v_pos.push_back(g.v_pos[r]);
                     next.v_flags.push_back(uint8_t(g.v_flags[r] & kKeepFlags));
                     next.v_out.push_back(kInvalid);
+                    if (carry) next.v_quadric.push_back(g.v_quadric[r]);
                 }
                 v = m;
             }
@@ -471,7 +485,7 @@ void add_rejects(RejectCounts& a, const RejectCounts& b) {
 
 }  // namespace
 
-uint64_t block_bytes_per_quad(bool uvs, bool normals) {
+uint64_t block_bytes_per_quad(bool uvs, bool normals, bool carried_quadrics) {
     // A block of q quads has about q vertices (a quad mesh has V ~ F, plus the border).
     WorkingSetInput wi;
     wi.quads = 1u << 20;
@@ -481,7 +495,8 @@ uint64_t block_bytes_per_quad(bool uvs, bool normals) {
     const WorkingSet w = in_core_working_set(wi);
     const uint64_t simplify_bytes = w.store + w.quadrics + w.queues + w.scratch;
     const uint64_t per_vertex_copy = 48 + 4 + 1;  // hash map node and bucket, global id, cut mark
-    const uint64_t out = 4 * (4 + 4 + 1) + (uvs ? 16 + 8 : 0) + (normals ? 16 + 12 : 0) + 16;  // survivors
+    const uint64_t out = 4 * (4 + 4 + 1) + (uvs ? 16 + 8 : 0) + (normals ? 16 + 12 : 0) + 16 +
+                         (carried_quadrics ? sizeof(Quadric) : 0);  // survivors (and a carried quadric each)
     return (simplify_bytes + wi.vertices * per_vertex_copy) / wi.quads + out + 8;  // + survivor face map
 }
 
@@ -498,7 +513,8 @@ uint64_t block_fixed_bytes(const WorkingSetInput& in, bool file_backed) {
 uint32_t block_quads_for_budget(uint64_t budget, const WorkingSetInput& in, const BlockSettings& settings) {
     const uint64_t fixed = block_fixed_bytes(in, !settings.scratch_dir.empty());
     if (budget <= fixed) return 0;
-    const uint64_t per = block_bytes_per_quad(in.uvs, in.normals) * std::max(1u, settings.concurrency);
+    const uint64_t per =
+        block_bytes_per_quad(in.uvs, in.normals, settings.carry_quadrics) * std::max(1u, settings.concurrency);
     const uint64_t q = (budget - fixed) / per;
     if (q < settings.min_block_quads) return 0;
     return uint32_t(std::min<uint64_t>(q, 1u << 30));
@@ -506,7 +522,7 @@ uint32_t block_quads_for_budget(uint64_t budget, const WorkingSetInput& in, cons
 
 uint64_t block_minimum_budget(const WorkingSetInput& in, const BlockSettings& settings) {
     const uint64_t blocks = uint64_t(std::max(1u, settings.concurrency)) * settings.min_block_quads *
-                            block_bytes_per_quad(in.uvs, in.normals);
+                            block_bytes_per_quad(in.uvs, in.normals, settings.carry_quadrics);
     const uint64_t need = block_fixed_bytes(in, !settings.scratch_dir.empty()) + blocks;
     return std::min(need, in_core_working_set(in).total());
 }
@@ -519,7 +535,16 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
     if (settings.target_quads.empty() && !(settings.target_ratio > 0 && settings.target_ratio < 1))
         return Status::error(ErrorKind::usage, "simplify: the target ratio must be in (0, 1)");
     const std::vector<uint32_t> targets = level_targets(settings, store.live_faces);
-    const double diag = compute_quadric_frame(store).scale;
+    const QuadricFrame frame = compute_quadric_frame(store);
+    const double diag = frame.scale;
+    // The whole model's frame for every simplification of the run (blocks, global rounds, in core), and
+    // the input's quadrics carried across the passes (see BlockSettings::carry_quadrics).
+    SimplifySettings run_cfg = settings;
+    run_cfg.given_frame = bs.global_frame || bs.carry_quadrics;
+    run_cfg.frame = frame;
+    run_cfg.given_quadrics = bs.carry_quadrics;
+    const bool carry = bs.carry_quadrics;
+    if (carry) compute_vertex_quadrics(store, frame, settings.quadric);
 
     // The whole process's footprint (in_core_working_set counts the process itself too) against the budget:
     // the in-core phase runs on the mapped store, so its working set must fit or every page fault evicts a
@@ -605,7 +630,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             gs.scratch_dir = dir;
             gs.max_chord_quads = block_size;  // 0 (no blocks: the store fits) leaves chords uncapped
             GlobalPolychordResult gr;
-            if (Status s = global_polychord_pass(store, settings, gs, gr); !s) return s;
+            if (Status s = global_polychord_pass(store, run_cfg, gs, gr); !s) return s;
             add_ops(ops, gr.ops);
             if (diag > 0) error = std::max(error, gr.max_eq * gr.diagonal / diag);
             pi.global_chords = uint32_t(gr.ops.polychord);
@@ -692,12 +717,50 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
         advise_random(store);
         const std::vector<uint32_t> ends = block_ends(nb_quads, block_size, prev_ends);
         const uint32_t nb = uint32_t(ends.size());
+        // Each block's share of the pass target: by its surface area (BlockSettings::area_shares), else by its
+        // quads. Summed in pass order, block by block (the same sums for any thread count).
+        std::vector<double> weight(nb, 0.0);
+        double total_weight = 0;
+        for (uint32_t b = 0, i = 0; b < nb; ++b) {
+            double w = 0;
+            for (; i < ends[b]; ++i) {
+                if (!bs.area_shares) {
+                    w += 1;
+                    continue;
+                }
+                const uint32_t* q = &store.he_vert[4 * size_t(po.face(i))];
+                const Vec3d d1 = to_d(store.v_pos[q[2]]) - to_d(store.v_pos[q[0]]),
+                            d2 = to_d(store.v_pos[q[3]]) - to_d(store.v_pos[q[1]]);
+                w += 0.5 * norm(cross(d1, d2));
+            }
+            weight[b] = w;
+            total_weight += w;
+        }
+        if (!(total_weight > 0)) {  // a degenerate surface: by quads
+            for (uint32_t b = 0; b < nb; ++b) weight[b] = double(ends[b] - (b ? ends[b - 1] : 0));
+            total_weight = nb_quads;
+        }
+        // One density rho for all blocks, share_b = min(quads_b, rho weight_b), such that the shares add up
+        // to the pass target (bisection; no block is asked to grow).
+        auto block_quads_of = [&](uint32_t b) { return double(ends[b] - (b ? ends[b - 1] : 0)); };
+        auto shares_at = [&](double rho) {
+            double sum = 0;
+            for (uint32_t b = 0; b < nb; ++b) sum += std::min(block_quads_of(b), rho * weight[b]);
+            return sum;
+        };
+        double rho_lo = 0, rho_hi = double(pass_target) / total_weight;
+        while (shares_at(rho_hi) < double(pass_target) && rho_hi < 1e300) rho_hi *= 2;
+        for (int it = 0; it < 100; ++it) {
+            const double mid = 0.5 * (rho_lo + rho_hi);
+            (shares_at(mid) < double(pass_target) ? rho_lo : rho_hi) = mid;
+        }
+        const double rho = rho_hi;
         QuadStore next;
         if (Status s = next.init(StoreBacking{dir}); !s) return s;
         Column<uint32_t> gmap;
         if (Status s = scratch_column(gmap, dir, "gmap", store.num_vertices(), kInvalid); !s) return s;
         advise_random(gmap);
-        Assembler as{store, next, gmap, {}};
+        Assembler as{store, next, gmap, carry, {}};
         pi.pass = pass;
         pi.target = pass_target;
         pi.blocks = nb;
@@ -711,9 +774,10 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             tbb::parallel_for(b0, b1, [&](uint32_t b) {
                 const uint32_t lo = b == 0 ? 0 : ends[b - 1], hi = ends[b];
                 // Rounded down, so that the shares add up to at most the pass target.
+                // (rho converges from above: the bisection's last bits do not move a share down by one)
                 const uint32_t share =
-                    uint32_t(std::max<double>(1, std::floor(double(pass_target) * (hi - lo) / nb_quads)));
-                run_block(store, po, lo, hi, share, settings, bs, diag, outs[b - b0]);
+                    uint32_t(std::max<double>(1, std::min<double>(hi - lo, std::floor(rho * weight[b] + 1e-6))));
+                run_block(store, po, lo, hi, share, run_cfg, bs, diag, outs[b - b0]);
             });
             for (BlockOut& o : outs) {
                 if (!o.status) return o.status;
@@ -735,6 +799,8 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
                 for (Status st : {next.he_vert.sync(), next.he_twin.sync(), next.v_pos.sync(), next.v_flags.sync(),
                                   next.v_out.sync(), gmap.sync()})
                     if (!st) return st;
+                if (carry)
+                    if (Status st = next.v_quadric.sync(); !st) return st;
             }
         }
         if (Status s = as.finish(); !s) return s;
@@ -793,7 +859,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
         // threads included) resident: give it back before the in-core working set is built beside it (at
         // 41.8M quads under memcap 128M the in-core phase from 653k quads was paged, 76 MB anonymous).
         malloc_trim(0);
-        SimplifySettings cfg = settings;
+        SimplifySettings cfg = run_cfg;
         cfg.target_quads.assign(targets.begin() + long(ti), targets.end());
         const uint32_t base_index = uint32_t(result.levels.size());
         const double before = seconds_since(t0);

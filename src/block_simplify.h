@@ -96,6 +96,19 @@ struct BlockSettings {
     // (global_polychord.h): the chords the blocks cut at their locked borders.
     bool global_polychords = true;
     uint32_t global_polychord_rounds = 4;
+    // The input's vertex quadrics (quadric.h, in the whole model's frame) are computed once and carried
+    // across the passes in store.v_quadric (a scratch file with the store's other columns, 40 B per
+    // vertex): blocks copy them with their vertices, merges sum them as in core, the survivors take them to
+    // the next store, and the global rounds and the in-core phase go on with them. Without it every pass
+    // re-derived the quadrics from the current, already simplified surface, so the error of the earlier
+    // passes was forgotten.
+    bool carry_quadrics = false;
+    // Blocks, rounds and the in-core phase measure in the whole model's frame (implied by carry_quadrics);
+    // without it a block used its own bounding box.
+    bool global_frame = true;
+    // Each block's share of the pass target follows its surface area (else its quad count): a block
+    // holding the denser band left by the previous pass's locked borders then removes that excess.
+    bool area_shares = true;
     // Called from the pass loop (never from the parallel blocks) after every group of `concurrency` blocks:
     // the pass number, blocks done and blocks in the pass, and the quads of the input handled so far.
     // SimplifySettings::progress is not called inside blocks (they run in parallel); the in-core phase
@@ -130,7 +143,7 @@ struct BlockResult {
 
 // Bytes one block of q quads costs while simplified (sub-store, quadrics, queues, scratch, the copy maps
 // and its output), with or without per-corner UVs and normals.
-uint64_t block_bytes_per_quad(bool uvs, bool normals);
+uint64_t block_bytes_per_quad(bool uvs, bool normals, bool carried_quadrics = false);
 
 // What the block path needs besides its blocks for a level of `in` (the maps of a pass; 0 for the
 // columns that live in scratch files when file_backed).

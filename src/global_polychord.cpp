@@ -81,6 +81,7 @@ private:
     GlobalPolychordResult& r_;
     PriorityWeights w_;
     QuadricFrame frame_;
+    bool carried_ = false;  // store.v_quadric holds the quadrics (in frame_): used and updated, not re-summed
     double gate_ = 0, move_limit_ = 0;
     Column<uint8_t> mark_;
     Column<Candidate> cand_;
@@ -92,6 +93,10 @@ private:
 };
 
 void Pass::add_vertex_quadric(uint32_t v, QuadricD& q) const {
+    if (carried_) {  // the caller's quadrics (cfg.given_quadrics: the input's, carried across passes)
+        add(q, s_.v_quadric[v]);
+        return;
+    }
     s_.for_each_outgoing(v, [&](uint32_t h) {
         const uint32_t f = he_face(h), k = h & 3;
         Vec3d p[4];
@@ -226,6 +231,8 @@ Status Pass::sync() {
     if (!s_.he_vert.file_backed()) return Status::ok();
     for (Status st : {s_.he_vert.sync(), s_.he_twin.sync(), s_.v_pos.sync(), s_.v_out.sync(), s_.v_flags.sync()})
         if (!st) return st;
+    if (carried_)
+        if (Status st = s_.v_quadric.sync(); !st) return st;
     if (!s_.he_flags.empty())
         if (Status st = s_.he_flags.sync(); !st) return st;
     return Status::ok();
@@ -237,7 +244,8 @@ Status Pass::run() {
     w_ = cfg_.weights;
     if (!w_.normalize()) return Status::error(ErrorKind::usage, "simplify: the alphas must not be negative");
     if (!cfg_.polychords || s_.live_faces <= gs_.target) return Status::ok();
-    frame_ = compute_quadric_frame(s_);
+    frame_ = cfg_.given_frame ? cfg_.frame : compute_quadric_frame(s_);
+    carried_ = cfg_.given_quadrics && s_.v_quadric.size() == s_.num_vertices();
     r_.diagonal = frame_.scale;
     const uint32_t nf = s_.num_faces();
     double area = 0;
@@ -321,6 +329,14 @@ Status Pass::run() {
                 continue;
             }
             const uint32_t before = s_.live_faces;
+            if (carried_) {  // merged quadrics go to each group's survivor (its first vertex), as in core
+                for (uint32_t g = 0; g < pc_.num_groups(); ++g) {
+                    const uint32_t* gv = pc_.group(g);
+                    QuadricD sum;
+                    for (uint32_t k = 0; k < pc_.group_size(g); ++k) add(sum, s_.v_quadric[gv[k]]);
+                    s_.v_quadric[gv[0]] = to_float(sum);
+                }
+            }
             touched_.clear();
             apply_polychord_collapse(s_, pc_, pos_.data(), touched_, sc_);
             ++r_.ops.polychord;

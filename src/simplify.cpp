@@ -832,8 +832,9 @@ Status Driver::run(const LevelSink& sink) {
     res_.input_quads = live();
     s_.shrink_to_fit();
     reorder_vertices(s_);
-    frame_ = compute_quadric_frame(s_);
-    compute_vertex_quadrics(s_, frame_, cfg_.quadric);
+    frame_ = cfg_.given_frame ? cfg_.frame : compute_quadric_frame(s_);
+    if (!cfg_.given_quadrics || s_.v_quadric.size() != s_.num_vertices())
+        compute_vertex_quadrics(s_, frame_, cfg_.quadric);
     area_ = 0;
     for (uint32_t f = 0; f < s_.num_faces(); ++f) {
         if (s_.face_dead(f)) continue;

@@ -145,6 +145,18 @@ struct SimplifySettings {
     // Geometry.
     Placement placement = Placement::quadric;  // where merged vertices go
     QuadricSettings quadric;                 // boundary plane weight, minimiser regularisation, fallback radius
+    // The quadric frame (quadric.h) given by the caller instead of the store's bounding box: every measure
+    // relative to the diagonal (E_q, the edge term, the gates) is then in that frame's units. block_simplify.h
+    // gives the whole model's frame to its blocks and to the in-core phase, so that they rank collapses as
+    // one in-core run over the whole model would (a block's own, smaller diagonal weighs the geometric terms
+    // of E up against the valence term).
+    bool given_frame = false;
+    QuadricFrame frame;
+    // store.v_quadric is already filled (in `frame`, with given_frame) and is used as it is instead of being
+    // summed from the current surface: block_simplify.h carries the input's quadrics across its passes, so a
+    // later pass still measures against the input surface, as one in-core run does. Ignored (the quadrics
+    // are computed) when v_quadric does not have one entry per vertex.
+    bool given_quadrics = false;
     // Checks (tests): validate_local() around every operation, validate() at every level.
     bool check_each_op = false;
     bool check_levels = false;

@@ -19,6 +19,7 @@
 #include "mesh_io.h"
 #include "metrics.h"
 #include "polychord_collapse.h"
+#include "quadric.h"
 #include "support.h"
 #include "validate.h"
 
@@ -201,8 +202,9 @@ TEST_CASE("block_simplify: scratch files, and a budget below the block minimum i
 TEST_CASE("block_simplify: the block path's minimum budget", "[blocks]") {
     // Per quad of a block (V = 1.125 F): store 4 * 9 + 1.125 * 17, quadrics 1.125 * 40, queues 4 + 0.5 + 1 + 1
     // + 1.125 (keys, tree, state, poly-chord heap, valence), no operator scratch (in the process allowance),
-    // copy maps 1.125 * 53: 167.375, rounded down; survivors 52; face map 8.
+    // copy maps 1.125 * 53: 167.375, rounded down; survivors 52 (92 with a carried quadric); face map 8.
     CHECK(block_bytes_per_quad(false, false) == 227);
+    CHECK(block_bytes_per_quad(false, false, true) == 267);
     WorkingSetInput wi;
     wi.quads = 2600000;
     wi.vertices = 2600000;
@@ -336,4 +338,130 @@ TEST_CASE("block_simplify: blub in blocks, invariants at every level", "[blocks]
 TEST_CASE("block_simplify: quality against the in-core run (issue 6 target, not met)", "[blocks][models][!mayfail]") {
     model_through_blocks("quad/spot_quadrangulated.obj", true);
     model_through_blocks("quad/blub_quadrangulated.obj", true);
+}
+
+namespace {
+
+void bumpy_torus(QuadStore& s) {
+    make_torus(s, 80, 40);
+    for (uint32_t v = 0; v < s.num_vertices(); ++v) s.v_pos[v].z += 0.05f * float((v * 2654435761u) % 1000) / 1000.0f;
+}
+
+std::vector<PolygonSoup> chain_of(QuadStore& s, const SimplifySettings& cfg) {
+    std::vector<PolygonSoup> out;
+    SimplifyResult r;
+    REQUIRE(simplify(s, cfg, [&](const QuadStore& q, const LevelInfo&) {
+        out.emplace_back();
+        store_to_soup(q, out.back());
+    }, r));
+    return out;
+}
+
+// Sum over the live vertices of their quadric evaluated at their own position (local frame).
+double quadric_residual(const QuadStore& s, const QuadricFrame& frame) {
+    double sum = 0;
+    for (uint32_t v = 0; v < s.num_vertices(); ++v)
+        if (!s.vertex_dead(v)) sum += evaluate(to_double(s.v_quadric[v]), frame.to_local(s.v_pos[v]));
+    return sum;
+}
+
+}  // namespace
+
+// SimplifySettings::given_frame / given_quadrics (what block_simplify hands its blocks and its in-core
+// phase): the store's own frame and quadrics give the same chain as computing them; quadrics that are
+// given are used (all zero: another chain), and an empty column is computed.
+TEST_CASE("simplify: a given quadric frame and given vertex quadrics", "[blocks][quadric]") {
+    SimplifySettings cfg;
+    cfg.target_ratio = 0.25;
+    cfg.levels = 2;
+    QuadStore a;
+    bumpy_torus(a);
+    const std::vector<PolygonSoup> plain = chain_of(a, cfg);
+    REQUIRE(plain.size() == 2);
+
+    QuadStore b;
+    bumpy_torus(b);
+    SimplifySettings given = cfg;
+    given.given_frame = true;
+    given.frame = compute_quadric_frame(b);
+    given.given_quadrics = true;
+    compute_vertex_quadrics(b, given.frame, cfg.quadric);
+    const std::vector<PolygonSoup> same = chain_of(b, given);
+    REQUIRE(same.size() == 2);
+    for (size_t i = 0; i < 2; ++i) CHECK(same_soup(plain[i], same[i]));
+
+    QuadStore c;
+    bumpy_torus(c);
+    c.v_quadric.assign(c.num_vertices(), Quadric{});  // given, all zero: E_q 0 everywhere
+    const std::vector<PolygonSoup> zero = chain_of(c, given);
+    REQUIRE(zero.size() == 2);
+    CHECK_FALSE(same_soup(plain[0], zero[0]));
+
+    QuadStore d;
+    bumpy_torus(d);  // given_quadrics without a column: computed
+    const std::vector<PolygonSoup> computed = chain_of(d, given);
+    REQUIRE(computed.size() == 2);
+    for (size_t i = 0; i < 2; ++i) CHECK(same_soup(plain[i], computed[i]));
+}
+
+// BlockSettings::carry_quadrics: the input's quadrics go through the block passes (blocks, the global
+// rounds, the assembled next store) into the in-core phase. A quadric summed afresh from the current
+// surface vanishes at its own vertex (every plane of its fan passes through it); a carried one still holds
+// the input's planes, so on a bumpy torus its residual at the merged vertex is far from 0. Invariants at
+// every level, and the same bytes for one and two threads.
+TEST_CASE("block_simplify: carried quadrics, invariants and the same bytes for one and two threads", "[blocks][quadric]") {
+    std::vector<Level> runs[2];
+    for (int t = 0; t < 2; ++t) {
+        tbb::task_arena arena(t + 1);
+        arena.execute([&] {
+            QuadStore s;
+            bumpy_torus(s);
+            const QuadricFrame frame = compute_quadric_frame(s);
+            SimplifySettings cfg;
+            cfg.target_ratio = 0.25;
+            cfg.levels = 3;
+            BlockSettings bs;
+            bs.budget = budget_for(s, 300);
+            bs.block_quads = 400;
+            bs.check = true;
+            bs.carry_quadrics = true;
+            double carried[3] = {0, 0, 0}, fresh[3] = {0, 0, 0};
+            uint32_t k = 0;
+            auto sink = [&](const QuadStore& q, const LevelInfo& info) {
+                REQUIRE(validate(q));
+                REQUIRE(q.v_quadric.size() == q.num_vertices());
+                if (k < 3) {
+                    carried[k] = quadric_residual(q, frame);
+                    QuadStore copy;
+                    PolygonSoup soup;
+                    store_to_soup(q, soup);
+                    BuildReport br;
+                    REQUIRE(build_store(soup, copy, br));
+                    compute_vertex_quadrics(copy, frame, cfg.quadric);
+                    fresh[k] = quadric_residual(copy, frame);
+                }
+                Level l;
+                l.info = info;
+                store_to_soup(q, l.mesh);
+                runs[t].push_back(std::move(l));
+                ++k;
+            };
+            BlockResult r;
+            Status st = block_simplify(s, cfg, bs, sink, r);
+            INFO(st.message());
+            REQUIRE(st);
+            REQUIRE(k == 3);
+            CHECK(r.block_levels >= 1);
+            for (uint32_t i = 0; i < 3; ++i) {
+                INFO("level " << i + 1 << ": residual carried " << carried[i] << ", fresh " << fresh[i]);
+                CHECK(carried[i] > 0);
+                CHECK(fresh[i] < 1e-3 * carried[i]);
+            }
+        });
+    }
+    REQUIRE(runs[0].size() == runs[1].size());
+    for (size_t i = 0; i < runs[0].size(); ++i) {
+        INFO("level " << i + 1);
+        CHECK(same_soup(runs[0][i].mesh, runs[1][i].mesh));
+    }
 }

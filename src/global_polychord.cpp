@@ -10,6 +10,7 @@
 #include <sys/mman.h>
 
 #include "doublet_collapse.h"
+#include "merge_deviation.h"
 #include "polychord_collapse.h"
 #include "polychord_terms.h"
 #include "quadric.h"
@@ -181,6 +182,21 @@ bool Pass::evaluate(float& key, double& eq) {
     const double f = cfg_.polychord_gate_factor > 0 ? cfg_.polychord_gate_factor : 1.0;
     if (gate_ > 0 && eq / f > gate_) return false;
     if (move_limit_ > 0 && move / f > move_limit_) return false;
+    // And within the gate for the merge deviation (merge_deviation.h: simplify.h's `deviation` times the
+    // local two-sided distance of a group's merge), which the in-core driver adds at the top of its heap:
+    // without it the rounds took chords that in core wait past the gate (blub's 1/4 level through six
+    // blocks: Hausdorff 1.42x the in-core one). Only where it can count: a member moving farther than the
+    // limit.
+    if (cfg_.deviation > 0 && gate_ > 0) {
+        const double limit = gate_ * f / (cfg_.deviation * frame_.inv_scale);  // world units
+        for (uint32_t g = 0; g < ng; ++g) {
+            const Vec3d p = to_d(pos_[g]);
+            double reach = 0;
+            for (uint32_t i = 0; i < pc_.group_size(g); ++i)
+                reach = std::max(reach, norm(to_d(s_.v_pos[pc_.group(g)[i]]) - p));
+            if (reach > limit && merge_deviation_exceeds(s_, pc_.group(g), pc_.group_size(g), p, limit)) return false;
+        }
+    }
     key = float(e);
     return true;
 }

@@ -33,9 +33,11 @@
 //     of simplify()). Skipped chords come back in the next round's scan.
 // Eligibility is the in-core driver's for the first tier (simplify.h): the valence charge and priority
 // thresholds, the valence cap, max_error, and E_q and the folded move within the error and move gates of
-// the level's target; with no quad heap to compare against, only tier-0 chords are taken. Quadrics are
-// not carried (there is no per-vertex column out of core): each member's quadric is summed afresh from
-// the quads around it, exactly as compute_vertex_quadrics would give on the current surface.
+// the level's target; with no quad heap to compare against, only tier-0 chords are taken. Quadrics: with
+// cfg.given_quadrics and a filled store.v_quadric (block_simplify.h BlockSettings::carry_quadrics) the
+// carried ones are used and each group's sum goes to its survivor, as in core; otherwise each member's
+// quadric is summed afresh from the quads around it, exactly as compute_vertex_quadrics would give on the
+// current surface. cfg.given_frame sets the frame (the whole model's, from block_simplify).
 // Memory: the marks (1 B per quad) and the candidates (8 B per eligible chord), in scratch files when
 // a scratch dir is given; the operators' scratch is sized to one chord. The pass is sequential and a pure
 // function of the store and the settings (byte-identical output for any thread count).

@@ -15,7 +15,9 @@
 #                  sixth of the model: forced into blocks; the 1/4 level fits and the rest runs in core), 3 levels
 # Usage: nice -n 10 bench/ooc_quality.sh [BUILD_DIR]   (default: build beside this script)
 # Environment: ONLY (dragon_split1 and/or blub), SAMPLES (1000000), QLOD_BENCH_DIR (/tmp/qlod-bench),
-# GLOBAL (1: the global poly-chord rounds before each block pass, global_polychord.h; 0: blocks alone).
+# GLOBAL (1: the global poly-chord rounds before each block pass, global_polychord.h; 0: blocks alone),
+# BLOCK_ARGS (more options for the blocks run, e.g. "--passes-per-level 3 --area-shares 0 --global-frame 0
+# --carry-quadrics 1": bench_ooc.cpp).
 # Prints per level: quads, % ideal (blocks, in core, difference), Hausdorff (blocks, in core, ratio), and
 # whether the issue's two criteria hold.
 set -euo pipefail
@@ -33,7 +35,7 @@ run_case() {  # NAME INPUT LEVELS BLOCK-ARGS...
   local name=$1 in=$2 levels=$3
   shift 3
   rm -f "$out/${name}"_*_lod*.ply
-  "$bench" blocks "$in" "$out/${name}_blocks" --levels "$levels" --scratch "$out" --global-polychords "${GLOBAL:-1}" "$@" \
+  "$bench" blocks "$in" "$out/${name}_blocks" --levels "$levels" --scratch "$out" --global-polychords "${GLOBAL:-1}" "$@" ${BLOCK_ARGS:-} \
     > "$out/$name.blocks.txt"
   "$bench" incore "$in" "$out/${name}_incore" --levels "$levels" > "$out/$name.incore.txt"
   "$bench" compare "$in" "$out/${name}_blocks" "$out/${name}_incore" --levels "$levels" --samples "$samples" \

@@ -30,9 +30,12 @@
 //     locked copy per fan). The operators refuse any collapse that moves or merges a locked vertex, so a
 //     poly-chord that reaches the block border (it crosses a cut edge, whose ends are locked) is refused
 //     as a whole, and every quad of a cut edge survives with that edge;
-//  3. simplify() runs on the sub-store toward the block's share of the pass target (target times the
-//     block's share of the live quads); the pass targets go geometrically from the level's quads to the
-//     level target in `passes_per_level` steps, so the last pass of a level is a shifted one;
+//  3. simplify() runs on the sub-store toward the block's share of the pass target (area_shares: one
+//     density of quads per unit area for every block, min(block quads, rho * block area), rho such that
+//     the shares add up to the pass target; else the block's share of the live quads), in the whole
+//     model's quadric frame (global_frame), with the carried quadrics when carry_quadrics; the pass
+//     targets go geometrically from the level's quads to the level target in `passes_per_level` steps,
+//     so the last pass of a level is a shifted one;
 //  4. the survivors are written in block order into the next store: locked vertices keep one id (they
 //     are the same in every block that has them), the others are new; vertices are numbered in order of
 //     first use over the output quads; twins inside a block are copied, twins across blocks are found by
@@ -60,10 +63,20 @@
 // of the in-core one (the 1/4 level's worst point; its mean distance is 0.81x). The dragon split (2.6M
 // quads, --memory 32M, blocks of 36,954) has few eligible chords (a Catmull-Clark split of a triangle
 // mesh: valences 3 and 6), the rounds remove 0.04 to 0.9 % of a pass's quads, and its 1/16 level stays
-// about 4 points of % ideal and 1.3x Hausdorff short of in core (see README, Out of core). What is left:
-// blocks (and the rounds) re-derive their quadrics from the current surface (the input's are not carried
-// across passes), and the last pass of a block level leaves its borders at the resolution of the pass
-// before.
+// about 4 points of % ideal and 1.3x Hausdorff short of in core (see README, Out of core).
+// Why (session 7, dragon_res2_s1: 607,560 quads, blocks of 8,600, 2 levels, 300k samples; the cheap model
+// of the dragon split's case). Not the quadrics: carrying the input's quadrics across the passes
+// (carry_quadrics) changed 1/4 by +0.1 point and 1/16 by -1.1 points, Hausdorff 1.39x / 1.82x against
+// 1.39x / 1.96x without; on blub it made 1/4 worse (1.81x against 1.42x): off, 40 B per vertex of scratch
+// and smaller blocks for nothing. The borders: one block holding the whole model gives in core's quality
+// (69.5 % ideal at 1/4 against 68.7), and the gap grows as blocks shrink (1/4 level: blocks of 150k 0.0
+// points, 35k -2.1, 8.6k -4.7) and as a level's passes take bigger steps (8.6k: 1 pass -8.3, 2 -4.7, 4
+// -3.0 points): the quads along a pass's locked borders cannot go, so each block's interior removes more
+// than its share and reaches costlier collapses: the largest heap key a block applied was above the
+// in-core run's largest (0.903) in 69 of 70 blocks (median 0.933). Block frames weighed E_q up against
+// the valence term by the ratio of the diagonals: the whole model's frame moved 1/16 from -13.2 to -10.7
+// points (2.38x to 1.96x Hausdorff); area shares then 1/16 at 3 passes from -11.2 to -8.6 (mean distance
+// 1.33x to 1.16x): the shifted blocks that hold the previous pass's denser border bands thin them out.
 #pragma once
 
 #include <cstdint>

@@ -18,6 +18,11 @@
 //   qlod_bench_ooc compare IN A B [--levels L] [--samples N]
 //                                               per level: quads, % ideal, Hausdorff (relative to the
 //                                               input's diagonal) of A_lodK.ply and B_lodK.ply
+//   qlod_bench_ooc improve IN OUT               diagnosis: one improve_valences_all sweep over IN
+// Diagnosis options (session 7, see block_simplify.h "Why"): blocks: --passes-per-level N, --area-shares 0;
+// both run modes: --ratio R, --targets A,B,... (explicit quad counts), --walk-credit X and --walk-reserve N
+// (simplify.h), --count-gate 1 (per level, the collapses taken past the error/move gate, and at the end the
+// quantiles of the largest heap key each simplify() run applied: one per block, or the in-core run).
 // The run modes print one line: mode, seconds (wall, CPU), ru_maxrss, minor and major faults.
 #include <sys/resource.h>
 

@@ -77,6 +77,12 @@
 // the valence term by the ratio of the diagonals: the whole model's frame moved 1/16 from -13.2 to -10.7
 // points (2.38x to 1.96x Hausdorff); area shares then 1/16 at 3 passes from -11.2 to -8.6 (mean distance
 // 1.33x to 1.16x): the shifted blocks that hold the previous pass's denser border bands thin them out.
+// Dragon split at --memory 32M after the merge of main 8120ce1 (crease planes on), 10^6 samples, levels
+// 1/4 .. 1/256, % ideal difference and Hausdorff ratio to in core: -0.38 / -4.87 / +5.35 / +3.48 points,
+// 1.35 / 0.98 / 1.06 / 0.74x (1/16 now within 10 % of the Hausdorff, still 4.9 points short of % ideal;
+// 1/4's worst point 1.35x, its mean distance 1.00x); passes_per_level 3: 1/4 +0.43 and 1.63x, 1/16 -2.98
+// and 1.29x for 20 % more CPU (45.9 s against 38.4 s): not the default. Left: the pressure of the locked
+// borders itself (a stopping rule by heap key instead of a quad share, or larger blocks).
 #pragma once
 
 #include <cstdint>

@@ -82,7 +82,10 @@
 // 1.35 / 0.98 / 1.06 / 0.74x (1/16 now within 10 % of the Hausdorff, still 4.9 points short of % ideal;
 // 1/4's worst point 1.35x, its mean distance 1.00x); passes_per_level 3: 1/4 +0.43 and 1.63x, 1/16 -2.98
 // and 1.29x for 20 % more CPU (45.9 s against 38.4 s): not the default. Left: the pressure of the locked
-// borders itself (a stopping rule by heap key instead of a quad share, or larger blocks).
+// borders itself (a stopping rule by heap key instead of a quad share, or larger blocks). After main
+// c329d8d (move gate shortcut) both chains moved: -0.37 / -5.24 / +6.76 / +2.49 points, 1.00 / 1.28 / 1.51
+// / 0.71x (mean distance 1.00 / 1.10 / 0.93 / 0.70x): the worst-point ratios swing by 0.3 between runs of
+// code that changes a few collapses; the 1/16 % ideal gap (about 5 points) does not.
 #pragma once
 
 #include <cstdint>

@@ -10,6 +10,7 @@
 #include <sys/mman.h>
 
 #include "doublet_collapse.h"
+#include "merge_deviation.h"
 #include "polychord_collapse.h"
 #include "polychord_terms.h"
 #include "quadric.h"
@@ -81,6 +82,7 @@ private:
     GlobalPolychordResult& r_;
     PriorityWeights w_;
     QuadricFrame frame_;
+    bool carried_ = false;  // store.v_quadric holds the quadrics (in frame_): used and updated, not re-summed
     double gate_ = 0, move_limit_ = 0;
     Column<uint8_t> mark_;
     Column<Candidate> cand_;
@@ -92,6 +94,10 @@ private:
 };
 
 void Pass::add_vertex_quadric(uint32_t v, QuadricD& q) const {
+    if (carried_) {  // the caller's quadrics (cfg.given_quadrics: the input's, carried across passes)
+        add(q, s_.v_quadric[v]);
+        return;
+    }
     s_.for_each_outgoing(v, [&](uint32_t h) {
         const uint32_t f = he_face(h), k = h & 3;
         Vec3d p[4];
@@ -114,6 +120,22 @@ void Pass::add_vertex_quadric(uint32_t v, QuadricD& q) const {
                 if (dot(n, n) != 0) add(q, plane_quadric(n, -dot(n, p[e]), cfg_.quadric.boundary_weight * dot(ed, ed)));
             }
         }
+        // The crease plane of the interior edge h (v to its head), as compute_vertex_quadrics adds it: each
+        // interior edge at v has exactly one half-edge leaving v.
+        const uint32_t t = s_.he_twin[h];
+        if (cfg_.quadric.crease_weight <= 0 || t == kInvalid) return;
+        if (!s_.he_flags.empty() && (s_.he_flags[h] & kHFeature)) return;
+        auto unit_normal = [&](uint32_t g) {
+            const Vec3d a = frame_.to_local(s_.v_pos[s_.he_vert[4 * g]]), b = frame_.to_local(s_.v_pos[s_.he_vert[4 * g + 1]]);
+            const Vec3d c = frame_.to_local(s_.v_pos[s_.he_vert[4 * g + 2]]), d = frame_.to_local(s_.v_pos[s_.he_vert[4 * g + 3]]);
+            return normalized(cross(c - a, d - b));
+        };
+        const Vec3d n1 = unit_normal(f), n2 = unit_normal(he_face(t));
+        const double sharp = 0.5 * (1.0 - dot(n1, n2));
+        if (!(sharp > cfg_.quadric.crease_min)) return;
+        const Vec3d e = p[(k + 1) & 3] - p[k];
+        const Vec3d n = normalized(cross(e, n1 - n2));
+        if (dot(n, n) != 0) add(q, plane_quadric(n, -dot(n, p[k]), cfg_.quadric.crease_weight * sharp * dot(e, e)));
     });
 }
 
@@ -179,6 +201,21 @@ bool Pass::evaluate(float& key, double& eq) {
     const double f = cfg_.polychord_gate_factor > 0 ? cfg_.polychord_gate_factor : 1.0;
     if (gate_ > 0 && eq / f > gate_) return false;
     if (move_limit_ > 0 && move / f > move_limit_) return false;
+    // And within the gate for the merge deviation (merge_deviation.h: simplify.h's `deviation` times the
+    // local two-sided distance of a group's merge), which the in-core driver adds at the top of its heap:
+    // without it the rounds took chords that in core wait past the gate (blub's 1/4 level through six
+    // blocks: Hausdorff 1.42x the in-core one). Only where it can count: a member moving farther than the
+    // limit.
+    if (cfg_.deviation > 0 && gate_ > 0) {
+        const double limit = gate_ * f / (cfg_.deviation * frame_.inv_scale);  // world units
+        for (uint32_t g = 0; g < ng; ++g) {
+            const Vec3d p = to_d(pos_[g]);
+            double reach = 0;
+            for (uint32_t i = 0; i < pc_.group_size(g); ++i)
+                reach = std::max(reach, norm(to_d(s_.v_pos[pc_.group(g)[i]]) - p));
+            if (reach > limit && merge_deviation_exceeds(s_, pc_.group(g), pc_.group_size(g), p, limit)) return false;
+        }
+    }
     key = float(e);
     return true;
 }
@@ -229,6 +266,8 @@ Status Pass::sync() {
     if (!s_.he_vert.file_backed()) return Status::ok();
     for (Status st : {s_.he_vert.sync(), s_.he_twin.sync(), s_.v_pos.sync(), s_.v_out.sync(), s_.v_flags.sync()})
         if (!st) return st;
+    if (carried_)
+        if (Status st = s_.v_quadric.sync(); !st) return st;
     if (!s_.he_flags.empty())
         if (Status st = s_.he_flags.sync(); !st) return st;
     return Status::ok();
@@ -240,7 +279,8 @@ Status Pass::run() {
     w_ = cfg_.weights;
     if (!w_.normalize()) return Status::error(ErrorKind::usage, "simplify: the alphas must not be negative");
     if (!cfg_.polychords || s_.live_faces <= gs_.target) return Status::ok();
-    frame_ = compute_quadric_frame(s_);
+    frame_ = cfg_.given_frame ? cfg_.frame : compute_quadric_frame(s_);
+    carried_ = cfg_.given_quadrics && s_.v_quadric.size() == s_.num_vertices();
     r_.diagonal = frame_.scale;
     const uint32_t nf = s_.num_faces();
     double area = 0;
@@ -324,6 +364,14 @@ Status Pass::run() {
                 continue;
             }
             const uint32_t before = s_.live_faces;
+            if (carried_) {  // merged quadrics go to each group's survivor (its first vertex), as in core
+                for (uint32_t g = 0; g < pc_.num_groups(); ++g) {
+                    const uint32_t* gv = pc_.group(g);
+                    QuadricD sum;
+                    for (uint32_t k = 0; k < pc_.group_size(g); ++k) add(sum, s_.v_quadric[gv[k]]);
+                    s_.v_quadric[gv[0]] = to_float(sum);
+                }
+            }
             touched_.clear();
             apply_polychord_collapse(s_, pc_, pos_.data(), touched_, sc_);
             ++r_.ops.polychord;

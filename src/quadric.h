@@ -68,7 +68,8 @@ struct QuadricSettings {
     // worst 5.36 (horse 1/64 stuck at 70 quads for 37), three levels above 3; 1 (the default) 1.82, worst
     // 2.87, none above 3 (horse 1/64 reaches 51); 0.5 and 2 put one or two levels above 3 again (3.1 to
     // 4.4): the level figures hang on a few collapses. The feature models stop elsewhere with it (gear
-    // 656 for 621 at 1/16, fandisk 138, rocker-arm 1637: tests/test_features.cpp).
+    // 656 for 621 at 1/16, fandisk 138, rocker-arm 1637; 632, 138, 1634 with the valence cap 6 as well:
+    // tests/test_features.cpp).
     double crease_weight = 1.0;
     double crease_min = 1e-6;
     double regularization = 1e-3;   // pull towards the centroid, relative to trace(A)

@@ -122,20 +122,8 @@ void Pass::add_vertex_quadric(uint32_t v, QuadricD& q) const {
         }
         // The crease plane of the interior edge h (v to its head), as compute_vertex_quadrics adds it: each
         // interior edge at v has exactly one half-edge leaving v.
-        const uint32_t t = s_.he_twin[h];
-        if (cfg_.quadric.crease_weight <= 0 || t == kInvalid) return;
-        if (!s_.he_flags.empty() && (s_.he_flags[h] & kHFeature)) return;
-        auto unit_normal = [&](uint32_t g) {
-            const Vec3d a = frame_.to_local(s_.v_pos[s_.he_vert[4 * g]]), b = frame_.to_local(s_.v_pos[s_.he_vert[4 * g + 1]]);
-            const Vec3d c = frame_.to_local(s_.v_pos[s_.he_vert[4 * g + 2]]), d = frame_.to_local(s_.v_pos[s_.he_vert[4 * g + 3]]);
-            return normalized(cross(c - a, d - b));
-        };
-        const Vec3d n1 = unit_normal(f), n2 = unit_normal(he_face(t));
-        const double sharp = 0.5 * (1.0 - dot(n1, n2));
-        if (!(sharp > cfg_.quadric.crease_min)) return;
-        const Vec3d e = p[(k + 1) & 3] - p[k];
-        const Vec3d n = normalized(cross(e, n1 - n2));
-        if (dot(n, n) != 0) add(q, plane_quadric(n, -dot(n, p[k]), cfg_.quadric.crease_weight * sharp * dot(e, e)));
+        QuadricD c;
+        if (crease_plane(s_, frame_, cfg_.quadric, h, c)) add(q, c);
     });
 }
 

@@ -122,33 +122,40 @@ void compute_vertex_quadrics(QuadStore& store, const QuadricFrame& frame, const 
         }
     }
     if (settings.crease_weight <= 0) return;
-    // Crease planes: through each interior edge, containing the edge and the difference of its two quads'
-    // unit normals, weighted by crease_weight * (1 - cos theta) / 2 * length^2 (theta: the angle between
-    // the normals). On a flat or smoothly curved part the weight vanishes (theta^2 / 4); on a thin sheet's
-    // rim (theta near 180 degrees) it is a boundary plane, which the two sides' planes (the same plane up
-    // to sign) cannot replace: without it the rim slides inwards at no cost.
+    QuadricD q;
+    const uint32_t nh = store.num_halfedges();
+    for (uint32_t h = 0; h < nh; ++h) {
+        const uint32_t t = store.he_twin[h];
+        if (t == kInvalid || t < h || !crease_plane(store, frame, settings, h, q)) continue;
+        add_to(store.v_quadric[store.he_vert[h]], q);
+        add_to(store.v_quadric[store.head(h)], q);
+    }
+}
+
+// Crease planes: through the interior edge, containing the edge and the difference of its two quads' unit
+// normals, weighted by crease_weight * (1 - cos theta) / 2 * length^2 (theta: the angle between the
+// normals). On a flat or smoothly curved part the weight vanishes (theta^2 / 4); on a thin sheet's rim
+// (theta near 180 degrees) it is a boundary plane, which the two sides' planes (the same plane up to
+// sign) cannot replace: without it the rim slides inwards at no cost.
+bool crease_plane(const QuadStore& store, const QuadricFrame& frame, const QuadricSettings& settings, uint32_t h,
+                  QuadricD& out) {
+    const uint32_t t = store.he_twin[h];
+    if (settings.crease_weight <= 0 || t == kInvalid || store.face_dead(he_face(h))) return false;
+    if (!store.he_flags.empty() && (store.he_flags[h] & kHFeature)) return false;  // kept by the feature rules
     auto unit_normal = [&](uint32_t f) {
         const Vec3d a = frame.to_local(store.v_pos[store.he_vert[4 * f]]), b = frame.to_local(store.v_pos[store.he_vert[4 * f + 1]]);
         const Vec3d c = frame.to_local(store.v_pos[store.he_vert[4 * f + 2]]), d = frame.to_local(store.v_pos[store.he_vert[4 * f + 3]]);
         return normalized(cross(c - a, d - b));
     };
-    const uint32_t nh = store.num_halfedges();
-    for (uint32_t h = 0; h < nh; ++h) {
-        const uint32_t t = store.he_twin[h];
-        if (t == kInvalid || t < h || store.face_dead(he_face(h))) continue;
-        if (!store.he_flags.empty() && (store.he_flags[h] & kHFeature)) continue;  // kept by the feature rules
-        const Vec3d n1 = unit_normal(he_face(h)), n2 = unit_normal(he_face(t));
-        const double sharp = 0.5 * (1.0 - dot(n1, n2));
-        if (!(sharp > settings.crease_min)) continue;
-        const uint32_t va = store.he_vert[h], vb = store.head(h);
-        const Vec3d pa = frame.to_local(store.v_pos[va]), pb = frame.to_local(store.v_pos[vb]);
-        const Vec3d e = pb - pa;
-        const Vec3d n = normalized(cross(e, n1 - n2));
-        if (dot(n, n) == 0) continue;
-        const QuadricD q = plane_quadric(n, -dot(n, pa), settings.crease_weight * sharp * dot(e, e));
-        add_to(store.v_quadric[va], q);
-        add_to(store.v_quadric[vb], q);
-    }
+    const Vec3d n1 = unit_normal(he_face(h)), n2 = unit_normal(he_face(t));
+    const double sharp = 0.5 * (1.0 - dot(n1, n2));
+    if (!(sharp > settings.crease_min)) return false;
+    const Vec3d pa = frame.to_local(store.v_pos[store.he_vert[h]]), pb = frame.to_local(store.v_pos[store.head(h)]);
+    const Vec3d e = pb - pa;
+    const Vec3d n = normalized(cross(e, n1 - n2));
+    if (dot(n, n) == 0) return false;
+    out = plane_quadric(n, -dot(n, pa), settings.crease_weight * sharp * dot(e, e));
+    return true;
 }
 
 bool minimize(const QuadricD& q, Vec3d c, double radius, const QuadricSettings& settings, Vec3d& out) {

@@ -78,6 +78,10 @@ struct QuadricSettings {
 
 // Fills store.v_quadric (resized to num_vertices) from the live quads, in the local frame.
 void compute_vertex_quadrics(QuadStore& store, const QuadricFrame& frame, const QuadricSettings& settings = {});
+// The crease plane of interior half-edge h as compute_vertex_quadrics adds it to both ends (see above);
+// false when there is none (boundary or feature edge, dead face, crease planes off, below crease_min).
+bool crease_plane(const QuadStore& store, const QuadricFrame& frame, const QuadricSettings& settings, uint32_t h,
+                  QuadricD& out);
 
 // Where a merged group goes and what it costs.
 struct MergeResult {

@@ -136,9 +136,7 @@ private:
     // within the gate (for poly-chords: its share polychord_gate_factor, when below 1) cannot change a
     // tier, so they skip the coherence walk.
     double gated_move(uint32_t v, Vec3d p) const {
-        if (!(move_limit_ > 0)) return 0.0;
-        const double moot = move_limit_ * std::min(1.0, cfg_.polychord_gate_factor) * frame_.scale * (1 - 1e-9);
-        return folded_move(s_, v, p, cfg_.move_fold, moot) * frame_.inv_scale;
+        return move_limit_ > 0 ? folded_move(s_, v, p, cfg_.move_fold, move_moot_) * frame_.inv_scale : 0.0;
     }
 
     // Quad candidates.
@@ -188,6 +186,7 @@ private:
     double tier_log_ = 0;  // log(error_tier_base), 0 when tiers are off
     double gate_ = 0;      // E_q below which a collapse is in tier 0 (this level)
     double move_limit_ = 0;  // merge distance (diagonal units) below which a collapse is in tier 0 (this level)
+    double move_moot_ = 0;   // world units: moves up to this cannot pass the move gate (gated_move)
     double area_ = 0;      // surface area in the quadric frame (diagonal 1)
     uint32_t target_ = 0;
     bool allow_overshoot_ = false;
@@ -865,6 +864,7 @@ Status Driver::run(const LevelSink& sink) {
         const double edge = std::sqrt(area_ / std::max(1u, target_));  // the target level's mean edge length
         gate_ = cfg_.error_gate > 0 ? cfg_.error_gate * edge : 0;
         move_limit_ = cfg_.move_gate > 0 ? cfg_.move_gate * edge : 0;
+        move_moot_ = move_limit_ * std::min(1.0, cfg_.polychord_gate_factor) * frame_.scale * (1 - 1e-9);
         if (cfg_.quad_collapses && live() > target_) build_quad_heap();
         if (cfg_.polychords && live() > target_) rescan_polychords();
         const StopReason why = run_level();

@@ -1,19 +1,23 @@
 #!/bin/bash
 # Builds the libFuzzer targets (fuzz/) with clang-14 and -fsanitize=fuzzer,address,undefined and runs
 # each one from the seed corpora of scripts/make_fuzz_corpus.sh:
-#   scripts/fuzz.sh [-t SECONDS | -r RUNS] [-b BUILD_DIR] [TARGET...]
-# -t: time per target (default 60), -r: executions per target instead; TARGETs default to all five.
+#   scripts/fuzz.sh [-t SECONDS | -r RUNS] [-s SEED] [-b BUILD_DIR] [TARGET...]
+# -t: time per target (default 60), -r: executions per target instead; -s: libFuzzer's random seed
+# (default: a new one each run). With -r and -s and an empty corpus a run is reproducible: CI uses that,
+# so a CI verdict does not depend on the machine's speed or luck; longer runs without -s search further.
+# TARGETs default to all five.
 # Each target prints one line "fuzz: TARGET: N executions in S s, corpus C, ok|CRASH"; crashing inputs
 # are left in BUILD_DIR/artifacts/TARGET/. Exit status 1 if any target crashed, leaked, hung or failed.
 set -eu
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
-TIME=60 RUNS="" BUILD=${QLOD_FUZZ_BUILD:-$ROOT/build-fuzz}
-while getopts "t:r:b:" o; do
+TIME=60 RUNS="" SEED="" BUILD=${QLOD_FUZZ_BUILD:-$ROOT/build-fuzz}
+while getopts "t:r:s:b:" o; do
   case $o in
     t) TIME=$OPTARG ;;
     r) RUNS=$OPTARG ;;
+    s) SEED=$OPTARG ;;
     b) BUILD=$OPTARG ;;
-    *) sed -n 2,8p "$0"; exit 2 ;;
+    *) sed -n 2,11p "$0"; exit 2 ;;
   esac
 done
 shift $((OPTIND - 1))
@@ -36,6 +40,7 @@ for t in $TARGETS; do
   mkdir -p "$corpus" "$artifacts"
   limit=(-max_total_time="$TIME")
   [ -n "$RUNS" ] && limit=(-runs="$RUNS")
+  [ -n "$SEED" ] && limit+=(-seed="$SEED")
   dict=()
   [ -f "$ROOT/fuzz/${t#fuzz_}.dict" ] && dict=(-dict="$ROOT/fuzz/${t#fuzz_}.dict")
   # The first corpus folder collects new inputs; the seeds stay as they were written.

@@ -22,9 +22,11 @@ namespace {
 
 using namespace ply;
 
-// The shared header (ply_header.h), narrowed to what the stream keeps: positions and quad indices
-// (every other role is skipped by its size), vertices before faces, at least one face, 2^30 at most,
-// and each face at least a quad's bytes.
+// The shared header (ply_header.h), narrowed to what the stream keeps: positions and quad indices,
+// vertices before faces, at least one face, 2^30 at most, and each face at least a quad's bytes. Normals,
+// UVs (per vertex or per corner) and feature edges are not kept but are checked as the in-core reader
+// checks them (finite floats, indices in range, a texcoord pair per corner), so that a file is accepted
+// or refused the same way whatever the memory budget (found by fuzz_ply: a NaN UV passed out of core).
 Status read_quad_header(LineReader& in, Header& h) {
     Status st = parse_header(in, h);
     if (!st) return st;
@@ -35,8 +37,9 @@ Status read_quad_header(LineReader& in, Header& h) {
     long double need = 0;  // bytes the faces need at least, beyond parse_header's check
     for (Element& el : h.elements) {
         for (Property& p : el.props) {
-            const bool keep = el.kind == Kind::vertex ? p.role == Role::x || p.role == Role::y || p.role == Role::z
-                                                       : el.kind == Kind::face && p.role == Role::indices;
+            const bool keep = el.kind == Kind::vertex ? p.role != Role::skip && !p.list()
+                              : el.kind == Kind::face ? p.role == Role::indices || p.role == Role::texcoord
+                                                      : el.kind == Kind::edge;
             if (!keep) p.role = Role::skip;
             if (p.role == Role::indices && h.format != Format::ascii) need += (long double)el.count * 4 * size_of(p.type);
         }
@@ -78,17 +81,37 @@ const char* face_size_error(uint64_t n) {
 
 // Fast paths for the common layouts: vertices of scalars only (fixed size, x y z at known offsets) and
 // faces of one index list with a 1-byte count and 4-byte indices. False: take the general path.
-bool fixed_vertex(const Element& el, size_t& size, size_t off[3], Type type[3]) {
+// Which position axis a property fills (0, 1, 2), or -1: normals and UVs are checked as the in-core reader
+// checks them (a value that is not a finite float is an error there too) and dropped.
+int axis_of(Role r) { return r == Role::x ? 0 : r == Role::y ? 1 : r == Role::z ? 2 : -1; }
+
+struct VertexLayout {
+    size_t size = 0;
+    size_t off[3] = {0, 0, 0};
+    Type type[3] = {Type::none, Type::none, Type::none};
+    struct Checked {
+        size_t off;
+        Type type;
+        const std::string* name;
+    };
+    std::vector<Checked> checked;  // the other float properties read: normals, UVs
+};
+
+bool fixed_vertex(const Element& el, VertexLayout& lay) {
     if (el.kind != Kind::vertex) return false;
-    size = 0;
+    lay = VertexLayout{};
     for (const Property& p : el.props) {
         if (p.list()) return false;
         if (p.role != Role::skip) {
-            const int a = p.role == Role::x ? 0 : p.role == Role::y ? 1 : 2;
-            off[a] = size;
-            type[a] = p.type;
+            const int a = axis_of(p.role);
+            if (a >= 0) {
+                lay.off[a] = lay.size;
+                lay.type[a] = p.type;
+            } else {
+                lay.checked.push_back({lay.size, p.type, &p.name});
+            }
         }
-        size += size_of(p.type);
+        lay.size += size_of(p.type);
     }
     return true;
 }
@@ -128,10 +151,10 @@ Status read_binary(LineReader& in, const Header& h, Sink& sink, ProgressLog& pro
     const bool swap = h.swap();
     uint64_t vi = 0, fi = 0;
     for (const Element& el : h.elements) {
-        size_t vsize = 0, off[3] = {0, 0, 0};
-        Type vtype[3] = {Type::none, Type::none, Type::none};
+        VertexLayout lay;
         uint64_t i = 0;
-        if (fixed_vertex(el, vsize, off, vtype) && vsize > 0) {
+        if (fixed_vertex(el, lay) && lay.size > 0) {
+            const size_t vsize = lay.size;
             while (i < el.count) {
                 const uint64_t m = std::min<uint64_t>(el.count - i, LineReader::kChunkBytes / vsize);
                 const uint64_t at = in.offset();
@@ -143,9 +166,12 @@ Status read_binary(LineReader& in, const Header& h, Sink& sink, ProgressLog& pro
                     [&](const tbb::blocked_range<uint64_t>& r, Partial b) {
                         for (uint64_t j = r.begin(); j < r.end(); ++j) {
                             const char* rec = q + j * vsize;
-                            const Vec3f p{float(load(rec + off[0], vtype[0], swap)), float(load(rec + off[1], vtype[1], swap)),
-                                          float(load(rec + off[2], vtype[2], swap))};
-                            if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+                            const Vec3f p{float(load(rec + lay.off[0], lay.type[0], swap)),
+                                          float(load(rec + lay.off[1], lay.type[1], swap)),
+                                          float(load(rec + lay.off[2], lay.type[2], swap))};
+                            bool good = std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+                            for (const auto& c : lay.checked) good = good && std::isfinite(float(load(rec + c.off, c.type, swap)));
+                            if (!good) {
                                 b.bad = std::min(b.bad, j);
                                 break;
                             }
@@ -155,9 +181,20 @@ Status read_binary(LineReader& in, const Header& h, Sink& sink, ProgressLog& pro
                         return b;
                     },
                     [](Partial a, const Partial& b) { a.join(b); return a; });
-                if (part.bad != kNoError)
+                if (part.bad != kNoError) {
+                    // Name what failed: the position, else the first normal or UV that is not finite.
+                    std::string what = "position is not finite";
+                    const char* rec = q + part.bad * vsize;
+                    bool pos_ok = true;
+                    for (int a = 0; a < 3; ++a) pos_ok = pos_ok && std::isfinite(float(load(rec + lay.off[a], lay.type[a], swap)));
+                    for (const auto& c : lay.checked)
+                        if (pos_ok && !std::isfinite(float(load(rec + c.off, c.type, swap)))) {
+                            what = "property '" + *c.name + "' is not a finite float";
+                            break;
+                        }
                     return Status::bad_input(in.path() + ": byte " + std::to_string(at + part.bad * vsize) + ": vertex " +
-                                             std::to_string(i + part.bad) + ": position is not finite");
+                                             std::to_string(i + part.bad) + ": " + what);
+                }
                 sink.box.grow(part.box);
                 vi += m;
                 i += m;
@@ -211,9 +248,16 @@ Status read_binary(LineReader& in, const Header& h, Sink& sink, ProgressLog& pro
                     const char* q = in.take(size_of(pr.type));
                     if (!q) return cut();
                     if (pr.role == Role::skip) continue;
-                    const float f = float(load(q, pr.type, swap));
+                    const double d = load(q, pr.type, swap);
+                    if (pr.role == Role::edge_a || pr.role == Role::edge_b) {  // checked as the in-core reader does
+                        if (d < 0 || d >= double(sink.nv))
+                            return bad("vertex index " + std::to_string(int64_t(d)) + " is out of range (" +
+                                       std::to_string(sink.nv) + " vertices)");
+                        continue;
+                    }
+                    const float f = float(d);
                     if (!std::isfinite(f)) return bad("property '" + pr.name + "' is not a finite float");
-                    (pr.role == Role::x ? p.x : pr.role == Role::y ? p.y : p.z) = f;
+                    if (const int a = axis_of(pr.role); a >= 0) (a == 0 ? p.x : a == 1 ? p.y : p.z) = f;
                     continue;
                 }
                 const char* c = in.take(size_of(pr.count_type));
@@ -226,6 +270,14 @@ Status read_binary(LineReader& in, const Header& h, Sink& sink, ProgressLog& pro
                 if (n > in.remaining() / item) return bad("list '" + pr.name + "' runs past the end of the file");
                 const char* q = in.take(n * item);
                 if (!q) return cut();
+                if (pr.role == Role::texcoord) {
+                    if (n % 2) return bad("texcoord list has an odd length " + std::to_string(n));
+                    for (uint64_t k = 0; k < n; ++k)
+                        if (!std::isfinite(float(load(q + k * item, pr.type, swap))))
+                            return bad("texture coordinate is not a finite number");
+                    if (n != 8) return bad("texcoord list has " + std::to_string(n / 2) + " pairs for 4 corners");
+                    continue;
+                }
                 if (pr.role != Role::indices) continue;
                 for (int k = 0; k < 4; ++k) {
                     const double v = load(q + k * item, pr.type, swap);
@@ -283,22 +335,43 @@ Status read_ascii(LineReader& in, const Header& h, Sink& sink, ProgressLog& prog
                         p = scan::skip_token(p, e);
                         continue;
                     }
+                    if (pr.role == Role::edge_a || pr.role == Role::edge_b) {  // checked as the in-core reader does
+                        uint64_t v;
+                        const char* q = scan::parse_uint_token(p, e, v);
+                        if (!q) return bad("expected a vertex index for '" + pr.name + "', found " + scan::describe(p, e));
+                        if (v >= sink.nv)
+                            return bad("vertex index " + std::to_string(v) + " is out of range (" + std::to_string(sink.nv) +
+                                       " vertices)");
+                        p = q;
+                        continue;
+                    }
                     float f;
                     const char* q = scan::parse_float(p, e, f);
                     if (!q || !std::isfinite(f))
                         return bad("expected a finite number for '" + pr.name + "', found " + scan::describe(p, e));
-                    (pr.role == Role::x ? pos.x : pr.role == Role::y ? pos.y : pos.z) = f;
+                    if (const int a = axis_of(pr.role); a >= 0) (a == 0 ? pos.x : a == 1 ? pos.y : pos.z) = f;
                     p = q;
                     continue;
                 }
                 uint64_t n;
                 const char* q = scan::parse_uint_token(p, e, n);
                 if (!q) return bad("expected a list length, found " + scan::describe(p, e));
+                if (int64_t(n) > max_of(pr.count_type))
+                    return bad("list length " + std::to_string(n) + " does not fit its declared type " + type_name(pr.count_type));
                 p = q;
                 if (pr.role == Role::indices && n != 4) return bad(face_size_error(n));
+                if (pr.role == Role::texcoord && n % 2) return bad("texcoord list has an odd length " + std::to_string(n));
+                if (pr.role == Role::texcoord && n != 8) return bad("texcoord list has " + std::to_string(n / 2) + " pairs for 4 corners");
                 for (uint64_t k = 0; k < n; ++k) {
                     p = scan::skip_space(p, e);
                     if (p == e) return bad("list '" + pr.name + "' holds fewer than " + std::to_string(n) + " values");
+                    if (pr.role == Role::texcoord) {
+                        float f;
+                        q = scan::parse_float(p, e, f);
+                        if (!q || !std::isfinite(f)) return bad("texture coordinate " + scan::describe(p, e) + " is not a finite number");
+                        p = q;
+                        continue;
+                    }
                     if (pr.role != Role::indices) {
                         p = scan::skip_token(p, e);
                         continue;

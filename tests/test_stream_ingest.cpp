@@ -239,6 +239,82 @@ TEST_CASE("ingest: binary big-endian PLY with extra properties reads the same as
     CHECK(same_store(ra.store, rb.store));
 }
 
+// Found by fuzz_ply (CI, session 8): the streaming reader took every vertex property other than x and y for
+// z, so a PLY with normals or UVs streamed with z = its last such property, and a UV that is not finite was
+// accepted out of core while the in-core reader refused the file.
+TEST_CASE("ingest: vertex normals and UVs do not shift the streamed positions; a bad UV is refused as in core",
+          "[ingest]") {
+    test::TempDir tmp("ingest-attrs");
+    const float pos[6][3] = {{0, 0, 0.25f}, {1, 0, 0.5f}, {2, 0, 0.75f}, {0, 1, 1}, {1, 1, 1.25f}, {2, 1, 1.5f}};
+    const uint32_t quads[2][4] = {{0, 1, 4, 3}, {1, 2, 5, 4}};
+    // layout: 0 binary fixed records (the parallel fast path), 1 binary with a list in the vertex (the
+    // general path), 2 ASCII; bad_uv: vertex 4's u is NaN (binary) or "nan" (ASCII).
+    auto write = [&](const std::string& path, int layout, bool bad_uv) {
+        std::string b = std::string("ply\nformat ") + (layout == 2 ? "ascii" : "binary_little_endian") +
+                        " 1.0\nelement vertex 6\nproperty float x\nproperty float y\nproperty float z\n"
+                        "property float nx\nproperty float ny\nproperty float nz\nproperty float u\nproperty float v\n" +
+                        (layout == 1 ? "property list uchar float extra\n" : "") +
+                        "element face 2\nproperty list uchar int vertex_indices\nend_header\n";
+        for (int i = 0; i < 6; ++i) {
+            const float rec[8] = {pos[i][0], pos[i][1], pos[i][2], 0, 0, 1, bad_uv && i == 4 ? NAN : 0.1f * i, 9.f};
+            if (layout == 2) {
+                for (int k = 0; k < 8; ++k) b += (k == 6 && bad_uv && i == 4) ? "nan " : std::to_string(rec[k]) + " ";
+                b += "\n";
+            } else {
+                b.append(reinterpret_cast<const char*>(rec), sizeof rec);
+                if (layout == 1) {
+                    b.push_back(char(1));
+                    const float x = 3;
+                    b.append(reinterpret_cast<const char*>(&x), 4);
+                }
+            }
+        }
+        for (auto& q : quads) {
+            if (layout == 2) {
+                b += "4 " + std::to_string(q[0]) + " " + std::to_string(q[1]) + " " + std::to_string(q[2]) + " " +
+                     std::to_string(q[3]) + "\n";
+            } else {
+                b.push_back(char(4));
+                b.append(reinterpret_cast<const char*>(q), 16);
+            }
+        }
+        std::ofstream(path, std::ios::binary) << b;
+    };
+    for (int layout = 0; layout < 3; ++layout) {
+        CAPTURE(layout);
+        const std::string good = tmp.file("good" + std::to_string(layout) + ".ply");
+        const std::string bad = tmp.file("bad" + std::to_string(layout) + ".ply");
+        write(good, layout, false);
+        write(bad, layout, true);
+        PolygonSoup soup;
+        REQUIRE(read_mesh(good, soup));
+        REQUIRE(soup.positions.size() == 6);
+        for (int i = 0; i < 6; ++i) CHECK(soup.positions[i].z == pos[i][2]);
+        {
+            ScratchDir dir;
+            REQUIRE(dir.create(tmp.path.string()));
+            StreamedQuads q;
+            REQUIRE(stream_read_ply_quads(good, dir, q));
+            REQUIRE(q.positions.size() == 6);
+            for (int i = 0; i < 6; ++i) {
+                CHECK(q.positions[i].x == pos[i][0]);
+                CHECK(q.positions[i].y == pos[i][1]);
+                CHECK(q.positions[i].z == pos[i][2]);
+            }
+            CHECK(q.hi.z == 1.5f);
+        }
+        PolygonSoup bad_soup;
+        CHECK_FALSE(read_mesh(bad, bad_soup));
+        ScratchDir dir;
+        REQUIRE(dir.create(tmp.path.string()));
+        StreamedQuads q;
+        const Status st = stream_read_ply_quads(bad, dir, q);
+        REQUIRE_FALSE(st);
+        CHECK(st.message().rfind(bad + ":", 0) == 0);
+        CHECK(st.message().find("'u'") != std::string::npos);
+    }
+}
+
 TEST_CASE("ingest: binary PLY decoded in parallel chunks equals the in-core read and reports the first bad record",
           "[ingest]") {
     // 360000 vertices and 250100 quads: more than one 4 MiB chunk of each (349525 vertices of 12 bytes,

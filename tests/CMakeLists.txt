@@ -63,6 +63,6 @@ catch_discover_tests(qlod_tests PROPERTIES TIMEOUT 900)
 # The README's library example, built against `cmake --install` of this tree (tests/install_example).
 add_test(NAME install_example
   COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/install_example
-          -DWORK=${CMAKE_BINARY_DIR}/install-example -DSANITIZE=${QLOD_SANITIZE}
+          -DREADME=${PROJECT_SOURCE_DIR}/README.md -DWORK=${CMAKE_BINARY_DIR}/install-example -DSANITIZE=${QLOD_SANITIZE}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/install_example/run.cmake)
 set_tests_properties(install_example PROPERTIES TIMEOUT 600)

@@ -1,12 +1,24 @@
 // SPDX-License-Identifier: MIT
-// The command line as a bake system drives it: --json summaries on stdout, --log-format json on stderr,
-// --strict, ratios as percentages, progress lines, --quiet, --help examples and --version.
+// The command line as a bake system drives it: --json summaries on stdout (build, remesh, view, demo),
+// --log-format json on stderr, --strict, ratios and fractions as percentages, progress lines (and the
+// bar on a terminal: a pseudo-terminal here), -v and --quiet, option names shared across commands,
+// --help examples (each one run as written, on the shared models) and --version.
 #include <catch2/catch.hpp>
+
+#include <fcntl.h>
+#include <poll.h>
+#include <pty.h>
+#include <sys/wait.h>
+#include <termios.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <filesystem>
+#include <map>
+#include <regex>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -145,7 +157,7 @@ TEST_CASE("progress lines when stderr is not a terminal and quiet silences every
 }
 
 TEST_CASE("every command's help shows an example and version names the version", "[cli]") {
-    for (const char* cmd : {"build", "remesh", "stats", "demo"}) {
+    for (const char* cmd : {"build", "remesh", "stats", "demo", "view"}) {
         auto r = run_qlod({cmd, "--help"});
         INFO(cmd);
         CHECK(r.code == 0);
@@ -236,4 +248,283 @@ TEST_CASE("remesh --json and --strict", "[cli]") {
     CHECK(strict.code == 7);
     CHECK(!std::filesystem::exists(dir.file("strict.obj")));
     CHECK(nlohmann::json::parse(strict.out)["exit"] == 7);
+}
+
+namespace {
+
+// The example lines ("  qlod ...") of `qlod CMD --help`.
+std::vector<std::string> help_examples(const std::string& cmd) {
+    const qlod::test::CliResult r = run_qlod({cmd, "--help"});
+    REQUIRE(r.code == 0);
+    std::vector<std::string> lines;
+    std::istringstream in(r.out);
+    for (std::string l; std::getline(in, l);)
+        if (l.rfind("  qlod ", 0) == 0) lines.push_back(l.substr(2));
+    return lines;
+}
+
+// Runs one shell line in `dir` with the built qlod first on PATH; its exit status (pipefail).
+int run_shell(const std::string& dir, const std::string& line, std::string& output) {
+    const std::string bin = std::filesystem::path(qlod::test::qlod_binary()).parent_path().string();
+    const std::string log = dir + "/.example.log";
+    const std::string cmd = "cd '" + dir + "' && PATH='" + bin + "':\"$PATH\" bash -o pipefail -c '" + line + "' > '" +
+                            log + "' 2>&1";
+    const int rc = std::system(cmd.c_str());
+    output = qlod::test::slurp_file(log);
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+}  // namespace
+
+TEST_CASE("every example in every command's help runs as written on the shared models", "[cli][models]") {
+    if (qlod::test::model("quad/spot_quadrangulated.obj").empty()) return;
+    qlod::test::TempDir dir("cli-examples");
+    // The examples name the shared models by their file names, as a user in a folder of them would.
+    for (const auto& sub : std::filesystem::directory_iterator(qlod::test::models_dir()))
+        if (sub.is_directory())
+            for (const auto& f : std::filesystem::directory_iterator(sub.path()))
+                std::filesystem::create_symlink(f.path(), dir.path / f.path().filename());
+    const bool have_jq = std::system("command -v jq > /dev/null 2>&1") == 0;
+    size_t ran = 0;
+    // build before stats (stats compares with build's lods/lod1.obj), view after build.
+    for (const char* cmd : {"demo", "build", "stats", "remesh", "view"}) {
+        const std::vector<std::string> examples = help_examples(cmd);
+        INFO(cmd);
+        CHECK(!examples.empty());
+        for (const std::string& line : examples) {
+            INFO(line);
+            CHECK(line.find('\'') == std::string::npos);  // run_shell quotes the line with '
+            if (line.find("| jq") != std::string::npos && !have_jq) {
+                WARN("jq not installed: not run: " << line);
+                continue;
+            }
+            std::string out;
+            const int code = run_shell(dir.path.string(), line, out);
+            INFO(out);
+            CHECK(code == 0);
+            ++ran;
+        }
+    }
+    CHECK(ran >= 12);
+    // What the examples say they write is there.
+    for (const char* f : {"qlod-demo/bumpy_torus.obj", "spot.glb", "spot.json", "spot_lod.obj", "lods/lod1.obj",
+                          "blub.glb", "blub.html", "bigguy_lod.ply", "rocker_quads.obj", "amo_quads.obj",
+                          "sword_quads.obj", "spot.html"}) {
+        INFO(f);
+        CHECK(std::filesystem::exists(dir.file(f)));
+    }
+    const nlohmann::json j = nlohmann::json::parse(qlod::test::slurp_file(dir.file("blub.json")));
+    CHECK(j["ok"] == true);
+}
+
+TEST_CASE("options of the same meaning have the same name on every command", "[cli]") {
+    // name -> the commands that take it (each must list it in --help).
+    const std::vector<std::pair<std::string, std::vector<std::string>>> shared = {
+        {"-o,--output", {"build", "remesh", "view", "demo"}},
+        {"--json", {"build", "remesh", "stats", "view", "demo"}},
+        {"--strict", {"build", "remesh"}},
+        {"--quads", {"build", "remesh"}},
+        {"--max-error", {"build", "remesh"}},
+        {"--no-smooth", {"build", "remesh"}},
+        {"--hausdorff-samples", {"build", "stats"}},
+        {"--viewer-max-quads", {"build", "view"}},
+    };
+    std::map<std::string, std::string> help;
+    for (const char* cmd : {"build", "remesh", "stats", "view", "demo"}) {
+        const qlod::test::CliResult r = run_qlod({cmd, "--help"});
+        REQUIRE(r.code == 0);
+        help[cmd] = r.out;
+    }
+    for (const auto& [name, cmds] : shared)
+        for (const std::string& cmd : cmds) {
+            INFO(cmd << " " << name);
+            CHECK(std::regex_search(help[cmd], std::regex("\\n  " + name + "[ ,\\n]")));
+        }
+    // Old or other spellings of those are gone from the help (kept only as hidden or secondary aliases).
+    for (const auto& [cmd, text] : help) {
+        INFO(cmd);
+        CHECK(!std::regex_search(text, std::regex("\\n  --(samples|out|output-file|max-err|hd-samples)[ ,\\n]")));
+    }
+    // stats still takes --samples as an alias of --hausdorff-samples.
+    qlod::test::TempDir dir("cli-names");
+    const std::string in = write_torus(dir);
+    for (const char* opt : {"--hausdorff-samples", "--samples"}) {
+        INFO(opt);
+        auto r = run_qlod({"stats", in, "--hausdorff", in, opt, "1000", "--json"});
+        REQUIRE(r.code == 0);
+        CHECK(nlohmann::json::parse(r.out)["hausdorff"]["a_samples"] == 1152 + 1000);
+    }
+}
+
+TEST_CASE("fractions take a percentage: --max-error and --error-gate on build, --max-error on remesh", "[cli]") {
+    qlod::test::TempDir dir("cli-fraction");
+    const std::string in = write_torus(dir);
+    const std::vector<std::string> base{"-q", "build", in, "--quads", "100", "--no-smooth"};
+    auto build = [&](const std::string& out, std::vector<std::string> extra) {
+        std::vector<std::string> a = base;
+        a.push_back("-o");
+        a.push_back(dir.file(out));
+        a.insert(a.end(), extra.begin(), extra.end());
+        auto r = run_qlod(a);
+        INFO(r.err);
+        REQUIRE(r.code == 0);
+        return qlod::test::slurp_file(dir.file(out));
+    };
+    // A bound that stops the torus early, given both ways; without it the chain goes further.
+    const std::string pct = build("pct.obj", {"--max-error", "0.05%"});
+    const std::string dec = build("dec.obj", {"--max-error", "0.0005"});
+    const std::string none = build("none.obj", {});
+    CHECK(pct == dec);
+    CHECK(pct != none);
+    CHECK(build("gate.obj", {"--error-gate", "30%"}) == build("gate_dec.obj", {"--error-gate", "0.3"}));
+    for (const char* bad : {"abc", "-1", "-5%", "1%%", "nan"}) {
+        INFO(bad);
+        auto r = run_qlod({"build", in, "-o", dir.file("bad.obj"), "--max-error", bad});
+        CHECK(r.code == 2);
+        CHECK(r.err.find("--max-error") != std::string::npos);
+        CHECK(!std::filesystem::exists(dir.file("bad.obj")));
+    }
+    // remesh: the same forms (a split torus of triangles would do; the quad torus is split to 4608 quads).
+    auto a = run_qlod({"-q", "remesh", in, "-o", dir.file("ra.obj"), "--max-error", "0.05%", "--no-smooth"});
+    auto b = run_qlod({"-q", "remesh", in, "-o", dir.file("rb.obj"), "--max-error", "0.0005", "--no-smooth"});
+    REQUIRE(a.code == 0);
+    REQUIRE(b.code == 0);
+    CHECK(qlod::test::slurp_file(dir.file("ra.obj")) == qlod::test::slurp_file(dir.file("rb.obj")));
+    CHECK(run_qlod({"remesh", in, "-o", dir.file("rc.obj"), "--max-error", "x%"}).code == 2);
+}
+
+TEST_CASE("demo --json and view --json print one summary object on stdout", "[cli]") {
+    qlod::test::TempDir dir("cli-json-more");
+    auto d = run_qlod({"demo", "-o", dir.file("demo"), "--json"});
+    INFO(d.err);
+    REQUIRE(d.code == 0);
+    const nlohmann::json dj = nlohmann::json::parse(d.out);
+    CHECK(dj["ok"] == true);
+    CHECK(dj["quads"] == 86400);
+    CHECK(dj["triangles"] == 28800);
+    CHECK(dj["stats"]["quads"] == 86400);
+    CHECK(dj["output"] == dir.file("demo") + "/bumpy_torus.obj");
+    CHECK(std::filesystem::exists(dir.file("demo/bumpy_torus.obj")));
+    auto text = run_qlod({"-q", "demo", "-o", dir.file("demo")});
+    CHECK(text.out.find("worst valence") != std::string::npos);  // without --json: the table
+
+    const std::string in = write_torus(dir);
+    auto b = run_qlod({"build", in, "-o", dir.file("t.glb"), "--levels", "2", "--json", "--hausdorff-samples", "2000"});
+    REQUIRE(b.code == 0);
+    const nlohmann::json bj = nlohmann::json::parse(b.out);
+    auto v = run_qlod({"view", dir.file("t.glb"), "-o", dir.file("t.html"), "--json", "--viewer-max-quads", "1000"});
+    INFO(v.err);
+    REQUIRE(v.code == 0);
+    const nlohmann::json vj = nlohmann::json::parse(v.out);
+    CHECK(vj["ok"] == true);
+    CHECK(vj["exit"] == 0);
+    CHECK(vj["page_bytes"] == std::filesystem::file_size(dir.file("t.html")));
+    REQUIRE(vj["levels"].size() == 3);
+    for (size_t l = 0; l < 3; ++l) {
+        INFO("level " << l);
+        CHECK(vj["levels"][l]["quads"] == bj["levels"][l]["quads"]);
+        CHECK(vj["levels"][l]["bytes"] == bj["levels"][l]["bytes"]);
+        CHECK(vj["levels"][l]["figures"] == "recorded");
+        CHECK(vj["levels"][l]["in_viewer"] == (vj["viewer"].get<bool>() && l > 0));  // 1152 quads > 1000
+    }
+    auto bad = run_qlod({"view", dir.file("missing.glb"), "-o", dir.file("m.html"), "--json"});
+    CHECK(bad.code == 4);
+    const nlohmann::json fj = nlohmann::json::parse(bad.out);
+    CHECK(fj["ok"] == false);
+    CHECK(fj["exit"] == 4);
+    CHECK(fj["error"].get<std::string>().find("missing.glb") != std::string::npos);
+}
+
+TEST_CASE("-v adds debug lines, before or after the command", "[cli]") {
+    qlod::test::TempDir dir("cli-verbose");
+    const std::string in = write_torus(dir);
+    auto plain = run_qlod({"build", in, "-o", dir.file("a.obj"), "--levels", "2"});
+    auto before = run_qlod({"-v", "build", in, "-o", dir.file("b.obj"), "--levels", "2"});
+    auto after = run_qlod({"build", in, "-o", dir.file("c.obj"), "--levels", "2", "--verbose"});
+    REQUIRE(plain.code == 0);
+    REQUIRE(before.code == 0);
+    REQUIRE(after.code == 0);
+    CHECK(plain.err.find("qlod: debug: ") == std::string::npos);
+    CHECK(before.err.find("qlod: debug: level 1: smoothing") != std::string::npos);
+    CHECK(after.err.find("qlod: debug: level 1: smoothing") != std::string::npos);
+}
+
+namespace {
+
+// Runs `qlod args...` with stderr on a pseudo-terminal (raw mode: what the program writes is what
+// arrives), stdout to /dev/null; returns everything written to the terminal and the exit code.
+std::string run_on_pty(const std::vector<std::string>& args, int& code) {
+    int master = -1, slave = -1;
+    REQUIRE(::openpty(&master, &slave, nullptr, nullptr, nullptr) == 0);
+    struct termios t {};
+    REQUIRE(::tcgetattr(slave, &t) == 0);
+    ::cfmakeraw(&t);
+    REQUIRE(::tcsetattr(slave, TCSANOW, &t) == 0);
+    std::vector<std::string> argv_s{qlod::test::qlod_binary()};
+    argv_s.insert(argv_s.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (std::string& a : argv_s) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+        ::close(master);
+        const int null = ::open("/dev/null", O_RDWR);
+        ::dup2(null, 0), ::dup2(null, 1), ::dup2(slave, 2);
+        ::setenv("QLOD_PROGRESS_SECONDS", "0", 1);
+        ::execv(argv[0], argv.data());
+        ::_exit(127);
+    }
+    REQUIRE(pid > 0);
+    ::close(slave);
+    std::string got;
+    char buf[4096];
+    for (;;) {  // read until the child has closed its end (EIO), so it never blocks on a full terminal
+        struct pollfd p {master, POLLIN, 0};
+        if (::poll(&p, 1, 120000) <= 0) break;
+        const ssize_t n = ::read(master, buf, sizeof buf);
+        if (n <= 0) break;
+        got.append(buf, size_t(n));
+    }
+    ::close(master);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return got;
+}
+
+}  // namespace
+
+TEST_CASE("progress on a terminal is one bar redrawn in place, no plain lines", "[cli][pty]") {
+    qlod::test::TempDir dir("cli-pty");
+    const std::string in = write_torus(dir);
+    int code = -1;
+    const std::string tty = run_on_pty({"build", in, "-o", dir.file("t.glb"), "--levels", "2", "--hausdorff-samples", "1000"}, code);
+    INFO(tty);
+    REQUIRE(code == 0);
+    // "\rqlod: simplify [####......] 40 %  12.3k quads/s  20M\033[K", redrawn, then cleared.
+    const std::regex bar("\\rqlod: (read|simplify|smooth|measure|write) \\[[#.]{30}\\] +[0-9]+ %  [0-9.]+[kM]? [a-zA-Z]+/s  [0-9.]+[BKMGT]\\x1b\\[K");
+    const auto bars = std::distance(std::sregex_iterator(tty.begin(), tty.end(), bar), std::sregex_iterator());
+    CHECK(bars >= 2);
+    CHECK(tty.find("\rqlod: simplify [") != std::string::npos);
+    CHECK(tty.find("\r\x1b[K") != std::string::npos);  // cleared before the next log line
+    CHECK(tty.find("% done") == std::string::npos);    // the plain lines are for pipes and files
+    CHECK(tty.find("1152 -> ") != std::string::npos);  // the summary log line still comes
+
+    // JSON logs on a terminal: no bar, the progress as JSON lines.
+    const std::string json_tty = run_on_pty({"--log-format", "json", "build", in, "-o", dir.file("u.obj"), "--levels", "2"}, code);
+    REQUIRE(code == 0);
+    CHECK(json_tty.find('\r') == std::string::npos);
+    size_t progress_lines = 0;
+    std::istringstream lines(json_tty);
+    for (std::string line; std::getline(lines, line);) {
+        INFO(line);
+        const nlohmann::json j = nlohmann::json::parse(line);
+        progress_lines += j["msg"].get<std::string>().find("% done") != std::string::npos;
+    }
+    CHECK(progress_lines >= 1);
+
+    // --quiet on a terminal: nothing.
+    const std::string quiet = run_on_pty({"--quiet", "build", in, "-o", dir.file("v.obj"), "--levels", "2"}, code);
+    CHECK(code == 0);
+    CHECK(quiet.empty());
 }

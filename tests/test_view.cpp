@@ -19,6 +19,7 @@
 #include "gltf_lods.h"
 #include "gltf_test_util.h"
 #include "html_report.h"
+#include "metrics.h"
 #include "pair_triangles.h"
 #include "run_cli.h"
 #include "support.h"
@@ -125,6 +126,23 @@ TEST_CASE("html report: table rows, histogram bars and totals of hand-made level
     REQUIRE(qlod::html_report(in, page));
     CHECK(page.find("<title>grid &lt;chain&gt;</title>") != std::string::npos);
     CHECK(table_quads(page) == std::vector<uint64_t>{6, 1});
+    // The columns issue 8 asks for, and level 0's row holding its figures in that order.
+    for (const char* th : {"Quads", "% ideal", "Worst valence", "Mean SJ", "Min SJ", "Hausdorff", "Hausdorff / diag", "Bytes"}) {
+        INFO(th);
+        CHECK(page.find(std::string("<th>") + th + "</th>") != std::string::npos);
+    }
+    {
+        const qlod::MeshStats st = qlod::compute_stats(a);
+        char ideal[32];
+        std::snprintf(ideal, sizeof ideal, "%.1f", st.ideal_pct);
+        CHECK(st.ideal_pct > 0);
+        CHECK(st.ideal_pct < 100);  // the grid's corners have valence 2
+        const std::string row = "<tr data-level=\"0\" data-quads=\"6\"><td>input</td><td>6</td><td>0</td><td>12</td><td>" +
+                                std::string(ideal) + "</td><td>" + std::to_string(st.worst_valence) +
+                                "</td><td>1.000</td><td>1.000</td>";
+        INFO(row);
+        CHECK(page.find(row) != std::string::npos);
+    }
     CHECK(page.find("<td>1234</td>") != std::string::npos);
     CHECK(page.find("<td>12.500 %</td>") != std::string::npos);  // error_rel as a percentage of the diagonal
     const std::vector<Svg> h = histograms(page);

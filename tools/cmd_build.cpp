@@ -639,7 +639,9 @@ void add_build_command(CLI::App& app, Runner& run) {
         ->excludes(ratio)
         ->excludes(levels);
     cmd->add_option("--max-error", o->max_error,
-                    "Refuse collapses whose RMS quadric distance exceeds this fraction of the bbox diagonal");
+                    "Refuse collapses whose RMS quadric distance exceeds this fraction of the bbox diagonal "
+                    "(0.002 or 0.2%)")
+        ->transform(fraction_or_percent());
     cmd->add_option("--alpha-q", o->alpha_q, "Weight of the quadric error term (default 0.05)");
     cmd->add_option("--alpha-d", o->alpha_d, "Weight of the collapsed length term (default 0)");
     cmd->add_option("--alpha-v", o->alpha_v, "Weight of the valence term (default 0.95)");
@@ -655,8 +657,9 @@ void add_build_command(CLI::App& app, Runner& run) {
     cmd->add_option("--error-tier-base", o->tier_base, "Error tiers above the gate: factor of E_q per tier")
         ->capture_default_str();
     cmd->add_option("--error-gate", o->gate, "Collapses costing more than this share of the level's edge length "
-                                             "wait (0: off, the paper's pure E order)")
-        ->capture_default_str();
+                                             "wait (0.3 or 30%; 0: off, the paper's pure E order)")
+        ->capture_default_str()
+        ->transform(fraction_or_percent());
     cmd->add_option("--memory", o->memory,
                     "Memory budget, e.g. 2G or 512M: when the in-core working set is larger the mesh is simplified "
                     "in blocks first; a budget below the blocks' minimum is refused up front (exit 5), stating it");
@@ -685,8 +688,8 @@ void add_build_command(CLI::App& app, Runner& run) {
         "Examples:\n"
         "  qlod build spot_quadrangulated.obj -o spot.glb --report spot.json\n"
         "  qlod build spot_quadrangulated.obj -o spot_lod.obj --obj-dir lods\n"
-        "  qlod build scan.ply -o scan.glb --memory 2G --html scan.html --json > scan.json\n"
-        "  qlod build bunny.ply -o bunny_lod.ply --quads 20000,5000,1200 --max-error 0.01\n"
+        "  qlod build blub_quadrangulated.obj -o blub.glb --memory 2G --html blub.html --json > blub.json\n"
+        "  qlod build bigguyhalf.off -o bigguy_lod.ply --quads 400,100 --max-error 2%\n"
         "Not reaching a target is not an error: the report says where and why the chain stopped.");
     cmd->callback([o, &run] {
         run = [o] {

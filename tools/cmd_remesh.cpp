@@ -17,6 +17,7 @@
 #include "metrics.h"
 #include "progress.h"
 #include "remesh.h"
+#include "units.h"
 
 namespace qlod::cli {
 namespace {
@@ -101,7 +102,9 @@ void add_remesh_command(CLI::App& app, Runner& run) {
     cmd->add_option("-o,--output", o->output, "The quad mesh, .obj or .ply")->required();
     cmd->add_option("--quads", o->quads, "Quads wanted (within 5 %)");
     cmd->add_option("--max-error", o->max_error,
-                    "Stop when every collapse's RMS quadric distance exceeds this fraction of the bbox diagonal");
+                    "Stop when every collapse's RMS quadric distance exceeds this fraction of the bbox diagonal "
+                    "(0.002 or 0.2%)")
+        ->transform(fraction_or_percent());
     cmd->add_option("--variant", o->variant,
                     "direct: simplify to N; quarter: simplify to N/4, split once more, project onto the input")
         ->capture_default_str();
@@ -114,7 +117,7 @@ void add_remesh_command(CLI::App& app, Runner& run) {
         "Examples:\n"
         "  qlod remesh rocker-arm.obj -o rocker_quads.obj --quads 5000\n"
         "  qlod remesh amo_ascii.off -o amo_quads.obj --quads 8000 --variant quarter\n"
-        "  qlod remesh sword.obj -o sword_quads.obj --max-error 0.002");
+        "  qlod remesh sword-quad-dominant.obj -o sword_quads.obj --max-error 0.2%");
     cmd->callback([o, &run] {
         run = [o] {
             nlohmann::json summary = nlohmann::json::object();

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// qlod stats FILE [--json] [--hausdorff OTHER]: the connectivity and quality figures of one mesh
+// qlod stats FILE [--json] [--hausdorff OTHER [--hausdorff-samples N]]: the connectivity and quality figures of one mesh
 // (metrics.h), and optionally its sampled Hausdorff distance to another (hausdorff.h), as a table or
 // as the JSON object `qlod build --report` writes per level (stats_json.h). Stages: read, measure,
 // print.
@@ -71,14 +71,15 @@ void add_stats_command(CLI::App& app, Runner& run) {
     cmd->add_option("--hausdorff", opts->other,
                     "Also measure the symmetric sampled Hausdorff distance to this mesh "
                     "(relative to FILE's bounding-box diagonal)");
-    cmd->add_option("--samples", opts->samples, "Area-weighted face samples per direction for --hausdorff, "
-                                                "on top of every vertex")
+    cmd->add_option("--hausdorff-samples,--samples", opts->samples,
+                    "Area-weighted face samples per direction for --hausdorff, on top of every vertex (the name "
+                    "`qlod build` uses; --samples is the old one)")
         ->capture_default_str();
     cmd->footer(
         "Examples:\n"
         "  qlod stats spot_quadrangulated.obj\n"
         "  qlod stats spot_quadrangulated.obj --json | jq .ideal_pct\n"
-        "  qlod stats original.obj --hausdorff lod1.obj --json\n"
+        "  qlod stats spot_quadrangulated.obj --hausdorff lods/lod1.obj --json   # lods/: qlod build ... --obj-dir lods\n"
         "Valence rule: " + std::string(kIdealRule) + ".");
     cmd->callback([opts, &run] {
         run = [opts] {

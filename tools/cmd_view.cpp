@@ -4,11 +4,15 @@
 // format is one level), rebuild quads from the triangles of levels written without --keep-quads
 // (pair_triangles.h), take each level's figures, error and byte count from the file (extras.qlod as
 // `qlod build` recorded them from the unquantized level, unless --remeasure; its buffer views), write
-// the page.
+// the page, and with --json print a summary of it on stdout.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
 #include "commands.h"
@@ -25,6 +29,7 @@ struct ViewOptions {
     std::string file, output, title;
     bool no_pairing = false;
     bool remeasure = false;  // figures from the file's geometry, not extras.qlod.stats
+    bool json = false;       // --json: a summary object on stdout
     uint64_t viewer_max_quads = HtmlReportInput{}.viewer_max_quads;
 };
 
@@ -63,7 +68,7 @@ bool stats_from_json(const nlohmann::json& j, MeshStats& s) {
     }
 }
 
-Status run_view(const ViewOptions& o) {
+Status run_view(const ViewOptions& o, nlohmann::json& summary) {
     // Read.
     const std::string ext = mesh_extension(o.output);
     if (ext != ".html" && ext != ".htm") return Status::error(ErrorKind::usage, o.output + ": -o must end in .html");
@@ -131,6 +136,28 @@ Status run_view(const ViewOptions& o) {
                      "node_modules): the report has no viewer");
     if (Status s = write_html_report(in, o.output); !s) return s;
     spdlog::info("wrote {} ({} level{})", o.output, in.levels.size(), in.levels.size() == 1 ? "" : "s");
+
+    // Summary (printed by the caller with --json): what the page shows per level.
+    if (!o.json) return Status::ok();
+    nlohmann::json rows = nlohmann::json::array();
+    for (size_t l = 0; l < in.levels.size(); ++l) {
+        const HtmlReportLevel& R = in.levels[l];
+        const MeshStats st = R.stats ? *R.stats : compute_stats(*R.soup);
+        nlohmann::json row = {{"level", l},
+                              {"quads", st.quads},
+                              {"ideal_pct", st.ideal_pct},
+                              {"worst_valence", st.worst_valence},
+                              {"figures", R.stats ? "recorded" : "measured"},
+                              {"in_viewer", html_viewer_available() && (o.viewer_max_quads == 0 ||
+                                                                        st.quads <= o.viewer_max_quads)}};
+        if (R.bytes >= 0) row["bytes"] = R.bytes;
+        if (std::isfinite(R.error_rel)) row["hausdorff_rel"] = R.error_rel;
+        rows.push_back(row);
+    }
+    std::error_code ec;
+    const uintmax_t page_bytes = std::filesystem::file_size(o.output, ec);
+    summary = {{"input", o.file}, {"output", o.output}, {"levels", rows}, {"viewer", html_viewer_available()}};
+    if (!ec) summary["page_bytes"] = page_bytes;
     return Status::ok();
 }
 
@@ -151,6 +178,9 @@ void add_view_command(CLI::App& app, Runner& run) {
                     "Leave levels with more quads out of the 3D viewer (the page grows by about 70 bytes per quad); "
                     "their table rows and charts stay; 0: no limit")
         ->capture_default_str();
+    cmd->add_flag("--json", o->json, "Print a JSON summary on stdout: per level quads, % ideal, worst valence, bytes, "
+                                     "Hausdorff, whether the viewer has it; the page's bytes; on failure {ok: false, "
+                                     "exit, error}");
     cmd->add_flag("--no-pairing", o->no_pairing,
                   "Show triangle levels as triangles (default: rebuild their quads from the triangle pairs)");
     cmd->footer(
@@ -161,7 +191,15 @@ void add_view_command(CLI::App& app, Runner& run) {
         "(a warning says when that does not give the quad count the file records).");
     cmd->callback([o, &run] {
         run = [o] {
-            Status s = run_view(*o);
+            nlohmann::json summary = nlohmann::json::object();
+            Status s = run_view(*o, summary);
+            if (o->json) {
+                summary["ok"] = s.is_ok();
+                summary["exit"] = int(s.kind());
+                if (!s) summary["error"] = s.message();
+                std::printf("%s\n", summary.dump(2).c_str());
+                std::fflush(stdout);
+            }
             return s ? 0 : fail(s);
         };
     });

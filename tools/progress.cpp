@@ -20,8 +20,12 @@ Progress::Progress(std::string phase, std::string unit) : phase_(std::move(phase
     const LogSettings& ls = log_settings();
     enabled_ = !ls.quiet;
     bar_ = enabled_ && ls.format == LogFormat::text && isatty(STDERR_FILENO);
-    // QLOD_PROGRESS_SECONDS: the interval of the plain lines (tests set it small).
-    if (const char* e = std::getenv("QLOD_PROGRESS_SECONDS")) interval_ = std::max(0.0, std::atof(e));
+    // QLOD_PROGRESS_SECONDS: the interval of the plain lines, and of the bar's redraws when below 0.1 s
+    // (tests set it small).
+    if (const char* e = std::getenv("QLOD_PROGRESS_SECONDS")) {
+        interval_ = std::max(0.0, std::atof(e));
+        bar_interval_ = std::min(bar_interval_, interval_);
+    }
     start_ = last_ = Clock::now();
 }
 
@@ -49,7 +53,7 @@ void Progress::update(double fraction, uint64_t done) {
     const Clock::time_point now = Clock::now();
     const double since_last = std::chrono::duration<double>(now - last_).count();
     const double elapsed = std::chrono::duration<double>(now - start_).count();
-    if (since_last < (bar_ ? 0.1 : interval_)) return;
+    if (since_last < (bar_ ? bar_interval_ : interval_)) return;
     last_ = now;
     fraction = std::clamp(fraction, 0.0, 1.0);
     const std::string rate = rate_text(elapsed > 0 ? double(done) / elapsed : 0);

@@ -3,6 +3,7 @@
 // On a terminal (stderr is a tty, text logs, not --quiet) one bar redrawn in place at most 10 times a
 // second; otherwise (a pipe, a CI log, `--log-format json`) one plain info line through spdlog every few
 // seconds. Nothing at all with --quiet, and nothing for phases shorter than the first interval.
+// QLOD_PROGRESS_SECONDS=S sets the plain lines' interval (and the bar's when S < 0.1).
 #pragma once
 
 #include <chrono>
@@ -32,7 +33,8 @@ private:
     std::string phase_, unit_;
     Clock::time_point start_, last_;
     bool bar_ = false, enabled_ = false, drawn_ = false;
-    double interval_ = 5.0;  // seconds between plain lines
+    double interval_ = 5.0;      // seconds between plain lines
+    double bar_interval_ = 0.1;  // seconds between redraws of the bar
 };
 
 }  // namespace qlod::cli

@@ -1,8 +1,42 @@
-# ctest -R install_example: `cmake --install` the build tree into a fresh prefix, configure and build
-# the example against it with find_package(qlod), run it, and check what it prints.
-# Variables: BUILD (the qlod build tree), SRC (this folder), WORK (scratch), SANITIZE (ON in the ASan tree).
+# ctest -R install_example: take the library example program from the README's "Library" section (its
+# first ```cpp block: the README's own text, not a copy), `cmake --install` the build tree into a fresh
+# prefix, configure and build the program against it with find_package(qlod) (CMakeLists.txt here), run
+# it, and check that it prints exactly the output the README shows under it (the indented block that
+# starts with "    level 0:").
+# Variables: BUILD (the qlod build tree), SRC (this folder), README (the README.md), WORK (scratch),
+# SANITIZE (ON in the ASan tree).
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
+# The program and its output, from the README.
+file(READ ${README} readme)
+string(FIND "${readme}" "\n## Library\n" lib_at)
+if(lib_at EQUAL -1)
+  message(FATAL_ERROR "${README}: no '## Library' section")
+endif()
+math(EXPR lib_at "${lib_at} + 1")
+string(SUBSTRING "${readme}" ${lib_at} -1 lib)
+string(FIND "${lib}" "\n## " next_at)  # the section ends where the next one starts
+if(NOT next_at EQUAL -1)
+  string(SUBSTRING "${lib}" 0 ${next_at} lib)
+endif()
+string(FIND "${lib}" "\n```cpp\n" code_at)
+if(code_at EQUAL -1)
+  message(FATAL_ERROR "${README}: no ```cpp block in the Library section")
+endif()
+math(EXPR code_at "${code_at} + 8")
+string(SUBSTRING "${lib}" ${code_at} -1 code)
+string(FIND "${code}" "\n```\n" code_end)
+string(SUBSTRING "${code}" 0 ${code_end} code)
+string(SUBSTRING "${lib}" ${code_at} -1 after_code)
+if(NOT after_code MATCHES "\n(    level 0:[^\n]*\n(    [^\n]*\n)*)")
+  message(FATAL_ERROR "${README}: no output block (lines starting with '    level 0:') after the example")
+endif()
+string(REPLACE "\n    " "\n" expected "\n${CMAKE_MATCH_1}")
+string(SUBSTRING "${expected}" 1 -1 expected)
+file(MAKE_DIRECTORY ${WORK}/src)
+file(WRITE ${WORK}/src/main.cpp "${code}\n")
+configure_file(${SRC}/CMakeLists.txt ${WORK}/src/CMakeLists.txt COPYONLY)
+
 function(run)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT rc EQUAL 0)
@@ -20,21 +54,13 @@ set(flags "")
 if(SANITIZE)
   set(flags "-fsanitize=address,undefined")
 endif()
-run(${CMAKE_COMMAND} -S ${SRC} -B ${WORK}/build -DCMAKE_PREFIX_PATH=${WORK}/prefix -DCMAKE_BUILD_TYPE=Release
+run(${CMAKE_COMMAND} -S ${WORK}/src -B ${WORK}/build -DCMAKE_PREFIX_PATH=${WORK}/prefix -DCMAKE_BUILD_TYPE=Release
     "-DCMAKE_CXX_FLAGS=${flags}")
 run(${CMAKE_COMMAND} --build ${WORK}/build)
 run(${WORK}/build/lod_example)
 message(STATUS "${out}")
-string(REGEX MATCHALL "level [0-9]+: [0-9]+ quads" levels "${out}")
-list(LENGTH levels n)
-if(NOT n EQUAL 4)
-  message(FATAL_ERROR "expected 4 levels, got ${n}:\n${out}")
-endif()
-if(NOT out MATCHES "level 0: 2048 quads, 100.0 % ideal, worst valence 4, Hausdorff 0.0000")
-  message(FATAL_ERROR "level 0 is not the 2048-quad torus:\n${out}")
-endif()
-string(REGEX MATCH "level 3: ([0-9]+) quads" _ "${out}")
-if(NOT CMAKE_MATCH_1 OR CMAKE_MATCH_1 GREATER 40)
-  message(FATAL_ERROR "level 3 did not reach about 32 quads:\n${out}")
+if(NOT out STREQUAL expected)
+  message(FATAL_ERROR "the README's example printed\n${out}\nbut the README shows\n${expected}\n"
+                      "(update the output block under the example in ${README})")
 endif()
 file(REMOVE_RECURSE ${WORK})

@@ -252,9 +252,9 @@ TEST_CASE("remesh --json and --strict", "[cli]") {
 
 namespace {
 
-// The example lines ("  qlod ...") of `qlod CMD --help`.
+// The example lines ("  qlod ...") of `qlod CMD --help` (cmd "": of `qlod --help`).
 std::vector<std::string> help_examples(const std::string& cmd) {
-    const qlod::test::CliResult r = run_qlod({cmd, "--help"});
+    const qlod::test::CliResult r = cmd.empty() ? run_qlod({"--help"}) : run_qlod({cmd, "--help"});
     REQUIRE(r.code == 0);
     std::vector<std::string> lines;
     std::istringstream in(r.out);
@@ -287,7 +287,7 @@ TEST_CASE("every example in every command's help runs as written on the shared m
     const bool have_jq = std::system("command -v jq > /dev/null 2>&1") == 0;
     size_t ran = 0;
     // build before stats (stats compares with build's lods/lod1.obj), view after build.
-    for (const char* cmd : {"demo", "build", "stats", "remesh", "view"}) {
+    for (const char* cmd : {"demo", "build", "stats", "remesh", "view", ""}) {
         const std::vector<std::string> examples = help_examples(cmd);
         INFO(cmd);
         CHECK(!examples.empty());
@@ -305,16 +305,18 @@ TEST_CASE("every example in every command's help runs as written on the shared m
             ++ran;
         }
     }
-    CHECK(ran >= 12);
+    CHECK(ran >= 13);
     // What the examples say they write is there.
     for (const char* f : {"qlod-demo/bumpy_torus.obj", "spot.glb", "spot.json", "spot_lod.obj", "lods/lod1.obj",
                           "blub.glb", "blub.html", "bigguy_lod.ply", "rocker_quads.obj", "amo_quads.obj",
-                          "sword_quads.obj", "spot.html"}) {
+                          "sword_quads.obj", "spot.html", "spot_summary.json"}) {
         INFO(f);
         CHECK(std::filesystem::exists(dir.file(f)));
     }
-    const nlohmann::json j = nlohmann::json::parse(qlod::test::slurp_file(dir.file("blub.json")));
-    CHECK(j["ok"] == true);
+    for (const char* f : {"blub.json", "spot_summary.json"}) {
+        INFO(f);
+        CHECK(nlohmann::json::parse(qlod::test::slurp_file(dir.file(f)))["ok"] == true);
+    }
 }
 
 TEST_CASE("options of the same meaning have the same name on every command", "[cli]") {

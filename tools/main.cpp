@@ -31,7 +31,9 @@ int main(int argc, char** argv) {
     std::string log_format = "text";
     app.add_option("--log-format", log_format, "Log lines on stderr as text or json (one object per line)")
         ->capture_default_str();
-    app.footer("Exit codes: 0 ok, 2 usage, 3 bad input, 4 I/O (unreadable, unwritable, disk full), 5 memory budget,\n"
+    app.footer("Example:\n"
+               "  qlod build spot_quadrangulated.obj -o spot.glb --html spot.html --json > spot_summary.json\n"
+               "Exit codes: 0 ok, 2 usage, 3 bad input, 4 I/O (unreadable, unwritable, disk full), 5 memory budget,\n"
                "6 internal error, 7 a level not reached with --strict. `qlod COMMAND --help` shows each command.");
 
     qlod::cli::Runner run;

@@ -32,6 +32,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <algorithm>
 #include <malloc.h>
 #include <string>
 #include <vector>
@@ -146,6 +147,41 @@ void make_store(const PolygonSoup& quads, QuadStore& store) {
     if (Status s = build_store(quads, store, br); !s) die(s);
 }
 
+// Critical points (interior vertices of valence other than 4) of an all-quad soup that have one of the
+// opposite sign (3 against 5 or more) within one edge or across one quad diagonal: the pairs that a single
+// collapse or rotation can cancel. The rest are isolated, and only a long move brings two together.
+uint64_t paired_critical(const PolygonSoup& m) {
+    const size_t nv = m.num_vertices();
+    std::vector<std::pair<uint32_t, uint32_t>> edges;
+    for (size_t f = 0; f < m.num_faces(); ++f) {
+        const uint32_t n = m.face_size(f), *c = &m.corner_vert[m.face_start[f]];
+        for (uint32_t k = 0; k < n; ++k) edges.emplace_back(std::min(c[k], c[(k + 1) % n]), std::max(c[k], c[(k + 1) % n]));
+    }
+    std::sort(edges.begin(), edges.end());
+    std::vector<uint32_t> count(nv, 0);  // face sides per edge, to find boundary vertices
+    std::vector<int> val(nv, 0);
+    std::vector<uint8_t> border(nv, 0);
+    for (size_t i = 0; i < edges.size();) {
+        size_t j = i;
+        while (j < edges.size() && edges[j] == edges[i]) ++j;
+        ++val[edges[i].first], ++val[edges[i].second];
+        if (j - i == 1) border[edges[i].first] = border[edges[i].second] = 1;
+        i = j;
+    }
+    auto dev = [&](uint32_t v) { return border[v] ? 0 : val[v] - 4; };
+    std::vector<uint8_t> paired(nv, 0);
+    for (size_t f = 0; f < m.num_faces(); ++f) {
+        if (m.face_size(f) != 4) continue;
+        const uint32_t* c = &m.corner_vert[m.face_start[f]];
+        for (uint32_t a = 0; a < 4; ++a)
+            for (uint32_t b = 0; b < 4; ++b)  // the quad's edges and diagonals
+                if (a != b && dev(c[a]) * dev(c[b]) < 0) paired[c[a]] = 1;
+    }
+    uint64_t n = 0;
+    for (size_t v = 0; v < nv; ++v) n += paired[v];
+    return n;
+}
+
 uint64_t negative_sj(const PolygonSoup& m) {
     uint64_t n = 0;
     for (size_t f = 0; f < m.num_faces(); ++f) {
@@ -175,9 +211,25 @@ const PaperRow kModels[] = {{"quad/blub_quadrangulated.obj", true},
                             {"quad/spot_quadrangulated.obj", true},
                             {"quad/bigguyhalf.off", false},
                             {"quad/horse_quad.obj", false}};
-// Table 1 of the paper, % ideal vertices at 1/4, 1/16, 1/64 (structured models).
+// Issue 3's goals, % ideal vertices at 1/4, 1/16, 1/64, which it gives as the paper's Table 1 figures for its
+// structured models "at the same reductions" (Bimba, Ra).
 const double kBimba[3] = {94, 92, 89};
 const double kRa[3] = {94, 90, 81};
+// What Table 1 itself has at those reductions: Bimba 62.8k quads -> 15.5k (1/4.1) 94 %, 3.9k (1/16.1) 89 %,
+// 970 (1/64.7) 80 %; Ra 3.9k -> 925 (1/4.2) 94 %, 450 (1/8.7) 90 % and 190 (1/20.5) 81 % around 1/16, and
+// 95 quads (1/41) 69 %, its last row, before 1/64. The issue's 92 and 89 for Bimba are its 1/8 and 1/16 rows,
+// Ra's 90 and 81 its 1/8.7 and 1/20.5 rows.
+const char* const kPaperAtReduction[3] = {"94 / 94", "89 / 81-90", "80 / <69"};
+
+// Upper bounds on % ideal for a closed level of V vertices and Euler characteristic chi (sum over the
+// vertices of 4 - valence is 4 chi, and no valence is below 3 or, with the valence cap, above 6): at least
+// 4 chi critical points when chi > 0, 2 |chi| when chi < 0. "kept": the level keeps `kept` critical points
+// (QMS on a structured input keeps its critical points: Ra's are 52, 52, 44, 36, 28 in Table 1).
+double ideal_bound(uint64_t v, int64_t chi, uint64_t kept) {
+    const uint64_t topo = chi > 0 ? uint64_t(4 * chi) : uint64_t(-2 * chi);
+    const uint64_t c = std::max(topo, kept);
+    return v > c ? 100.0 * double(v - c) / double(v) : 0.0;
+}
 
 struct QualityRow {
     std::string model;
@@ -212,9 +264,9 @@ int run_quality(const std::string& models, uint64_t samples, const std::string& 
         r0.neg = negative_sj(in0);
         rows.push_back(r0);
         std::printf("quality model=%s level=0 target=%u quads=%u ideal_pct=%.2f critical=%" PRIu64
-                    " worst_valence=%u neg_sj=%" PRIu64 " sj_min=%.3f sj_mean=%.3f\n",
-                    name.c_str(), r0.quads, r0.quads, r0.st.ideal_pct, r0.st.critical, r0.st.worst_valence, r0.neg,
-                    r0.st.sj_min, r0.st.sj_mean);
+                    " paired_critical=%" PRIu64 " worst_valence=%u neg_sj=%" PRIu64 " sj_min=%.3f sj_mean=%.3f\n",
+                    name.c_str(), r0.quads, r0.quads, r0.st.ideal_pct, r0.st.critical, paired_critical(in0),
+                    r0.st.worst_valence, r0.neg, r0.st.sj_min, r0.st.sj_mean);
 
         std::vector<PolygonSoup> levels;
         std::vector<LevelInfo> infos;
@@ -275,24 +327,30 @@ int run_quality(const std::string& models, uint64_t samples, const std::string& 
     std::printf("\n#### Quality: QMS levels 1/4, 1/16, 1/64 (%s) against the paper's Table 1\n\n",
                 g_overrides.empty() ? "default settings" : g_overrides.c_str());
     std::printf("Command: `%s`\n\n", cmd.c_str());
-    std::printf("| model | level | quads | %% ideal | paper Bimba / Ra | critical | worst valence | sj<0 (input/level) | "
+    std::printf("| model | level | quads | %% ideal | issue's goal (Bimba / Ra) | Table 1 at this reduction (Bimba / Ra) "
+                "| bound: topology / input's critical points kept | critical | worst valence | sj<0 (input/level) | "
                 "sj min / mean | Hausdorff max / mean (%% diag) | seconds |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
-    uint64_t n0 = 0;
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    uint64_t n0 = 0, c0 = 0;
     for (const QualityRow& r : rows) {
-        if (r.level == 0) n0 = r.neg;
+        if (r.level == 0) n0 = r.neg, c0 = r.st.critical;
         const bool structured = r.model.find("blub") != std::string::npos || r.model.find("spot") != std::string::npos;
-        char paper[32] = "-";
-        if (r.level >= 1 && r.level <= 3 && structured)
-            std::snprintf(paper, sizeof paper, "%.0f / %.0f", kBimba[r.level - 1], kRa[r.level - 1]);
+        char goal[32] = "-", paper[32] = "-", bound[48] = "-";
+        if (r.level >= 1 && r.level <= 3 && structured) {
+            std::snprintf(goal, sizeof goal, "%.0f / %.0f", kBimba[r.level - 1], kRa[r.level - 1]);
+            std::snprintf(paper, sizeof paper, "%s", kPaperAtReduction[r.level - 1]);
+        }
+        const uint64_t v = r.st.vertices - r.st.unreferenced_vertices;
+        if (r.st.boundary_vertices == 0)
+            std::snprintf(bound, sizeof bound, "%.1f / %.1f", ideal_bound(v, r.st.euler, 0), ideal_bound(v, r.st.euler, c0));
         if (r.level == 0)
-            std::printf("| %s | input | %u | %.1f | - | %" PRIu64 " | %u | %" PRIu64 " | %.2f / %.2f | - | - |\n",
-                        r.model.c_str(), r.quads, r.st.ideal_pct, r.st.critical, r.st.worst_valence, r.neg, r.st.sj_min,
-                        r.st.sj_mean);
+            std::printf("| %s | input | %u | %.1f | - | - | %s | %" PRIu64 " | %u | %" PRIu64 " | %.2f / %.2f | - | - |\n",
+                        r.model.c_str(), r.quads, r.st.ideal_pct, bound, r.st.critical, r.st.worst_valence, r.neg,
+                        r.st.sj_min, r.st.sj_mean);
         else
-            std::printf("| %s | 1/%u | %u | %.1f | %s | %" PRIu64 " | %u | %" PRIu64 " / %" PRIu64
+            std::printf("| %s | 1/%u | %u | %.1f | %s | %s | %s | %" PRIu64 " | %u | %" PRIu64 " / %" PRIu64
                         " | %.2f / %.2f | %.3f / %.3f | %.3f |\n",
-                        r.model.c_str(), 1u << (2 * r.level), r.quads, r.st.ideal_pct, paper, r.st.critical,
+                        r.model.c_str(), 1u << (2 * r.level), r.quads, r.st.ideal_pct, goal, paper, bound, r.st.critical,
                         r.st.worst_valence, n0, r.neg, r.st.sj_min, r.st.sj_mean, 100 * r.hd_max, 100 * r.hd_mean,
                         r.seconds);
     }

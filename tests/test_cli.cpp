@@ -115,6 +115,21 @@ TEST_CASE("log format json writes one JSON object per stderr line", "[cli]") {
     auto bad = run_qlod({"--log-format", "xml", "build", in, "-o", dir.file("u.obj")});
     CHECK(bad.code == 2);
     CHECK(bad.err.find("--log-format must be text or json") != std::string::npos);
+    // Command-line errors too are JSON lines (CLI11's own messages included), and still exit 2.
+    for (const std::vector<std::string>& args :
+         {std::vector<std::string>{"--log-format", "json", "build", in, "-o", dir.file("v.obj"), "--bogus"},
+          std::vector<std::string>{"build", "--log-format=json"},
+          std::vector<std::string>{"--log-format", "json", "build", in, "-o", dir.file("v.obj"), "--ratio", "2"},
+          std::vector<std::string>{"--log-format", "json", "frobnicate"}}) {
+        auto u = run_qlod(args);
+        INFO(u.err);
+        CHECK(u.code == 2);
+        const auto ulines = u.err_lines();
+        REQUIRE(ulines.size() == 1);
+        const nlohmann::json j = nlohmann::json::parse(ulines[0]);
+        CHECK(j["level"] == "error");
+        CHECK(!j["msg"].get<std::string>().empty());
+    }
 }
 
 TEST_CASE("ratio takes a percentage and a ratio outside (0 1) is a usage error", "[cli]") {

@@ -2,6 +2,7 @@
 // qlod: one binary, one subcommand per job. Exit codes by class: 0 ok, 2 usage, 3 bad input,
 // 4 I/O, 5 memory budget, 6 internal error, 7 a level not reached under --strict.
 #include <cstdio>
+#include <string>
 
 #include <spdlog/spdlog.h>
 
@@ -46,6 +47,17 @@ int main(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
+        // A usage error under --log-format json is one JSON line like every other error (CLI11 would print
+        // text); --help and --version print as CLI11 does. The option may not be stored yet: look at argv.
+        bool json = log_format == "json";
+        for (int i = 1; i < argc; ++i)
+            json = json || std::string(argv[i]) == "--log-format=json" ||
+                   (std::string(argv[i]) == "--log-format" && i + 1 < argc && std::string(argv[i + 1]) == "json");
+        if (e.get_exit_code() != 0 && json) {
+            qlod::cli::configure_logging({qlod::cli::LogFormat::json, false, false});
+            spdlog::error("{}", e.what());
+            return int(qlod::ErrorKind::usage);
+        }
         int code = app.exit(e);
         return code == 0 ? 0 : int(qlod::ErrorKind::usage);
     }

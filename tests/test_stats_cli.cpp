@@ -160,7 +160,12 @@ TEST_CASE("qlod stats: errors exit with their class", "[stats_cli]") {
     }
     Run bad = run_qlod("stats '" + dir.file("bad.obj") + "' --json");
     CHECK(bad.status == 3);  // bad input
-    CHECK(bad.out.empty());
+    {
+        const nlohmann::json f = nlohmann::json::parse(bad.out);  // --json: the failure object, as every command's
+        CHECK(f["ok"] == false);
+        CHECK(f["exit"] == 3);
+        CHECK(f["error"].get<std::string>().find("bad.obj") != std::string::npos);
+    }
     {
         std::ofstream(dir.file("tri.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
     }

@@ -67,7 +67,8 @@ void add_stats_command(CLI::App& app, Runner& run) {
     CLI::App* cmd = app.add_subcommand(
         "stats", "Print vertex/face counts, topology, valences and quad quality of a mesh (OBJ, PLY, OFF, glTF)");
     cmd->add_option("FILE", opts->file, "Mesh to measure")->required();
-    cmd->add_flag("--json", opts->json, "Print one JSON object (the per-level schema of `qlod build --report`)");
+    cmd->add_flag("--json", opts->json, "Print one JSON object (the per-level schema of `qlod build --report`); on "
+                                        "failure {ok: false, exit, error}");
     cmd->add_option("--hausdorff", opts->other,
                     "Also measure the symmetric sampled Hausdorff distance to this mesh "
                     "(relative to FILE's bounding-box diagonal)");
@@ -84,6 +85,11 @@ void add_stats_command(CLI::App& app, Runner& run) {
     cmd->callback([opts, &run] {
         run = [opts] {
             Status s = run_stats(*opts);
+            if (!s && opts->json) {  // as every command's --json: {ok: false, exit, error} on failure
+                const nlohmann::json j = {{"ok", false}, {"exit", int(s.kind())}, {"error", s.message()}};
+                std::cout << j.dump(2) << "\n";
+                std::cout.flush();
+            }
             return s ? 0 : fail(s);
         };
     });

@@ -298,7 +298,8 @@ TEST_CASE("every example in every command's help runs as written on the shared m
     for (const auto& sub : std::filesystem::directory_iterator(qlod::test::models_dir()))
         if (sub.is_directory())
             for (const auto& f : std::filesystem::directory_iterator(sub.path()))
-                std::filesystem::create_symlink(f.path(), dir.path / f.path().filename());
+                if (!std::filesystem::exists(dir.path / f.path().filename()))  // the first of two same names
+                    std::filesystem::create_symlink(f.path(), dir.path / f.path().filename());
     const bool have_jq = std::system("command -v jq > /dev/null 2>&1") == 0;
     size_t ran = 0;
     // build before stats (stats compares with build's lods/lod1.obj), view after build.

@@ -49,10 +49,14 @@ struct RemeshSettings {
     // (simplify.h max_valence, 6 for qlod build since session 7) is off here too: with it (and no crease
     // planes) rocker-arm quarter 0.91 % (QuadriFlow 0.90), sword quarter 0.51 -> 0.71 %, amo 2000 direct
     // 1.37 -> 1.18 %, worst valence 6 on every run, % ideal within 0.8 points (bench_remesh --qms max_valence=6).
+    // The pair moves of valence_improve.h are off here (session 8, bench_remesh --remesh-only --runs 1, with
+    // them: % ideal +0.1 to +1.5 points, but amo 8000 quarter 0.50 -> 1.89 % and amo 2000 direct 1.37 ->
+    // 2.14 % Hausdorff: the moved pairs' quads, split and projected, land across thin parts).
     SimplifySettings simplify = [] {
         SimplifySettings s;
         s.quadric.crease_weight = 0;
         s.max_valence = 0;
+        s.improve.pair_moves = false;
         return s;
     }();
     bool smooth = true;         // smoothing at the end, reprojected onto the input

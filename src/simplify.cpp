@@ -871,7 +871,10 @@ Status Driver::run(const LevelSink& sink) {
         if (!check_) return check_;
         if (cfg_.improve_levels) {  // the valence-improvement pass (valence_improve.h) over the level
             touched_.clear();
-            improve_valences_all(s_, cfg_.improve, scratch_, touched_, &improve_stats_);
+            // Pair moves on the chain's last level only (simplify.h: improve_levels).
+            ValenceImproveSettings improve = cfg_.improve;
+            improve.pair_moves = improve.pair_moves && i + 1 == targets.size();
+            improve_valences_all(s_, improve, scratch_, touched_, &improve_stats_);
             for (uint32_t v : touched_.vertices)
                 if (!s_.vertex_dead(v)) refresh_valence(v);
             ops_.edge_rotations = improve_stats_.edge_rotations;

@@ -142,6 +142,11 @@ struct SimplifySettings {
     // floor 0.2 66.3 / 1.89 / 2.96, 0.15 66.5 / 1.89 / 2.96, 0.1 67.5 / 1.76 / 2.96, 0.05 69.0 / 1.85 /
     // 2.96; interleaved 68.0 / 1.94 / 3.34. The floor stays 0.2: with 0.1 (and deviation 0.6, no crease
     // planes) rocker-arm's last level in tests/test_features.cpp stops at 1689 quads, above its bound 1630.
+    // The pair moves of valence_improve.h (improve.pair_moves) run on the chain's last level only: on every
+    // level they gained at 1/4 and 1/16 on bigguyhalf (72.5 -> 74.6, 52.8 -> 65.5 % ideal) and horse (61.8 ->
+    // 63.2) but the moved pairs then blocked later collapses (bigguyhalf 1/64 stuck at 28 quads for 11,
+    // horse at 44 for 37); on the last level they raise spot 1/64 from 56.2 to 60.4 % and change nothing
+    // else (qlod_bench_qms --quality --samples 200000, session 8). remesh() runs them on its result.
     bool improve_levels = true;
     bool improve_interleaved = false;
     ValenceImproveSettings improve;

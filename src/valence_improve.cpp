@@ -4,6 +4,7 @@
 // valence deviations of the vertices it changes, and the paying ones are checked and applied.
 #include "valence_improve.h"
 
+#include <algorithm>
 #include <vector>
 
 #include "edge_rotate.h"
@@ -48,6 +49,30 @@ public:
                     applied += run(touched_.vertices.data() + mark_, uint32_t(touched_.vertices.size() - mark_),
                                    cfg_.max_ops - applied);
                 }
+            }
+        }
+        return applied;
+    }
+
+    // One sweep of pair moves (valence_improve.h) over the critical vertices in index order; returns the
+    // rotations applied (each kept move is two, plus what the work list then finds).
+    uint64_t pair_sweep(uint64_t max_ops) {
+        uint64_t applied = 0;
+        for (uint32_t v = 0; v < s_.num_vertices() && applied < max_ops; ++v) {
+            if (s_.vertex_dead(v) || s_.v_out[v] == kInvalid || deviation(s_, v) == 0) continue;
+            uint32_t quads[32], nq = 0;
+            s_.for_each_outgoing(v, [&](uint32_t h) {
+                if (nq < 32) quads[nq++] = he_face(h);
+            });
+            bool moved = false;
+            for (uint32_t i = 0; i < nq && !moved; ++i) {
+                if (s_.face_dead(quads[i])) continue;
+                for (uint32_t k = 0; k < 4 && !moved; ++k) moved = try_pair_move(4 * quads[i] + k);
+            }
+            if (moved) {
+                applied += 2;
+                applied += run(touched_.vertices.data() + mark_, uint32_t(touched_.vertices.size() - mark_),
+                               max_ops - std::min(max_ops, applied));
             }
         }
         return applied;
@@ -117,6 +142,70 @@ private:
         return false;
     }
 
+    // A neutral edge rotation of h that moves a 3/5 pair, kept when a paying rotation around its corners
+    // follows; else rotated back. True when kept (mark_ then covers both rotations' touched vertices).
+    bool try_pair_move(uint32_t h) {
+        if (s_.he_twin[h] == kInvalid) return false;
+        if (s_.he_twin[h] < h) h = s_.he_twin[h];
+        Hexagon x;
+        if (!edge_hexagon(s_, h, x)) return false;
+        const int du = deviation(s_, x.vert[0]), dw = deviation(s_, x.vert[3]);
+        for (Rotation r : {Rotation::ccw, Rotation::cw}) {
+            const uint32_t st = uint32_t(r);
+            const int da = deviation(s_, x.vert[st]), db = deviation(s_, x.vert[st + 3]);
+            const bool plus = du == 1 || dw == 1 || da == 1 || db == 1;
+            const bool minus = du == -1 || dw == -1 || da == -1 || db == -1;
+            if (!plus || !minus) continue;
+            Score sc;
+            sc.add(du, -1);
+            sc.add(dw, -1);
+            sc.add(da, +1);
+            sc.add(db, +1);
+            if (sc.gain != 0 || sc.irregular > 0) continue;
+            if (check_edge_rotation(s_, h, r, sc_, cfg_.min_sj) != Reject::none) continue;
+            const size_t mark = touched_.vertices.size();
+            const uint32_t f1 = he_face(h);
+            apply_edge_rotation(s_, h, r, touched_);
+            // The six corners, copied: a following rotation appends to touched_.
+            uint32_t corners[6];
+            for (int j = 0; j < 6; ++j) corners[j] = x.vert[j];
+            const ValenceImproveStats before = st_;
+            bool paid = false;
+            for (int j = 0; j < 6 && !paid; ++j) paid = try_around(corners[j]);
+            if (paid) {
+                mark_ = mark;
+                ++st_.edge_rotations;
+                ++st_.pair_moves;
+                return true;
+            }
+            st_ = before;  // the refusals counted while looking are not the sweep's
+            // Back: the new edge is F1's corner 3 (edge_rotate.h); the opposite rotation restores the pair.
+            apply_edge_rotation(s_, 4 * f1 + 3, r == Rotation::ccw ? Rotation::cw : Rotation::ccw, touched_);
+            return false;
+        }
+        return false;
+    }
+
+    // The rotations of run() around one vertex: true when one was applied.
+    bool try_around(uint32_t v) {
+        if (v >= s_.num_vertices() || s_.vertex_dead(v)) return false;
+        uint32_t quads[32], nq = 0;
+        s_.for_each_outgoing(v, [&](uint32_t h) {
+            if (nq < 32) quads[nq++] = he_face(h);
+        });
+        for (uint32_t i = 0; i < nq; ++i) {
+            const uint32_t f = quads[i];
+            if (s_.face_dead(f)) continue;
+            if (cfg_.edge_rotations)
+                for (uint32_t k = 0; k < 4; ++k)
+                    if (try_edge(4 * f + k)) return true;
+            if (cfg_.vertex_rotations)
+                for (uint32_t k = 0; k < 4; ++k)
+                    if (try_vertex(s_.he_vert[4 * f + k])) return true;
+        }
+        return false;
+    }
+
     bool try_vertex(uint32_t v) {
         if (s_.is_boundary_vertex(v) || (s_.v_flags[v] & (kVFeature | kVCorner | kVLocked))) return false;
         int sum_n = 0;
@@ -166,7 +255,14 @@ uint64_t improve_valences_all(QuadStore& s, const ValenceImproveSettings& cfg, O
                               ValenceImproveStats* stats) {
     ValenceImproveStats local;
     Improver im(s, cfg, sc, touched, stats ? *stats : local);
-    return im.sweep();
+    uint64_t applied = im.sweep();
+    if (cfg.pair_moves && cfg.edge_rotations)
+        for (uint32_t pass = 0; pass < cfg.pair_passes && applied < cfg.max_ops; ++pass) {
+            const uint64_t n = im.pair_sweep(cfg.max_ops - applied);
+            applied += n;
+            if (n == 0) break;
+        }
+    return applied;
 }
 
 int64_t valence_energy_sum(const QuadStore& s) {

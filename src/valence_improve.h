@@ -14,6 +14,16 @@
 // it pays iff d_u + d_w - d_a - d_b >= 3; a vertex rotation gains 2 (sum d_n - sum d_d) - 2k. The energy
 // is an integer that falls with every rotation, so the list empties; max_ops bounds the work anyway.
 // Feature edges, seams, material boundaries and boundary edges never rotate (the check_* rules).
+//
+// Pair moves (pair_moves; not in Tarini et al., who move singularities by length-driven choices): a 3/5 pair
+// of critical points is moved by an edge rotation that gains nothing (5 -> 4 and 3 -> 4 at two of its four
+// vertices, 4 -> 3 and 4 -> 5 at the other two: energy and irregular count unchanged), which greedy
+// rotations never take; two pairs that meet cancel with a paying rotation. So once no single rotation
+// pays, every neutral edge rotation at a critical vertex whose four vertices hold both a deviation +1 and
+// a deviation -1 is applied (checked as any rotation) and kept only when a paying rotation around its six
+// corners follows it (the pair's energy then falls); otherwise it is rotated back (the opposite rotation
+// of the new edge: the same quads, possibly in other slots). Each kept move lowers the energy, so the
+// passes end; each try costs O(1) rotations and O(valence) scoring, and only critical vertices start one.
 #pragma once
 
 #include <cstdint>
@@ -29,12 +39,15 @@ struct ValenceImproveSettings {
                                  // % ideal figure), even when it lowers the squared energy (6,4 / 3,4 ->
                                  // 5,3 / 4,5 does: energy 5 -> 3, irregular 2 -> 3)
     double min_sj = 0.2;         // scaled Jacobian floor for the new quads (measured in simplify.h)
+    bool pair_moves = true;      // two-step moves of 3/5 pairs in improve_valences_all (see above)
+    uint32_t pair_passes = 3;    // sweeps of pair moves at most (each stops the sweeps when it keeps none)
     uint64_t max_ops = ~0ull;    // rotations at most per call
 };
 
 struct ValenceImproveStats {
     uint64_t edge_rotations = 0;
     uint64_t vertex_rotations = 0;
+    uint64_t pair_moves = 0;  // neutral rotations kept because a paying one followed (counted in edge_rotations too)
     uint64_t refused[size_t(Reject::count)] = {};  // rotations with a positive gain refused, by reason
     int64_t energy_gain = 0;                       // total fall of the valence energy
 };

@@ -354,3 +354,131 @@ TEST_CASE("valence improvement: horse at 400 quads, one rotation at a time", "[r
 TEST_CASE("valence improvement: bigguyhalf (open boundary), one rotation at a time", "[rotate][corpus]") {
     improve_model("quad/bigguyhalf.off", 0, 1);
 }
+
+namespace {
+
+template <class T>
+void copy_column(const Column<T>& a, Column<T>& b) {
+    b.resize(a.size());
+    std::copy(a.begin(), a.end(), b.begin());
+}
+
+// A copy of an in-memory store (QuadStore is move-only: its columns may be mapped files).
+void copy_store(const QuadStore& a, QuadStore& b) {
+    copy_column(a.he_vert, b.he_vert);
+    copy_column(a.he_twin, b.he_twin);
+    copy_column(a.he_flags, b.he_flags);
+    copy_column(a.v_pos, b.v_pos);
+    copy_column(a.v_out, b.v_out);
+    copy_column(a.v_flags, b.v_flags);
+    copy_column(a.v_quadric, b.v_quadric);
+    copy_column(a.he_uv, b.he_uv);
+    copy_column(a.uv, b.uv);
+    copy_column(a.he_nrm, b.he_nrm);
+    copy_column(a.nrm, b.nrm);
+    copy_column(a.f_material, b.f_material);
+    b.materials = a.materials;
+    b.material_library = a.material_library;
+    b.live_faces = a.live_faces;
+    b.live_vertices = a.live_vertices;
+}
+
+// Applies the first legal edge rotation of the grid-like store s whose gain is zero (a 3/5 pair moved) and
+// after which `accept` holds; false when there is none. min_sj -1: a flat grid's rotations have straight
+// corners.
+template <class Accept>
+bool apply_neutral(QuadStore& s, Accept accept) {
+    OpScratch sc;
+    for (uint32_t h = 0; h < 4 * s.num_faces(); ++h) {
+        if (s.face_dead(he_face(h)) || s.he_twin[h] == kInvalid || s.he_twin[h] < h) continue;
+        for (Rotation r : {Rotation::ccw, Rotation::cw}) {
+            if (edge_rotation_gain(s, h, r) != 0) continue;
+            Hexagon x;
+            REQUIRE(edge_hexagon(s, h, x));
+            int plus = 0, minus = 0;
+            for (uint32_t v : x.vert) {
+                const int d = int(s.valence(v)) - (s.is_boundary_vertex(v) ? 3 : 4);
+                plus += d == 1, minus += d == -1;
+            }
+            if (plus == 0 || minus == 0) continue;
+            if (check_edge_rotation(s, h, r, sc, -1) != Reject::none) continue;
+            QuadStore t;
+            copy_store(s, t);
+            Touched touched;
+            apply_edge_rotation(t, h, r, touched);
+            if (!accept(t)) continue;
+            apply_edge_rotation(s, h, r, touched);
+            return true;
+        }
+    }
+    return false;
+}
+
+uint64_t improve_all(QuadStore& s, bool pairs, ValenceImproveStats* st = nullptr) {
+    ValenceImproveSettings cfg;
+    cfg.min_sj = -1;
+    cfg.pair_moves = pairs;
+    OpScratch sc;
+    Touched t;
+    return improve_valences_all(s, cfg, sc, t, st);
+}
+
+}  // namespace
+
+// Pair moves (valence_improve.h): on a 10 x 10 grid one rotation makes two 3/5 pairs (energy 4) that the
+// opposite rotation cancels; a neutral rotation then moves one pair a step away, so no single rotation
+// pays and the greedy pass is stuck. The pair move rotates it back (neutral) and the paying rotation
+// follows: exactly the grid again. Moved two steps away, no pair move can pay: every try is rotated back
+// and the store keeps its quads.
+TEST_CASE("valence improvement: a pair move brings a moved 3/5 pair back to cancel; a lone try is rotated back",
+          "[rotate]") {
+    QuadStore grid, s;
+    make_grid(grid, 10, 10);
+    make_grid(s, 10, 10);
+    const int64_t e0 = valence_energy_sum(grid);
+    const uint32_t h = 4 * (4 * 10 + 4) + 0;  // quad (4, 4), the edge v(4,4) -> v(5,4)
+    OpScratch sc;
+    REQUIRE(check_edge_rotation(s, h, Rotation::ccw, sc, -1) == Reject::none);
+    Touched t;
+    apply_edge_rotation(s, h, Rotation::ccw, t);
+    REQUIRE(validate(s));
+    REQUIRE(valence_energy_sum(s) == e0 + 4);
+    auto stuck = [](const QuadStore& q) {
+        QuadStore c;
+        copy_store(q, c);
+        return improve_all(c, false) == 0;
+    };
+    REQUIRE(apply_neutral(s, stuck));
+    REQUIRE(validate(s));
+    REQUIRE(valence_energy_sum(s) == e0 + 4);
+    const auto moved = live_quads(s);
+    SECTION("one step away: cancelled") {
+        ValenceImproveStats st;
+        QuadStore greedy;
+        copy_store(s, greedy);
+        CHECK(improve_all(greedy, false) == 0);
+        CHECK(live_quads(greedy) == moved);
+        CHECK(improve_all(s, true, &st) >= 2);
+        REQUIRE(validate(s));
+        CHECK(st.pair_moves == 1);
+        CHECK(st.energy_gain == 4);
+        CHECK(valence_energy_sum(s) == e0);
+        CHECK(live_quads(s) == live_quads(grid));
+    }
+    SECTION("two steps away: every try rotated back") {
+        // A second neutral move after which even the pair moves find nothing.
+        auto hopeless = [&](const QuadStore& q) {
+            QuadStore c;
+            copy_store(q, c);
+            return live_quads(q) != moved && improve_all(c, true) == 0;
+        };
+        REQUIRE(apply_neutral(s, hopeless));
+        const auto far = live_quads(s);
+        ValenceImproveStats st;
+        CHECK(improve_all(s, true, &st) == 0);
+        REQUIRE(validate(s));
+        CHECK(st.pair_moves == 0);
+        CHECK(live_quads(s) == far);
+        CHECK(valence_energy_sum(s) == e0 + 4);
+    }
+}

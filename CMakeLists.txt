@@ -42,6 +42,7 @@ add_library(qlod
   src/feature_curves.cpp
   src/quad_collapse.cpp
   src/doublet_collapse.cpp
+  src/feature_turn_collapse.cpp
   src/doublet_loss.cpp
   src/merge_deviation.cpp
   src/edge_rotate.cpp

@@ -23,6 +23,12 @@ Reject check_doublet_collapse(const QuadStore& s, uint32_t v) {
     if (s.v_flags[v] & kVCorner) return Reject::feature;
     const uint32_t h1 = s.v_out[v], h2 = s.rotate_ccw(h1);
     if (!s.he_flags.empty() && ((s.he_flags[h1] | s.he_flags[h2]) & kHFeature)) return Reject::feature;
+    return check_doublet_shape(s, v);
+}
+
+Reject check_doublet_shape(const QuadStore& s, uint32_t v) {
+    if (!is_doublet(s, v)) return Reject::not_doublet;
+    const uint32_t h1 = s.v_out[v], h2 = s.rotate_ccw(h1);
     if (he_face(h1) == he_face(h2)) return Reject::non_manifold;
     const uint32_t w = s.he_vert[he_opp(h1)], z = s.he_vert[he_opp(h2)];
     if (w == z) return Reject::non_manifold;

@@ -26,6 +26,9 @@ bool is_doublet(const QuadStore& store, uint32_t v);
 //  normal_flip    the merged quad would have a negative scaled Jacobian and neither of the two had one
 //                 (never on a flat doublet: one of its quads always has a reflex corner at v).
 Reject check_doublet_collapse(const QuadStore& store, uint32_t v);
+// The same without the flag tests (locked, corner, feature edges): not_doublet, non_manifold, normal_flip
+// only. For operators that remove a doublet whose feature edge is a stub they made (feature_turn_collapse.h).
+Reject check_doublet_shape(const QuadStore& store, uint32_t v);
 
 // Applies a legal doublet collapse: the first quad of v becomes (x, w, y, z) (its corners x, w, y keep
 // their attributes, z takes the second quad's), the second quad and v die. Touched: x, y, z, w and the

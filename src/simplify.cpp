@@ -16,6 +16,7 @@
 
 #include "doublet_collapse.h"
 #include "doublet_loss.h"
+#include "feature_turn_collapse.h"
 #include "merge_deviation.h"
 #include "tournament_queue.h"
 #include "polychord_collapse.h"
@@ -83,7 +84,7 @@ struct QuadEval {
     Vec3f target{0, 0, 0};
 };
 
-enum class OpKind { polychord, quad };
+enum class OpKind { polychord, quad, feature_turn };
 
 class Driver {
 public:
@@ -149,6 +150,7 @@ private:
     void build_quad_heap();
     bool try_quad();
     void apply_quad(uint32_t f, uint32_t diag, const QuadEval& e);
+    bool try_feature_turn();
 
     // Poly-chords.
     bool seen(uint32_t f, uint32_t d) const { return (fstate_[f] & (kSeen0 << d)) != 0; }
@@ -202,6 +204,12 @@ private:
     Touched touched_, touched2_;
     PolyChord pc_;
     std::vector<Vec3f> group_pos_;
+    struct TurnCandidate {
+        double eq;
+        uint32_t w;
+        Vec3f target;
+    };
+    std::vector<TurnCandidate> turns_;
     std::vector<uint32_t> quads_tmp_, dirty_, rescue_, visited_, pending_;
     bool bulk_seen_ = false;     // in a full scan: seen marks are cleared by a sweep, not through visited_
     int64_t walk_credit_ = 0;    // walk steps still allowed (polychord_walk_credit)
@@ -416,6 +424,57 @@ void Driver::apply_quad(uint32_t f, uint32_t diag, const QuadEval& e) {
     check_ = after_op(OpKind::quad);
     if (cfg_.on_op)
         cfg_.on_op(s_, {false, q.a, live(), e.eq, moved, e.key, gate_, move_limit_, uint32_t(ops_.doublet - doublets0)});
+}
+
+// Feature-turn collapses (feature_turn_collapse.h), only when nothing else is left: every vertex where a
+// curve turns around one quad, with the merged vertex at the corner, or at u, w or x (three candidates:
+// at w the quads on the far side often get a reflex corner, at u or x the curve cuts the turn), costed by
+// the summed quadric of u, w and x; tried in order of E_q (ties by vertex, then by insertion: the sort is
+// stable), the first legal one applied. O(vertices)
+// per call: it runs where the pass would otherwise stop, a few hundred times per model at most.
+bool Driver::try_feature_turn() {
+    if (s_.he_flags.empty()) return false;
+    turns_.clear();
+    const uint32_t nv = s_.num_vertices();
+    for (uint32_t v = 0; v < nv; ++v) {
+        if ((s_.v_flags[v] & (kVDead | kVFeature | kVCorner)) != kVFeature || val_[v] != 3) continue;
+        const FeatureTurn t = find_feature_turn(s_, v);
+        if (t.b_quad == kInvalid) continue;
+        QuadricD q;
+        for (uint32_t m : {t.u, t.w, t.x}) add(q, s_.v_quadric[m]);
+        const double wq = std::max(weight(q), 1e-300);
+        const bool corner_u = (s_.v_flags[t.u] & kVCorner) != 0, corner_x = (s_.v_flags[t.x] & kVCorner) != 0;
+        for (uint32_t m : {t.u, t.w, t.x}) {
+            if ((corner_u && m != t.u) || (corner_x && m != t.x)) continue;
+            const double eq = std::sqrt(std::max(0.0, evaluate(q, frame_.to_local(s_.v_pos[m]))) / wq);
+            if (eq > cfg_.max_error) {
+                ++rejects_.over_max_error;
+                continue;
+            }
+            turns_.push_back({eq, v, s_.v_pos[m]});
+        }
+    }
+    std::stable_sort(turns_.begin(), turns_.end(),
+                     [](const TurnCandidate& a, const TurnCandidate& b) { return a.eq < b.eq || (a.eq == b.eq && a.w < b.w); });
+    for (const TurnCandidate& c : turns_) {
+        scratch_.recycle();
+        const Reject r = check_feature_turn(s_, c.w, c.target, scratch_);
+        if (r != Reject::none) {
+            ++rejects_.feature_turn[size_t(r)];
+            continue;
+        }
+        const FeatureTurn t = find_feature_turn(s_, c.w);
+        const uint32_t dying = quad_collapse_corners(s_, t.b_quad, t.diag).c;
+        touched_.clear();
+        const uint32_t m = apply_feature_turn(s_, c.w, c.target, touched_, scratch_);
+        add(s_.v_quadric[m], s_.v_quadric[dying]);
+        add(s_.v_quadric[m], s_.v_quadric[c.w]);
+        ++ops_.feature_turns;
+        error_ = std::max(error_, c.eq);
+        check_ = after_op(OpKind::feature_turn);
+        return true;
+    }
+    return false;
 }
 
 // Keys every live quad afresh (the gate changes per level) and heapifies in O(n).
@@ -735,6 +794,12 @@ Status Driver::after_op(OpKind kind) {
         // ab/cb and ad/cd into the chords across the merged edges v~-b and v~-d; a doublet collapse re-wires
         // both chords of the quad it leaves. Chords whose valences changed keep their (stale) heap entries,
         // which are re-evaluated when they come to the top.
+        if (kind == OpKind::feature_turn)  // its quad and doublet collapses re-wired the chords around it
+            for (uint32_t f : touched_.quads)
+                if (!s_.face_dead(f)) {
+                    dirty_.push_back(4 * f);
+                    dirty_.push_back(4 * f + 1);
+                }
         if (kind == OpKind::quad && !s_.vertex_dead(last_.a)) {
             s_.for_each_outgoing(last_.a, [&](uint32_t h) {
                 const uint32_t w = s_.head(h);
@@ -782,6 +847,10 @@ StopReason Driver::run_level() {
             continue;
         }
         if (cfg_.quad_collapses && try_quad()) {
+            if (!check_) break;
+            continue;
+        }
+        if (cfg_.feature_turns && try_feature_turn()) {
             if (!check_) break;
             continue;
         }

@@ -143,6 +143,13 @@ struct SimplifySettings {
     // 2.96; interleaved 68.0 / 1.94 / 3.34. The floor stays 0.2: with 0.1 (and deviation 0.6, no crease
     // planes) rocker-arm's last level in tests/test_features.cpp stops at 1689 quads, above its bound 1630.
     bool improve_levels = true;
+    // Feature-turn collapses (feature_turn_collapse.h, not in the paper): when no poly-chord and no quad
+    // collapse is left, a curve that turns around one quad at a valence-3 vertex loses that vertex and two
+    // edges (the cheapest by E_q first), and the loop goes on. QMS shortens a curve only where a
+    // poly-chord crosses it; feature models stalled on it (fandisk at 138 quads for a 1/16 target of 48,
+    // rocker-arm at 1634 for 942: tests/test_features.cpp). Only ever used where the pass would stop, so
+    // levels that reached their targets before are unchanged.
+    bool feature_turns = true;
     bool improve_interleaved = false;
     ValenceImproveSettings improve;
     // Geometry.
@@ -209,12 +216,14 @@ struct OpCounts {
     uint64_t polychord_quads = 0;    // quads removed by poly-chord collapses
     uint64_t edge_rotations = 0;     // valence improvement (valence_improve.h)
     uint64_t vertex_rotations = 0;
+    uint64_t feature_turns = 0;      // feature-turn collapses applied (feature_turn_collapse.h)
 };
 
 struct RejectCounts {
     uint64_t polychord[size_t(Reject::count)] = {};  // poly-chord checks refused, by reason
     uint64_t quad[size_t(Reject::count)] = {};       // quad checks refused, by reason
     uint64_t doublet[size_t(Reject::count)] = {};    // doublets left in place, by reason
+    uint64_t feature_turn[size_t(Reject::count)] = {};  // feature-turn checks refused, by reason
     uint64_t over_max_error = 0;     // candidates left out because their E_q exceeds max_error
     uint64_t overshoot = 0;          // quad collapses deferred because their doublets would pass the target
     uint64_t polychord_ineligible = 0;  // poly-chords traced and found beyond the thresholds

@@ -16,6 +16,7 @@ add_executable(qlod_tests
   test_merge_deviation.cpp
   test_rotate.cpp
   test_ops_corpus.cpp
+  test_feature_turn.cpp
   test_features.cpp
   test_link_condition.cpp
   test_heap.cpp

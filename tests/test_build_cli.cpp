@@ -74,9 +74,11 @@ TEST_CASE("qlod build: levels, obj-dir and report on spot", "[build_cli]") {
     }
     CHECK(levels[0]["hausdorff"]["max_rel"].get<double>() == Approx(0).margin(1e-9));
     CHECK(levels[0]["error"] == 0);
-    // Operations of level 1 account for the quads it removed (poly-chord quads + quads + doublets).
+    // Operations of level 1 account for the quads it removed (poly-chord quads + quads + doublets + two per
+    // feature turn).
     const auto& o1 = levels[1]["operations"];
-    CHECK(o1["polychord_quads"].get<uint64_t>() + o1["quad"].get<uint64_t>() + o1["doublet"].get<uint64_t>() ==
+    CHECK(o1["polychord_quads"].get<uint64_t>() + o1["quad"].get<uint64_t>() + o1["doublet"].get<uint64_t>() +
+              2 * o1["feature_turn"].get<uint64_t>() ==
           2928 - levels[1]["quads"].get<uint64_t>());
     // OUT is the last level.
     PolygonSoup last;

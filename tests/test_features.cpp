@@ -468,14 +468,14 @@ TEST_CASE("features: every level keeps the feature curves, corners and loops", "
     // bound. The floor (feature_floor above: corners kept, curves at least one edge, patches keeping their
     // topology) is 244 quads for gear, 30 for fandisk and 358 for rocker-arm (split); the weaker bound
     // corners - chi gives 240, 28 and 348. Gear's 1/64 target 155 is below its floor, out of reach whatever
-    // the order of collapses; its pass stops at 630 for 621 at 1/16, within 5 %, and the test ends there.
+    // the order of collapses (session 6: its pass stopped at 630 for 621 at 1/16, within 5 %).
     // Fandisk's 1/16 target 48 and rocker-arm's 1/64 target 942 are above their floors: what stops them is
-    // the operators, not the floor (at 119 quads fandisk has 117 of its 265 feature edges and 72 quads
+    // the operators, not the floor (session 6: at 119 quads fandisk had 117 of its 265 feature edges and 72 quads
     // whose four corners are feature vertices, which no quad collapse may touch; curves shorten only where
     // a poly-chord crosses them, and its remaining chords fail the fold and feature checks; rocker-arm at
     // 1551 keeps 776 of its 788 feature edges).
-    // Measured: gear 2484, 630 (621); fandisk 191, 119 (48); rocker-arm 15066, 3767, 1551 (942). Before
-    // corners could absorb non-feature vertices: gear stuck at 980 for 621, fandisk at 206 for 191.
+    // Measured (session 6): gear 2484, 630 (621); fandisk 191, 119 (48); rocker-arm 15066, 3767, 1551 (942).
+    // Before corners could absorb non-feature vertices: gear stuck at 980 for 621, fandisk at 206 for 191.
     struct Case {
         const char* rel;
         double angle;
@@ -485,9 +485,14 @@ TEST_CASE("features: every level keeps the feature curves, corners and loops", "
     };
     // With the crease planes of the quadrics (quadric.h) and the valence cap 6 (simplify.h), session 7, the
     // order of collapses changed and the passes stop elsewhere: gear 632 for 621 at 1/16 (656 with the crease
-    // planes alone), fandisk 138 for 48, rocker-arm 1634 (1637) for 942; the bounds are those + 5 %.
-    for (const Case& c : {Case{"quad/gear.obj", 40, 2, 0, 244}, Case{"quad/fandisk_quads.off", 40, 1, 145, 30},
-                          Case{"tri/rocker-arm.obj", 40, 2, 1719, 358}}) {
+    // planes alone), fandisk 138 for 48, rocker-arm 1634 (1637) for 942.
+    // Session 8: feature-turn collapses (feature_turn_collapse.h) where the pass would stop (at fandisk's
+    // stop at 138, 94 quads had four feature corners and 28 curve vertices turned around one quad): gear
+    // reaches 621 for 621 and goes on to 529 for 155 (below its floor 244: out of reach), fandisk 105 for
+    // 48, rocker-arm 1293 for 942; the bounds are those + 5 %, and the last level must have used the new
+    // operation (with SimplifySettings::feature_turns off the figures above come back).
+    for (const Case& c : {Case{"quad/gear.obj", 40, 2, 555, 244}, Case{"quad/fandisk_quads.off", 40, 1, 110, 30},
+                          Case{"tri/rocker-arm.obj", 40, 2, 1357, 358}}) {
         QuadStore s;
         if (!load(c.rel, s)) continue;
         FeatureSettings fs;
@@ -508,6 +513,7 @@ TEST_CASE("features: every level keeps the feature curves, corners and loops", "
         if (c.last_bound) {
             REQUIRE(levels.size() == c.reached + 1);
             CHECK(levels.back().quads <= c.last_bound);
+            CHECK(levels.back().ops.feature_turns > 0);
         }
     }
 }

@@ -137,10 +137,12 @@ nlohmann::json level_json(const LodLevel& level, const LodLevel* prev, const Mes
     j["operations"] = {{"polychord", i.ops.polychord - po.polychord},
                        {"polychord_quads", i.ops.polychord_quads - po.polychord_quads},
                        {"quad", i.ops.quad - po.quad},
-                       {"doublet", i.ops.doublet - po.doublet}};
+                       {"doublet", i.ops.doublet - po.doublet},
+                       {"feature_turn", i.ops.feature_turns - po.feature_turns}};  // 2 quads each
     j["rejections"] = {{"polychord", rejects_json(i.rejects.polychord, pr.polychord)},
                        {"quad", rejects_json(i.rejects.quad, pr.quad)},
                        {"doublet", rejects_json(i.rejects.doublet, pr.doublet)},
+                       {"feature_turn", rejects_json(i.rejects.feature_turn, pr.feature_turn)},
                        {"over_max_error", i.rejects.over_max_error - pr.over_max_error},
                        {"overshoot", i.rejects.overshoot - pr.overshoot},
                        {"polychord_ineligible", i.rejects.polychord_ineligible - pr.polychord_ineligible}};

@@ -107,8 +107,23 @@ Status remesh(const PolygonSoup& in, PolygonSoup& out, const RemeshSettings& rs,
     if (quarter) {
         SplitSettings sp;
         sp.points = SplitSettings::Points::on_surface;
-        if (rs.smooth)  // better coarse quads make better children
+        if (rs.smooth) {  // better coarse quads make better children
             if (Status s = smooth_quads(simplified, &input_surface, rs.smoothing); !s) return s;
+            if (rs.improve_after_smooth) {  // rotations on the smoothed coarse quads, then smoothing again
+                QuadStore coarse;
+                if (Status s = coarse.init(); !s) return s;
+                if (Status s = build_store(simplified, coarse, br); !s) return s;
+                OpScratch scratch;
+                Touched touched;
+                ValenceImproveStats vs;
+                const uint64_t n = improve_valences_all(coarse, rs.simplify.improve, scratch, touched, &vs);
+                r.late_rotations += n;
+                if (n > 0) {
+                    store_to_soup(coarse, simplified);
+                    if (Status s = smooth_quads(simplified, &input_surface, rs.smoothing); !s) return s;
+                }
+            }
+        }
         if (Status s = catmull_clark_split(simplified, out, sp); !s) return s;
     } else {
         out = std::move(simplified);
@@ -128,8 +143,8 @@ Status remesh(const PolygonSoup& in, PolygonSoup& out, const RemeshSettings& rs,
             OpScratch scratch;
             Touched touched;
             ValenceImproveStats vs;
-            r.late_rotations = improve_valences_all(fine, rs.simplify.improve, scratch, touched, &vs);
-            if (r.late_rotations > 0) {
+            r.late_rotations += improve_valences_all(fine, rs.simplify.improve, scratch, touched, &vs);
+            if (r.late_rotations > 0) {  // here or on the coarse quads of the variant (step 3)
                 store_to_soup(fine, out);
                 sm.project_first = false;
                 SmoothResult again;

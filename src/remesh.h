@@ -70,6 +70,14 @@ struct RemeshSettings {
                                         // energy, and the SJ floor refuses all 156 (0.0: 55 pass, +1.3 points);
                                         // after the smoothing 47 pass, 162 refused. The rest are isolated 3s
                                         // and 5s that no rotation improves.
+                                        // The quarter variant (session 8): the pass also runs on the smoothed
+                                        // coarse quads before their split (smoothed again after), and the
+                                        // output's second smoothing runs when either pass rotated: % ideal /
+                                        // SJ mean / Hausdorff % rocker-arm 93.4 -> 93.5 / 0.833 -> 0.860 / 0.77
+                                        // -> 0.82, amo 8000 93.9 -> 94.1 / 0.829 -> 0.855 / 0.50 -> 0.49, amo
+                                        // 2000 91.9 -> 92.7 / 0.795 -> 0.833 / 2.34, sword 89.7 -> 90.0 / 0.597
+                                        // -> 0.613 / 0.51 -> 0.50 (without the second smoothing rocker-arm's
+                                        // Hausdorff was 1.04, past QuadriFlow's 0.90).
     SmoothSettings smoothing = [] {
         SmoothSettings s;
         s.reproject = SmoothSettings::Reproject::surface;

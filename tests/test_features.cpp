@@ -378,6 +378,13 @@ std::string run_levels(QuadStore& s, const char* rel, std::vector<LevelInfo>* le
         if (s.he_vert[h] != kInvalid && !s.face_dead(h / 4) && s.is_boundary_he(h))
             rim.push_back({s.v_pos[s.he_vert[h]], s.v_pos[s.head(h)]});
     const double diag = bbox_diagonal(s);
+    // Issue 5, no inverted quads: no level has more quads with a negative scaled Jacobian than the input.
+    auto inverted = [](const QuadStore& st) {
+        uint32_t n = 0;
+        for (uint32_t f = 0; f < st.num_faces(); ++f) n += !st.face_dead(f) && negative_scaled_jacobian(st, f);
+        return n;
+    };
+    const uint32_t inverted_in = inverted(s);
     std::string line = std::string(rel) + ": " + std::to_string(s.live_faces) + " quads, " +
                        std::to_string(in.edges) + " feature edges, " + std::to_string(in.corners.size()) +
                        " corners, " + std::to_string(in.curves.size()) + " curves, " + std::to_string(in.loops) +
@@ -390,6 +397,7 @@ std::string run_levels(QuadStore& s, const char* rel, std::vector<LevelInfo>* le
         CHECK(g.corners == in.corners);  // at the same places: corners never move, merge nor vanish
         CHECK(g.curves == in.curves);
         CHECK(g.loops == in.loops);
+        CHECK(inverted(st) <= inverted_in);
         const Topology t = topology(st);
         CHECK(t.euler() == top.euler());
         CHECK(t.boundary_loops == top.boundary_loops);

@@ -363,6 +363,7 @@ std::string run_levels(QuadStore& s, const char* rel, std::vector<LevelInfo>* le
     SimplifySettings cfg;
     cfg.levels = 3;
     cfg.check_levels = true;
+    cfg.check_each_op = true;  // validate_local() around every operation (feature turns included)
     const FeatureGraph in = feature_graph(s);
     const Topology top = topology(s);
     // Input boundary vertices by id: still alive means still on the boundary. simplify() renumbers the

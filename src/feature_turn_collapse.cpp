@@ -8,9 +8,12 @@
 // judge, put back (ops.h trial); (4) apply: quad collapse of u-x at target, then the doublet at w.
 #include "feature_turn_collapse.h"
 
+#include <algorithm>
+
 #include "doublet_collapse.h"
 #include "link_condition.h"
 #include "quad_collapse.h"
+#include "quadric.h"
 
 namespace qlod {
 
@@ -27,6 +30,38 @@ uint32_t merge_turn_ends(QuadStore& s, const FeatureTurn& t, Vec3f target, Touch
     apply_quad_collapse(s, t.b_quad, t.diag, target, touched, sc);
     s.v_pos[survivor] = target;
     return survivor;
+}
+
+// Stage 3 (with relax): the free vertices (no feature, boundary or lock) of the quads around the survivor
+// m, in vertex order, each go to the minimiser of its own quadric pulled towards the mean of its edge
+// neighbours (quadric.h minimize: the pull is the regularisation, a small share of the quadric's weight):
+// on a flat part that is the umbrella centre dropped onto the plane, where the quadric is curved the
+// vertex stays near its place. Inside a trial every moved vertex's star is saved first (the quads the
+// operation wrote are saved already).
+void relax_ring(QuadStore& s, uint32_t m, const TurnRelax& relax, OpScratch& sc) {
+    auto& ring = sc.d;
+    ring.clear();
+    if (s.v_quadric.size() != s.num_vertices()) return;
+    s.for_each_outgoing(m, [&](uint32_t h) {
+        for (uint32_t k = 1; k < 4; ++k) ring.push_back(s.he_vert[(h & ~3u) | ((h + k) & 3u)]);
+    });
+    std::sort(ring.begin(), ring.end());
+    ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
+    for (uint32_t v : ring) {
+        if (s.v_flags[v] & (kVFeature | kVCorner | kVBoundary | kVLocked | kVDead)) continue;
+        Vec3d c{0, 0, 0};
+        uint32_t k = 0;
+        s.for_each_outgoing(v, [&](uint32_t h) {
+            c += to_d(s.v_pos[s.head(h)]);
+            ++k;
+        });
+        if (k == 0) continue;
+        Vec3d p;
+        if (!minimize(to_double(s.v_quadric[v]), relax.frame->to_local(to_f(c * (1.0 / k))), 0, *relax.quadric, p))
+            continue;
+        if (sc.trial.active) trial_save_star(s, v, sc);
+        s.v_pos[v] = relax.frame->to_world(p);
+    }
 }
 
 }  // namespace
@@ -60,7 +95,7 @@ FeatureTurn find_feature_turn(const QuadStore& s, uint32_t w) {
     return t;
 }
 
-Reject check_feature_turn(QuadStore& s, uint32_t w, Vec3f target, OpScratch& sc) {
+Reject check_feature_turn(QuadStore& s, uint32_t w, Vec3f target, OpScratch& sc, const TurnRelax* relax) {
     const FeatureTurn t = find_feature_turn(s, w);
     if (t.b_quad == kInvalid) return Reject::stale;
     const uint8_t fu = s.v_flags[t.u], fx = s.v_flags[t.x];
@@ -91,7 +126,7 @@ Reject check_feature_turn(QuadStore& s, uint32_t w, Vec3f target, OpScratch& sc)
         if (he_face(h) != t.b_quad) trial_save_star(s, s.he_vert[he_opp(h)], sc);
     });
     Touched& tt = sc.trial.touched;
-    merge_turn_ends(s, t, target, tt, sc);
+    const uint32_t m = merge_turn_ends(s, t, target, tt, sc);
     const Reject shape = check_doublet_shape(s, w);  // normal_flip is trial_end's to judge (merge noted)
     if (shape != Reject::none && shape != Reject::normal_flip) {
         trial_end(s, sc);
@@ -100,6 +135,7 @@ Reject check_feature_turn(QuadStore& s, uint32_t w, Vec3f target, OpScratch& sc)
     const uint32_t h1 = s.v_out[w];
     trial_note_merge(he_face(h1), he_face(s.rotate_ccw(h1)), sc);
     apply_doublet_collapse(s, w, tt);
+    if (relax) relax_ring(s, m, *relax, sc);
     collapse_doublets(s, tt.vertices.data(), uint32_t(tt.vertices.size()), tt, sc);
     bool doublet_left = false;
     for (uint32_t v : tt.vertices) doublet_left = doublet_left || is_doublet(s, v);
@@ -107,11 +143,17 @@ Reject check_feature_turn(QuadStore& s, uint32_t w, Vec3f target, OpScratch& sc)
     return verdict == Reject::none && doublet_left ? Reject::feature : verdict;
 }
 
-uint32_t apply_feature_turn(QuadStore& s, uint32_t w, Vec3f target, Touched& touched, OpScratch& sc) {
+uint32_t apply_feature_turn(QuadStore& s, uint32_t w, Vec3f target, Touched& touched, OpScratch& sc,
+                            const TurnRelax* relax) {
     const FeatureTurn t = find_feature_turn(s, w);
     const uint32_t survivor = merge_turn_ends(s, t, target, touched, sc);
     // 2. w is now a doublet (edges w - survivor, the curve's stub, and w - q): it goes with the stub.
     apply_doublet_collapse(s, w, touched);
+    // 3. With relax, the free vertices around the survivor move as far as their quadrics allow.
+    if (relax) {
+        relax_ring(s, survivor, *relax, sc);
+        for (uint32_t v : sc.d) touched.vertices.push_back(v);
+    }
     return survivor;
 }
 

@@ -21,6 +21,7 @@
 #include <cstdint>
 
 #include "ops.h"
+#include "quadric.h"
 
 namespace qlod {
 
@@ -53,12 +54,23 @@ FeatureTurn find_feature_turn(const QuadStore& store, uint32_t w);
 //  normal_flip    after the collapse, the doublet removal and the cascade, a quad has a negative scaled
 //                 Jacobian it did not have, a turned normal or a flipped UV area (trial application, ops.h).
 // Cost: O(stars of u, w, x, b, q) plus the cascade.
-Reject check_feature_turn(QuadStore& store, uint32_t w, Vec3f target, OpScratch& scratch);
+// With relax (not null), the operation includes stage 3: after the doublet at w, every free vertex (not
+// feature, boundary or locked) of the quads around the merged vertex goes to the minimiser of its own
+// v_quadric pulled towards the mean of its neighbours (quadric.h minimize, in relax's frame): where the
+// surface is flat it slides in its plane, where it is curved it stays near its place. For turns whose
+// neighbouring quads would otherwise invert; the driver tries it after every plain turn was refused.
+struct TurnRelax {
+    const QuadricFrame* frame;       // the frame of v_quadric
+    const QuadricSettings* quadric;  // its regularisation is the pull
+};
+Reject check_feature_turn(QuadStore& store, uint32_t w, Vec3f target, OpScratch& scratch,
+                          const TurnRelax* relax = nullptr);
 
 // Applies a legal collapse: B's quad collapse (u survives when it is a corner or when diag names it,
 // else x: the corner survives), the merged vertex at target, then the doublet at w. v_quadric is not
 // touched (the caller sums w's and the dying member's into the survivor). Touched: the survivor, b, q,
 // the doublet's other corners and the quads around them. Returns the survivor.
-uint32_t apply_feature_turn(QuadStore& store, uint32_t w, Vec3f target, Touched& touched, OpScratch& scratch);
+uint32_t apply_feature_turn(QuadStore& store, uint32_t w, Vec3f target, Touched& touched, OpScratch& scratch,
+                            const TurnRelax* relax = nullptr);
 
 }  // namespace qlod

@@ -456,9 +456,12 @@ bool Driver::try_feature_turn() {
     }
     std::stable_sort(turns_.begin(), turns_.end(),
                      [](const TurnCandidate& a, const TurnCandidate& b) { return a.eq < b.eq || (a.eq == b.eq && a.w < b.w); });
+    const TurnRelax relax_with{&frame_, &cfg_.quadric};
+    for (const TurnRelax* relax : {static_cast<const TurnRelax*>(nullptr), &relax_with})
     for (const TurnCandidate& c : turns_) {
+        if (relax && !cfg_.feature_turn_relax) break;
         scratch_.recycle();
-        const Reject r = check_feature_turn(s_, c.w, c.target, scratch_);
+        const Reject r = check_feature_turn(s_, c.w, c.target, scratch_, relax);
         if (r != Reject::none) {
             ++rejects_.feature_turn[size_t(r)];
             continue;
@@ -466,7 +469,7 @@ bool Driver::try_feature_turn() {
         const FeatureTurn t = find_feature_turn(s_, c.w);
         const uint32_t dying = quad_collapse_corners(s_, t.b_quad, t.diag).c;
         touched_.clear();
-        const uint32_t m = apply_feature_turn(s_, c.w, c.target, touched_, scratch_);
+        const uint32_t m = apply_feature_turn(s_, c.w, c.target, touched_, scratch_, relax);
         add(s_.v_quadric[m], s_.v_quadric[dying]);
         add(s_.v_quadric[m], s_.v_quadric[c.w]);
         ++ops_.feature_turns;

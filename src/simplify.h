@@ -143,15 +143,21 @@ struct SimplifySettings {
     // 2.96; interleaved 68.0 / 1.94 / 3.34. The floor stays 0.2: with 0.1 (and deviation 0.6, no crease
     // planes) rocker-arm's last level in tests/test_features.cpp stops at 1689 quads, above its bound 1630.
     bool improve_levels = true;
+    bool improve_interleaved = false;
+    ValenceImproveSettings improve;
     // Feature-turn collapses (feature_turn_collapse.h, not in the paper): when no poly-chord and no quad
     // collapse is left, a curve that turns around one quad at a valence-3 vertex loses that vertex and two
     // edges (the cheapest by E_q first), and the loop goes on. QMS shortens a curve only where a
     // poly-chord crosses it; feature models stalled on it (fandisk at 138 quads for a 1/16 target of 48,
     // rocker-arm at 1634 for 942: tests/test_features.cpp). Only ever used where the pass would stop, so
-    // levels that reached their targets before are unchanged.
+    // levels that reached their targets before are unchanged. When every turn is refused (nearly always by
+    // the no-inversion trial), feature_turn_relax tries them again with the operation's relaxation (its
+    // free neighbours slide as far as their quadrics allow). qlod build --feature-angle 40, last level /
+    // its Hausdorff % of the diagonal: off 138 / 6.42 (fandisk), 1634 / 6.18 (rocker-arm), gear 632 at
+    // 1/16; turns 105 / 8.13, 1293 / 6.18, gear 621 then 529; with the relaxation 100 / 8.13, 1280 / 6.18,
+    // 527. A free umbrella step instead (not kept) gave 97, 1252, 527 but leaves the surface.
     bool feature_turns = true;
-    bool improve_interleaved = false;
-    ValenceImproveSettings improve;
+    bool feature_turn_relax = true;
     // Geometry.
     Placement placement = Placement::quadric;  // where merged vertices go
     QuadricSettings quadric;                 // boundary plane weight, minimiser regularisation, fallback radius

@@ -12,6 +12,7 @@
 #include "feature_turn_collapse.h"
 #include "fixtures.h"
 #include "mesh_io.h"
+#include "quadric.h"
 #include "validate.h"
 
 using namespace qlod;
@@ -116,6 +117,41 @@ TEST_CASE("feature turn: a loop around the top of a split cube loses a corner tu
     // Euler characteristic kept: 24 - 44 + 22 = 2.
     const Topology top = topology(s);
     CHECK(top.euler() == 2);
+}
+
+TEST_CASE("feature turn: with the relaxation, free neighbours slide within their quadrics", "[feature_turn]") {
+    QuadStore s;
+    split_cube(s);
+    mark_edges(s, top_border);
+    const QuadricFrame frame = compute_quadric_frame(s);
+    const QuadricSettings qs;
+    compute_vertex_quadrics(s, frame, qs);
+    const TurnRelax relax{&frame, &qs};
+    const uint32_t w = vertex_at(s, 0, 0, 1), u = vertex_at(s, 0.5f, 0, 1), x = vertex_at(s, 0, 0.5f, 1);
+    // Free vertices around the merged vertex after the turn: the centres of the faces y = 0 and x = 0 (their
+    // quadrics: the face's plane) and the midpoint (0, 0, 0.5) of the vertical edge below w (on the cube's
+    // edge: two planes, it may only slide along the edge).
+    const uint32_t cy = vertex_at(s, 0.5f, 0, 0.5f), cx = vertex_at(s, 0, 0.5f, 0.5f), q = vertex_at(s, 0, 0, 0.5f);
+    const Vec3f place = s.v_pos[w];
+    OpScratch sc;
+    REQUIRE(check_feature_turn(s, w, place, sc, &relax) == Reject::none);
+    CHECK(s.v_pos[cy].x == 0.5f);  // put back by the check
+    CHECK(s.v_pos[cy].z == 0.5f);
+    Touched touched;
+    const uint32_t m = apply_feature_turn(s, w, place, touched, sc, &relax);
+    REQUIRE(validate(s));
+    CHECK(s.live_faces == 22);
+    CHECK((m == u || m == x));
+    CHECK(s.v_pos[m].x == 0);  // the merged vertex is not relaxed (a feature vertex)
+    CHECK(s.v_pos[m].y == 0);
+    CHECK(s.v_pos[m].z == 1);
+    CHECK(s.v_pos[cy].y == Approx(0).margin(1e-6));  // in its face's plane
+    CHECK(s.v_pos[cx].x == Approx(0).margin(1e-6));
+    CHECK((s.v_pos[cy].x != 0.5f || s.v_pos[cy].z != 0.5f));  // but moved
+    // On its edge, but for the regularisation's pull (1e-3 of the quadric's weight): 2.5e-4 off it.
+    CHECK(s.v_pos[q].x == Approx(0).margin(1e-3));
+    CHECK(s.v_pos[q].y == Approx(0).margin(1e-3));
+    CHECK(s.v_pos[vertex_at(s, 1, 0, 1)].z == 1);  // feature vertices stay
 }
 
 TEST_CASE("feature turn: stuck cases are refused", "[feature_turn]") {

@@ -497,11 +497,12 @@ TEST_CASE("features: every level keeps the feature curves, corners and loops", "
     // planes alone), fandisk 138 for 48, rocker-arm 1634 (1637) for 942.
     // Session 8: feature-turn collapses (feature_turn_collapse.h) where the pass would stop (at fandisk's
     // stop at 138, 94 quads had four feature corners and 28 curve vertices turned around one quad): gear
-    // reaches 621 for 621 and goes on to 529 for 155 (below its floor 244: out of reach), fandisk 105 for
-    // 48, rocker-arm 1293 for 942; the bounds are those + 5 %, and the last level must have used the new
-    // operation (with SimplifySettings::feature_turns off the figures above come back).
-    for (const Case& c : {Case{"quad/gear.obj", 40, 2, 555, 244}, Case{"quad/fandisk_quads.off", 40, 1, 110, 30},
-                          Case{"tri/rocker-arm.obj", 40, 2, 1357, 358}}) {
+    // reaches 621 for 621 and goes on to 527 for 155 (below its floor 244: out of reach), fandisk 100 for
+    // 48, rocker-arm 1280 for 942 (without the turns' relaxation, feature_turn_relax: 529, 105, 1293); the
+    // bounds are those + 5 %, and the last level must have used the new operation (with
+    // SimplifySettings::feature_turns off the figures above come back).
+    for (const Case& c : {Case{"quad/gear.obj", 40, 2, 553, 244}, Case{"quad/fandisk_quads.off", 40, 1, 105, 30},
+                          Case{"tri/rocker-arm.obj", 40, 2, 1344, 358}}) {
         QuadStore s;
         if (!load(c.rel, s)) continue;
         FeatureSettings fs;

@@ -5,7 +5,9 @@
 // Sec. 3.1 and the doublet collapse of Fig. 3 g-i, which it chains.
 // Method: (1) find B: the quad between w's two feature edges; (2) legality: flags, the link condition of
 // B's diagonal u-x, the doublet w will be; (3) the exact test: apply for real with the doublet cascade,
-// judge, put back (ops.h trial); (4) apply: quad collapse of u-x at target, then the doublet at w.
+// judge, put back (ops.h trial); (4) apply: quad collapse of u-x at target, then the doublet at w;
+// (5) with relax, the free vertices around the merged one to their quadric's minimiser (quadric.h)
+// pulled towards their neighbours' mean (a constrained Laplacian step, as in the smoothing, smooth.h).
 #include "feature_turn_collapse.h"
 
 #include <algorithm>

@@ -150,6 +150,19 @@ struct SimplifySettings {
     bool improve_levels = true;
     bool improve_interleaved = false;
     ValenceImproveSettings improve;
+    // Feature-turn collapses (feature_turn_collapse.h, not in the paper): when no poly-chord and no quad
+    // collapse is left, a curve that turns around one quad at a valence-3 vertex loses that vertex and two
+    // edges (the cheapest by E_q first), and the loop goes on. QMS shortens a curve only where a
+    // poly-chord crosses it; feature models stalled on it (fandisk at 138 quads for a 1/16 target of 48,
+    // rocker-arm at 1634 for 942: tests/test_features.cpp). Only ever used where the pass would stop, so
+    // levels that reached their targets before are unchanged. When every turn is refused (nearly always by
+    // the no-inversion trial), feature_turn_relax tries them again with the operation's relaxation (its
+    // free neighbours slide as far as their quadrics allow). qlod build --feature-angle 40, last level /
+    // its Hausdorff % of the diagonal: off 138 / 6.42 (fandisk), 1634 / 6.18 (rocker-arm), gear 632 at
+    // 1/16; turns 105 / 8.13, 1293 / 6.18, gear 621 then 529; with the relaxation 100 / 8.13, 1280 / 6.18,
+    // 527. A free umbrella step instead (not kept) gave 97, 1252, 527 but leaves the surface.
+    bool feature_turns = true;
+    bool feature_turn_relax = true;
     // Geometry.
     Placement placement = Placement::quadric;  // where merged vertices go
     QuadricSettings quadric;                 // boundary plane weight, minimiser regularisation, fallback radius
@@ -214,12 +227,14 @@ struct OpCounts {
     uint64_t polychord_quads = 0;    // quads removed by poly-chord collapses
     uint64_t edge_rotations = 0;     // valence improvement (valence_improve.h)
     uint64_t vertex_rotations = 0;
+    uint64_t feature_turns = 0;      // feature-turn collapses applied (feature_turn_collapse.h)
 };
 
 struct RejectCounts {
     uint64_t polychord[size_t(Reject::count)] = {};  // poly-chord checks refused, by reason
     uint64_t quad[size_t(Reject::count)] = {};       // quad checks refused, by reason
     uint64_t doublet[size_t(Reject::count)] = {};    // doublets left in place, by reason
+    uint64_t feature_turn[size_t(Reject::count)] = {};  // feature-turn checks refused, by reason
     uint64_t over_max_error = 0;     // candidates left out because their E_q exceeds max_error
     uint64_t overshoot = 0;          // quad collapses deferred because their doublets would pass the target
     uint64_t polychord_ineligible = 0;  // poly-chords traced and found beyond the thresholds

@@ -36,6 +36,22 @@ bool worth_decimating(const PolygonSoup& in, uint32_t want, double ratio) {
     return 3.0 * double(in.num_faces()) > 1.5 * ratio * double(want);
 }
 
+// Edge and vertex rotations (valence_improve.h) over a quad soup, through a store built from it; the soup is
+// written back from the store when they applied any, or always with `write_back`. Adds them to `rotations`.
+Status rotate_soup(PolygonSoup& soup, const ValenceImproveSettings& cfg, bool write_back, uint64_t& rotations) {
+    QuadStore store;
+    BuildReport br;
+    if (Status s = store.init(); !s) return s;
+    if (Status s = build_store(soup, store, br); !s) return s;
+    OpScratch scratch;
+    Touched touched;
+    ValenceImproveStats stats;
+    const uint64_t n = improve_valences_all(store, cfg, scratch, touched, &stats);
+    rotations += n;
+    if (n > 0 || write_back) store_to_soup(store, soup);
+    return Status::ok();
+}
+
 }  // namespace
 
 Status remesh(const PolygonSoup& in, PolygonSoup& out, const RemeshSettings& rs, RemeshResult* result) {
@@ -110,18 +126,10 @@ Status remesh(const PolygonSoup& in, PolygonSoup& out, const RemeshSettings& rs,
         if (rs.smooth) {  // better coarse quads make better children
             if (Status s = smooth_quads(simplified, &input_surface, rs.smoothing); !s) return s;
             if (rs.improve_after_smooth) {  // rotations on the smoothed coarse quads, then smoothing again
-                QuadStore coarse;
-                if (Status s = coarse.init(); !s) return s;
-                if (Status s = build_store(simplified, coarse, br); !s) return s;
-                OpScratch scratch;
-                Touched touched;
-                ValenceImproveStats vs;
-                const uint64_t n = improve_valences_all(coarse, rs.simplify.improve, scratch, touched, &vs);
-                r.late_rotations += n;
-                if (n > 0) {
-                    store_to_soup(coarse, simplified);
+                const uint64_t before = r.late_rotations;
+                if (Status s = rotate_soup(simplified, rs.simplify.improve, false, r.late_rotations); !s) return s;
+                if (r.late_rotations > before)
                     if (Status s = smooth_quads(simplified, &input_surface, rs.smoothing); !s) return s;
-                }
             }
         }
         if (Status s = catmull_clark_split(simplified, out, sp); !s) return s;
@@ -137,15 +145,9 @@ Status remesh(const PolygonSoup& in, PolygonSoup& out, const RemeshSettings& rs,
         if (!rs.smooth) sm.iterations = 0;
         if (Status s = smooth_quads(out, &input_surface, sm, &r.smooth); !s) return s;
         if (rs.smooth && rs.improve_after_smooth) {
-            QuadStore fine;
-            if (Status s = fine.init(); !s) return s;
-            if (Status s = build_store(out, fine, br); !s) return s;
-            OpScratch scratch;
-            Touched touched;
-            ValenceImproveStats vs;
-            r.late_rotations += improve_valences_all(fine, rs.simplify.improve, scratch, touched, &vs);
-            if (r.late_rotations > 0) {  // here or on the coarse quads of the variant (step 3)
-                store_to_soup(fine, out);
+            // Written back (and smoothed again) when this pass or the variant's coarse one (step 3) rotated.
+            if (Status s = rotate_soup(out, rs.simplify.improve, r.late_rotations > 0, r.late_rotations); !s) return s;
+            if (r.late_rotations > 0) {
                 sm.project_first = false;
                 SmoothResult again;
                 if (Status s = smooth_quads(out, &input_surface, sm, &again); !s) return s;

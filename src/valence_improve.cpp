@@ -27,6 +27,16 @@ struct Score {
     }
 };
 
+// An edge rotation's score: its ends u, w lose one edge each, the corners a, b it turns to gain one.
+Score edge_score(int du, int dw, int da, int db) {
+    Score sc;
+    sc.add(du, -1);
+    sc.add(dw, -1);
+    sc.add(da, +1);
+    sc.add(db, +1);
+    return sc;
+}
+
 class Improver {
 public:
     Improver(QuadStore& s, const ValenceImproveSettings& cfg, OpScratch& sc, Touched& t, ValenceImproveStats& st)
@@ -122,11 +132,7 @@ private:
             const uint32_t st = uint32_t(r);
             const int da = deviation(s_, x.vert[st]), db = deviation(s_, x.vert[st + 3]);
             if (du + dw - da - db < 3) continue;  // no gain (valence_improve.h)
-            Score sc;
-            sc.add(du, -1);
-            sc.add(dw, -1);
-            sc.add(da, +1);
-            sc.add(db, +1);
+            const Score sc = edge_score(du, dw, da, db);
             if (sc.gain <= 0 || (cfg_.keep_irregular && sc.irregular > 0)) continue;
             const Reject why = check_edge_rotation(s_, h, r, sc_, cfg_.min_sj);
             if (why != Reject::none) {
@@ -156,11 +162,7 @@ private:
             const bool plus = du == 1 || dw == 1 || da == 1 || db == 1;
             const bool minus = du == -1 || dw == -1 || da == -1 || db == -1;
             if (!plus || !minus) continue;
-            Score sc;
-            sc.add(du, -1);
-            sc.add(dw, -1);
-            sc.add(da, +1);
-            sc.add(db, +1);
+            const Score sc = edge_score(du, dw, da, db);
             if (sc.gain != 0 || sc.irregular > 0) continue;
             if (check_edge_rotation(s_, h, r, sc_, cfg_.min_sj) != Reject::none) continue;
             const size_t mark = touched_.vertices.size();

@@ -453,7 +453,7 @@ TEST_CASE("demo --json and view --json print one summary object on stdout", "[cl
     CHECK(fj["error"].get<std::string>().find("missing.glb") != std::string::npos);
 }
 
-TEST_CASE("-v adds debug lines, before or after the command", "[cli]") {
+TEST_CASE("verbose: -v adds debug lines, before or after the command", "[cli]") {
     qlod::test::TempDir dir("cli-verbose");
     const std::string in = write_torus(dir);
     auto plain = run_qlod({"build", in, "-o", dir.file("a.obj"), "--levels", "2"});

@@ -129,11 +129,14 @@ public:
         resize(n);
         for (size_t i = 0; i < n; ++i) data()[i] = value;
     }
+    // `value` may be an element of this column (c.push_back(c[i])): it is copied before the column grows,
+    // which can move the data (as std::vector guarantees; block_simplify's fan split relies on it).
     void push_back(const T& value) {
+        const T copy = value;
         size_t n = size();
         if (n == capacity()) reserve(n < 16 ? 16 : n + n / 2);
         check(buf_.resize(n + 1));
-        data()[n] = value;
+        data()[n] = copy;
     }
 
 private:

@@ -22,6 +22,28 @@ TEST_CASE("anonymous column grows and keeps its contents", "[column]") {
     CHECK(c[19] == 0);
 }
 
+// Found in the block path (session 8): block_simplify's fan split appended a copy of an element of the same
+// column (s.v_pos.push_back(s.v_pos[v])) and the growth moved the data under the reference (a segfault in
+// run_block on dragon_res2_s1 in blocks of 8600). Every growth step is crossed here, both backings.
+TEST_CASE("column: push_back of one of its own elements survives every growth", "[column]") {
+    test::TempDir tmp("column-alias");
+    for (int backing = 0; backing < 2; ++backing) {
+        CAPTURE(backing);
+        Column<Vec3f> c;
+        if (backing == 1) {
+            REQUIRE(c.create_file(tmp.file("alias.col"), 1, "v_pos"));
+            c[0] = Vec3f{1.5f, -2.f, 3.25f};
+        } else {
+            c.push_back(Vec3f{1.5f, -2.f, 3.25f});
+        }
+        for (uint32_t i = 0; i < 200000; ++i) c.push_back(c[c.size() - 1]);
+        REQUIRE(c.size() == 200001);
+        bool same = true;
+        for (size_t i = 0; i < c.size(); ++i) same = same && c[i].x == 1.5f && c[i].y == -2.f && c[i].z == 3.25f;
+        CHECK(same);
+    }
+}
+
 TEST_CASE("file column: create, grow, reopen", "[column]") {
     test::TempDir dir("column");
     const std::string path = dir.file("v_pos.col");

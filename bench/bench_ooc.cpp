@@ -12,7 +12,9 @@
 //                                               (global_polychord.h) before each block pass;
 //                                               --carry-quadrics 0: quadrics re-derived from the current
 //                                               surface by every pass; --global-frame 0 (with it): each
-//                                               block in its own frame (block_simplify.h BlockSettings)
+//                                               block in its own frame (block_simplify.h BlockSettings);
+//                                               --cost-threshold 0|1, --threshold-floor F, --threshold-sample K:
+//                                               every block of a pass stops at one key (BlockSettings)
 //   qlod_bench_ooc incore IN OUT [--levels L]   build_store + simplify() in core, levels to OUT_lodK.ply
 //                                               (positions and quads only, as stream_ingest reads them)
 //   qlod_bench_ooc compare IN A B [--levels L] [--samples N]
@@ -206,6 +208,9 @@ int main(int argc, char** argv) {
         bs.area_shares = arg(argc, argv, "--area-shares", "1") != "0";
         bs.passes_per_level = uint32_t(std::atoi(arg(argc, argv, "--passes-per-level", "2").c_str()));
         bs.global_frame = arg(argc, argv, "--global-frame", "1") != "0";
+        bs.cost_threshold = arg(argc, argv, "--cost-threshold", bs.cost_threshold ? "1" : "0") != "0";
+        bs.threshold_floor = std::atof(arg(argc, argv, "--threshold-floor", std::to_string(bs.threshold_floor)).c_str());
+        bs.threshold_sample = uint32_t(std::atoi(arg(argc, argv, "--threshold-sample", std::to_string(bs.threshold_sample)).c_str()));
         if (Status st = stream_ingest(argv[2], scratch, s, ir, is); !st) return fail(st);
         std::printf("ingest: %u quads, %u vertices, %.2f s\n", s.live_faces, s.live_vertices, wall());
         std::fflush(stdout);
@@ -227,9 +232,9 @@ int main(int argc, char** argv) {
         key_quantiles();
         for (const BlockPassInfo& p : r.passes)
             std::printf("pass %u: %u -> %u quads (target %u), %u blocks of up to %u, %.2f s; global poly-chords "
-                        "%u (%u quads) in %.2f s\n",
+                        "%u (%u quads) in %.2f s; key limit %.4f from %u sampled blocks\n",
                         p.pass, p.quads_before, p.quads_after, p.target, p.blocks, p.block_quads, p.seconds,
-                        p.global_chords, p.global_chord_quads, p.global_seconds);
+                        p.global_chords, p.global_chord_quads, p.global_seconds, p.key_limit, p.sampled_blocks);
         std::printf("blocks: %u levels from blocks, in core from %u quads, peak block %.1f MiB\n", r.block_levels,
                     r.in_core_from_quads, double(r.peak_block_bytes) / 1048576.0);
         print_usage("blocks", wall(), cpu_seconds());

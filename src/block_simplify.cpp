@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <unordered_map>
 
 #include <malloc.h>
@@ -90,6 +91,10 @@ struct BlockOut {
     std::vector<Vec3f> nrm;
     std::vector<std::pair<uint64_t, uint32_t>> cuts;  // (global edge key, output half-edge) of cut edges
     SimplifyResult sr;
+    // (BlockSettings::cost_threshold) the block's keys: (k, r) when the largest key applied so far rose to
+    // k, r quads removed before that collapse; last (+inf, all removed). Stopping at key limit T removes
+    // the r of the first entry with k > T.
+    std::vector<std::pair<double, uint32_t>> trail;
     double error = 0;              // largest E_q, rescaled to the whole model's diagonal
     uint32_t locked = 0;
     size_t bytes = 0;              // sub-store plus simplify() queues
@@ -136,12 +141,22 @@ void renumber_first_use(QuadStore& s, std::vector<uint32_t>& gid, std::vector<ui
     for (uint32_t h = 0; h < nh; ++h) s.he_vert[h] = map[s.he_vert[h]];
 }
 
+// How one block is simplified: toward `share` quads, or (cost threshold) with the gates of `share`
+// down to `floor` quads while the keys stay within key_limit; `trail` records the keys (BlockOut::trail)
+// and `trial` leaves the survivors out (the run only measures).
+struct BlockJob {
+    uint32_t share = 0, floor = 0;
+    double key_limit = std::numeric_limits<double>::infinity();
+    bool trail = false, trial = false;
+};
+
 // Copies the faces at pass positions [lo, hi) into a sub-store, locks the vertices of cut edges,
-// simplifies toward `share` quads and collects the survivors.
+// simplifies it as `job` says and collects the survivors.
 // base: the settings of the whole run, with the whole model's frame (given_frame) and, when quadrics are
 // carried (given_quadrics and g.v_quadric filled), the block's vertices take their quadrics along.
-void run_block(const QuadStore& g, const PassOrder& po, uint32_t lo, uint32_t hi, uint32_t share,
+void run_block(const QuadStore& g, const PassOrder& po, uint32_t lo, uint32_t hi, const BlockJob& job,
                const SimplifySettings& base, const BlockSettings& bs, double global_diag, BlockOut& out) {
+    const uint32_t share = job.share;
     const uint32_t m = hi - lo;
     const bool carry = base.given_quadrics && g.v_quadric.size() == g.num_vertices();
     QuadStore s;
@@ -293,20 +308,37 @@ void run_block(const QuadStore& g, const PassOrder& po, uint32_t lo, uint32_t hi
     // Simplify toward the block's share.
     const double diag = base.given_frame ? base.frame.scale : compute_quadric_frame(s).scale;
     const double rescale = global_diag > 0 ? diag / global_diag : 1;
-    if (share < m) {
+    const uint32_t stop = std::min(share, job.floor ? job.floor : share);
+    if (stop < m) {
         SimplifySettings cfg = base;
         cfg.progress = nullptr;  // blocks run in parallel: BlockSettings::progress reports the pass instead
-        cfg.target_quads = {share + nh};  // the halo's quads stay
+        cfg.target_quads = {stop + nh};  // the halo's quads stay
+        cfg.gate_quads = share + nh;
+        cfg.key_limit = job.key_limit;
         cfg.check_levels = bs.check;
         cfg.given_quadrics = carry;
         if (std::isfinite(base.max_error) && rescale > 0) cfg.max_error = base.max_error / rescale;
+        const uint32_t live0 = s.live_faces;
+        uint32_t last_live = live0;
+        double top = -HUGE_VAL;
+        if (job.trail)
+            cfg.on_op = [&](const QuadStore& q, const SimplifySettings::OpEvent& e) {
+                if (e.key > top) {
+                    out.trail.push_back({e.key, live0 - last_live});
+                    top = e.key;
+                }
+                last_live = e.live;
+                if (base.on_op) base.on_op(q, e);
+            };
         if (Status st = simplify(s, cfg, nullptr, out.sr); !st) {
             out.status = st;
             return;
         }
+        if (job.trail) out.trail.push_back({HUGE_VAL, live0 - s.live_faces});
         for (const LevelInfo& l : out.sr.levels) out.error = std::max(out.error, l.error * rescale);
     }
     out.bytes = s.bytes() + out.sr.peak_queue_bytes;
+    if (job.trial) return;
 
     // Survivors. Locked vertices never move (checked) and keep their global id.
     const uint32_t nf = s.num_faces(), nv = s.num_vertices();
@@ -767,17 +799,67 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
         pi.block_quads = block_size;
         pi.offset = ends.empty() ? 0 : ends[0];
         pi.quads_before = n;
+        // Rounded down, so that the shares add up to at most the pass target.
+        // (rho converges from above: the bisection's last bits do not move a share down by one)
+        auto share_of = [&](uint32_t b) {
+            return uint32_t(std::max<double>(1, std::min<double>(block_quads_of(b), std::floor(rho * weight[b] + 1e-6))));
+        };
+        auto job_of = [&](uint32_t b, double key_limit) {
+            BlockJob job;
+            job.share = share_of(b);
+            if (bs.cost_threshold) job.floor = std::max(1u, uint32_t(std::floor(job.share * bs.threshold_floor)));
+            job.key_limit = key_limit;
+            return job;
+        };
+        // The cost threshold (BlockSettings::cost_threshold): trial runs of every threshold_sample-th block
+        // (every block in a level's last pass) record their keys; the pass's key limit is the least key at
+        // which the sampled blocks, each stopped there, remove what their shares would.
+        double key_limit = HUGE_VAL;
+        if (bs.cost_threshold) {
+            const uint32_t stride = pass_target == target ? 1u : std::max(1u, bs.threshold_sample);
+            std::vector<uint32_t> sample;
+            for (uint32_t b = 0; b < nb; b += stride)
+                if (share_of(b) < block_quads_of(b)) sample.push_back(b);
+            std::vector<std::pair<double, uint32_t>> steps;  // (key, quads removed from that key on)
+            double need = 0;
+            for (size_t i0 = 0; i0 < sample.size(); i0 += conc) {
+                const size_t i1 = std::min(sample.size(), i0 + conc);
+                std::vector<BlockOut> outs(i1 - i0);
+                tbb::parallel_for(i0, i1, [&](size_t i) {
+                    const uint32_t b = sample[i];
+                    BlockJob job = job_of(b, HUGE_VAL);
+                    job.trail = job.trial = true;
+                    run_block(store, po, b == 0 ? 0 : ends[b - 1], ends[b], job, run_cfg, bs, diag, outs[i - i0]);
+                });
+                for (size_t i = i0; i < i1; ++i) {
+                    const BlockOut& o = outs[i - i0];
+                    if (!o.status) return o.status;
+                    need += block_quads_of(sample[i]) - share_of(sample[i]);
+                    for (size_t k = 0; k + 1 < o.trail.size(); ++k)
+                        steps.push_back({o.trail[k].first, o.trail[k + 1].second - o.trail[k].second});
+                    result.peak_block_bytes = std::max(result.peak_block_bytes, o.bytes);
+                }
+            }
+            std::sort(steps.begin(), steps.end());
+            double removed = 0;
+            for (const auto& st : steps) {
+                removed += st.second;
+                if (removed >= need) {
+                    key_limit = st.first;
+                    break;
+                }
+            }
+            pi.key_limit = key_limit;
+            pi.sampled_blocks = uint32_t(sample.size());
+            spdlog::info("block pass {}: key limit {:.4f} from {} sampled blocks", pass, key_limit, sample.size());
+        }
         std::vector<uint32_t> new_ends;
         for (uint32_t b0 = 0; b0 < nb; b0 += conc) {
             const uint32_t b1 = std::min(nb, b0 + conc);
             std::vector<BlockOut> outs(b1 - b0);
             tbb::parallel_for(b0, b1, [&](uint32_t b) {
                 const uint32_t lo = b == 0 ? 0 : ends[b - 1], hi = ends[b];
-                // Rounded down, so that the shares add up to at most the pass target.
-                // (rho converges from above: the bisection's last bits do not move a share down by one)
-                const uint32_t share =
-                    uint32_t(std::max<double>(1, std::min<double>(hi - lo, std::floor(rho * weight[b] + 1e-6))));
-                run_block(store, po, lo, hi, share, run_cfg, bs, diag, outs[b - b0]);
+                run_block(store, po, lo, hi, job_of(b, key_limit), run_cfg, bs, diag, outs[b - b0]);
             });
             for (BlockOut& o : outs) {
                 if (!o.status) return o.status;

@@ -131,6 +131,15 @@ struct BlockSettings {
     // Each block's share of the pass target follows its surface area (else its quad count): a block
     // holding the denser band left by the previous pass's locked borders then removes that excess.
     bool area_shares = true;
+    // Cost threshold: every block of a pass stops at one heap key (SimplifySettings::key_limit) instead of
+    // at its share, so that cheap blocks remove more and costly ones less, as the in-core greedy order
+    // does over the whole model; a block keeps at least threshold_floor of its share, and its gates stay
+    // those of its share. The key is the least at which trial runs of every threshold_sample-th block
+    // (every block in a level's last pass, so that the level lands on its target), each stopped there,
+    // remove what their shares would: those blocks are simplified twice.
+    bool cost_threshold = false;
+    double threshold_floor = 0.5;
+    uint32_t threshold_sample = 4;
     // Called from the pass loop (never from the parallel blocks) after every group of `concurrency` blocks:
     // the pass number, blocks done and blocks in the pass, and the quads of the input handled so far.
     // SimplifySettings::progress is not called inside blocks (they run in parallel); the in-core phase
@@ -150,6 +159,8 @@ struct BlockPassInfo {
     uint32_t global_chords = 0;    // poly-chords collapsed by the global pass before the blocks
     uint32_t global_chord_quads = 0;  // quads they removed
     double global_seconds = 0;
+    double key_limit = 0;          // (cost_threshold) the pass's key limit (+inf: the floors bound it)
+    uint32_t sampled_blocks = 0;   // (cost_threshold) blocks run twice to find it
     double seconds = 0;
 };
 

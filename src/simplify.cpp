@@ -190,6 +190,7 @@ private:
     double area_ = 0;      // surface area in the quadric frame (diagonal 1)
     uint32_t target_ = 0;
     bool allow_overshoot_ = false;
+    bool over_key_limit_ = false;  // the next collapse's key is above key_limit: the level ends
 
     TournamentQueue qheap_;  // quad candidates: 4 B + ~2 B per quad (an indexed heap: 12 B), same order
     Column<uint8_t> fstate_;
@@ -389,6 +390,10 @@ bool Driver::try_quad() {
                     }
                 }
                 continue;
+            }
+            if (e.key > cfg_.key_limit) {  // legal, but past the limit: the level ends here (left queued)
+                over_key_limit_ = true;
+                return false;
             }
             qheap_.pop();
             apply_quad(f, diag, e);
@@ -657,6 +662,12 @@ bool Driver::try_polychord() {
             ++rejects_.polychord[size_t(r)];
             continue;
         }
+        if (key > cfg_.key_limit) {  // legal, but past the limit: the level ends here (back in the heap)
+            pheap_.push_back({key, top.he});
+            std::push_heap(pheap_.begin(), pheap_.end(), PcAfter{});
+            over_key_limit_ = true;
+            return false;
+        }
         // Crossing poly-chords whose representative dies with this chord: re-trace them from a neighbour.
         rescue_.clear();
         for (size_t i = 0; i < pc_.quads.size(); ++i) {
@@ -773,6 +784,7 @@ Status Driver::after_op(OpKind kind) {
 
 StopReason Driver::run_level() {
     allow_overshoot_ = false;
+    over_key_limit_ = false;
     StopReason why = StopReason::reached;
     uint32_t tick = 0;
     while (live() > target_) {
@@ -781,11 +793,12 @@ StopReason Driver::run_level() {
             if (!check_) break;
             continue;
         }
-        if (cfg_.quad_collapses && try_quad()) {
+        if (!over_key_limit_ && cfg_.quad_collapses && try_quad()) {
             if (!check_) break;
             continue;
         }
-        why = (std::isfinite(cfg_.max_error) && rejects_.over_max_error > 0) ? StopReason::max_error : StopReason::stuck;
+        why = over_key_limit_ || (std::isfinite(cfg_.max_error) && rejects_.over_max_error > 0) ? StopReason::max_error
+                                                                                                 : StopReason::stuck;
         break;
     }
     for (uint32_t f : deferred_) rekey_quad(f);
@@ -861,7 +874,8 @@ Status Driver::run(const LevelSink& sink) {
     check_ = Status::ok();
     for (size_t i = 0; i < targets.size(); ++i) {
         target_ = targets[i];
-        const double edge = std::sqrt(area_ / std::max(1u, target_));  // the target level's mean edge length
+        // The target level's mean edge length (or gate_quads's).
+        const double edge = std::sqrt(area_ / std::max(1u, cfg_.gate_quads ? cfg_.gate_quads : target_));
         gate_ = cfg_.error_gate > 0 ? cfg_.error_gate * edge : 0;
         move_limit_ = cfg_.move_gate > 0 ? cfg_.move_gate * edge : 0;
         move_moot_ = move_limit_ * std::min(1.0, cfg_.polychord_gate_factor) * frame_.scale * (1 - 1e-9);

@@ -160,6 +160,14 @@ struct SimplifySettings {
     // later pass still measures against the input surface, as one in-core run does. Ignored (the quadrics
     // are computed) when v_quadric does not have one entry per vertex.
     bool given_quadrics = false;
+    // A level also ends at the first collapse it would apply (checked legal) whose heap key (error tier
+    // times 4 plus E, simplify.cpp make_key) is above this: the collapses applied up to there are exactly
+    // those of the same run without the limit, so the quads a limit would remove can be read off that
+    // run's keys (block_simplify.h's cost threshold: every block stops at one key of the whole pass).
+    double key_limit = std::numeric_limits<double>::infinity();
+    // The error and move gates are computed as if every level's target were this many quads (0: the
+    // level's own target): a block that may go below its share (key_limit) keeps the gates of its share.
+    uint32_t gate_quads = 0;
     // Checks (tests): validate_local() around every operation, validate() at every level.
     bool check_each_op = false;
     bool check_levels = false;

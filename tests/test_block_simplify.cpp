@@ -5,6 +5,8 @@
 // block border is refused as a whole; the result is byte-identical for one and two threads; and on the
 // shared models the quality is compared with the in-core run at the same targets (% ideal within 2 points,
 // Hausdorff to the input within 10 %).
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -463,5 +465,122 @@ TEST_CASE("block_simplify: carried quadrics, invariants and the same bytes for o
     for (size_t i = 0; i < runs[0].size(); ++i) {
         INFO("level " << i + 1);
         CHECK(same_soup(runs[0][i].mesh, runs[1][i].mesh));
+    }
+}
+
+// SimplifySettings::key_limit: the level ends at the first collapse whose key is above the limit, so the
+// run keeps exactly the collapses of the unlimited run before it (what the block path's cost threshold
+// reads off its trial runs), and gate_quads keeps the gates of a larger target.
+TEST_CASE("simplify: a key limit stops at the first costlier collapse of the unlimited run", "[blocks]") {
+    SimplifySettings cfg;
+    cfg.target_quads = {800};
+    std::vector<std::pair<double, uint32_t>> events;  // (key, live after)
+    cfg.on_op = [&](const QuadStore&, const SimplifySettings::OpEvent& e) { events.push_back({e.key, e.live}); };
+    QuadStore a;
+    bumpy_torus(a);
+    const uint32_t n = a.live_faces;
+    SimplifyResult ra;
+    REQUIRE(simplify(a, cfg, nullptr, ra));
+    REQUIRE(events.size() > 20);
+    // A limit at the median applied key: the first applied key above it ends the limited run there.
+    std::vector<double> keys;
+    for (const auto& e : events) keys.push_back(e.first);
+    std::sort(keys.begin(), keys.end());
+    const double limit = keys[keys.size() / 2];
+    uint32_t expect = ra.final_quads;
+    for (size_t i = 0; i < events.size(); ++i)
+        if (events[i].first > limit) {
+            expect = i == 0 ? n : events[i - 1].second;
+            break;
+        }
+    REQUIRE(expect > ra.final_quads);  // the keys are not sorted, but some applied key is above the median
+    SimplifySettings lim = cfg;
+    lim.on_op = nullptr;
+    lim.key_limit = limit;
+    QuadStore b;
+    bumpy_torus(b);
+    SimplifyResult rb;
+    REQUIRE(simplify(b, lim, nullptr, rb));
+    CHECK(rb.final_quads == expect);
+    REQUIRE(rb.levels.size() == 1);
+    CHECK_FALSE(rb.levels[0].reached);
+    CHECK(rb.levels[0].reason == StopReason::max_error);
+    CHECK(validate(b));
+    // gate_quads equal to the target changes nothing; a much larger one (smaller gates) puts collapses past
+    // the gates (heap keys in tier 1 and above: 4 or more), where the level's own target had none.
+    double top = -10;
+    for (const auto& ev : events) top = std::max(top, ev.first);
+    CHECK(top < 4);
+    SimplifySettings g = cfg;
+    g.on_op = nullptr;
+    g.gate_quads = 800;
+    QuadStore c;
+    bumpy_torus(c);
+    const std::vector<PolygonSoup> same = chain_of(c, g);
+    QuadStore d;
+    bumpy_torus(d);
+    SimplifySettings plain = cfg;
+    plain.on_op = nullptr;
+    const std::vector<PolygonSoup> ref = chain_of(d, plain);
+    REQUIRE(same.size() == 1);
+    REQUIRE(ref.size() == 1);
+    CHECK(same_soup(same[0], ref[0]));
+    g.gate_quads = 800 * 1000;
+    double past = -10;
+    g.on_op = [&](const QuadStore&, const SimplifySettings::OpEvent& ev) { past = std::max(past, ev.key); };
+    QuadStore e;
+    bumpy_torus(e);
+    SimplifyResult re;
+    REQUIRE(simplify(e, g, nullptr, re));
+    CHECK(past >= 4);
+}
+
+// BlockSettings::cost_threshold: on a bumpy torus and on spot with a tiny budget, every level valid (the
+// invariants of run_checked), the block levels reached, the passes stop their blocks at a finite key limit, and the
+// output is the same bytes for one and two threads.
+TEST_CASE("block_simplify: cost threshold, invariants at every level and the same bytes for one and two threads", "[blocks]") {
+    const std::string spot = test::model("quad/spot_quadrangulated.obj");
+    for (int model = 0; model < 2; ++model) {
+        if (model == 1 && spot.empty()) continue;
+        std::vector<Level> runs[2];
+        for (int t = 0; t < 2; ++t) {
+            tbb::task_arena arena(t + 1);
+            arena.execute([&] {
+                QuadStore s;
+                if (model == 0) {
+                    bumpy_torus(s);
+                } else {
+                    PolygonSoup in;
+                    REQUIRE(read_mesh(spot, in));
+                    BuildReport br;
+                    REQUIRE(build_store(in, s, br));
+                }
+                SimplifySettings cfg;
+                cfg.target_ratio = 0.25;
+                cfg.levels = 3;
+                BlockSettings bs;
+                bs.budget = budget_for(s, s.live_faces / 20);  // the first two levels in blocks
+                bs.block_quads = std::max(256u, s.live_faces / 8);
+                bs.check = true;
+                bs.cost_threshold = true;
+                bs.threshold_sample = 2;
+                BlockResult r;
+                INFO((model == 0 ? "torus" : "spot") << ", " << t + 1 << " threads");
+                runs[t] = run_checked(s, cfg, bs, r);
+                REQUIRE(runs[t].size() == 3);
+                CHECK(r.block_levels >= 2);
+                for (uint32_t i = 0; i < r.block_levels; ++i) CHECK(runs[t][i].info.reached);
+                // (the first pass's global poly-chord rounds may leave its blocks nothing to do)
+                uint32_t finite = 0;
+                for (const BlockPassInfo& p : r.passes) finite += p.sampled_blocks > 0 && std::isfinite(p.key_limit);
+                CHECK(finite >= 2);
+            });
+        }
+        REQUIRE(runs[0].size() == runs[1].size());
+        for (size_t i = 0; i < runs[0].size(); ++i) {
+            INFO("model " << model << " level " << i + 1);
+            CHECK(runs[0][i].info.quads == runs[1][i].info.quads);
+            CHECK(same_soup(runs[0][i].mesh, runs[1][i].mesh));
+        }
     }
 }

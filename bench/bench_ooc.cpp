@@ -14,7 +14,8 @@
 //                                               surface by every pass; --global-frame 0 (with it): each
 //                                               block in its own frame (block_simplify.h BlockSettings);
 //                                               --cost-threshold 0|1, --threshold-floor F, --threshold-sample K:
-//                                               every block of a pass stops at one key (BlockSettings)
+//                                               every block of a pass stops at one key (BlockSettings);
+//                                               --improve-seams 0|1 (BlockSettings::improve_seams)
 //   qlod_bench_ooc incore IN OUT [--levels L]   build_store + simplify() in core, levels to OUT_lodK.ply
 //                                               (positions and quads only, as stream_ingest reads them)
 //   qlod_bench_ooc compare IN A B [--levels L] [--samples N]
@@ -208,6 +209,7 @@ int main(int argc, char** argv) {
         bs.area_shares = arg(argc, argv, "--area-shares", "1") != "0";
         bs.passes_per_level = uint32_t(std::atoi(arg(argc, argv, "--passes-per-level", "2").c_str()));
         bs.global_frame = arg(argc, argv, "--global-frame", "1") != "0";
+        bs.improve_seams = arg(argc, argv, "--improve-seams", bs.improve_seams ? "1" : "0") != "0";
         bs.cost_threshold = arg(argc, argv, "--cost-threshold", bs.cost_threshold ? "1" : "0") != "0";
         bs.threshold_floor = std::atof(arg(argc, argv, "--threshold-floor", std::to_string(bs.threshold_floor)).c_str());
         bs.threshold_sample = uint32_t(std::atoi(arg(argc, argv, "--threshold-sample", std::to_string(bs.threshold_sample)).c_str()));
@@ -232,9 +234,9 @@ int main(int argc, char** argv) {
         key_quantiles();
         for (const BlockPassInfo& p : r.passes)
             std::printf("pass %u: %u -> %u quads (target %u), %u blocks of up to %u, %.2f s; global poly-chords "
-                        "%u (%u quads) in %.2f s; key limit %.4f from %u sampled blocks\n",
+                        "%u (%u quads) in %.2f s; key limit %.4f from %u sampled blocks; %u seam rotations in %.2f s\n",
                         p.pass, p.quads_before, p.quads_after, p.target, p.blocks, p.block_quads, p.seconds,
-                        p.global_chords, p.global_chord_quads, p.global_seconds, p.key_limit, p.sampled_blocks);
+                        p.global_chords, p.global_chord_quads, p.global_seconds, p.key_limit, p.sampled_blocks, p.seam_rotations, p.seam_seconds);
         std::printf("blocks: %u levels from blocks, in core from %u quads, peak block %.1f MiB\n", r.block_levels,
                     r.in_core_from_quads, double(r.peak_block_bytes) / 1048576.0);
         print_usage("blocks", wall(), cpu_seconds());

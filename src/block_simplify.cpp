@@ -19,6 +19,7 @@
 
 #include "indexed_heap.h"
 #include "quadric.h"
+#include "valence_improve.h"
 #include "validate.h"
 
 namespace qlod {
@@ -815,12 +816,21 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
         // (every block in a level's last pass) record their keys; the pass's key limit is the least key at
         // which the sampled blocks, each stopped there, remove what their shares would.
         double key_limit = HUGE_VAL;
+        uint32_t tie_block = kInvalid;
+        auto limit_of = [&](uint32_t b) {
+            return b <= tie_block ? key_limit : double(std::nextafter(float(key_limit), -HUGE_VALF));
+        };
         if (bs.cost_threshold) {
             const uint32_t stride = pass_target == target ? 1u : std::max(1u, bs.threshold_sample);
             std::vector<uint32_t> sample;
             for (uint32_t b = 0; b < nb; b += stride)
-                if (share_of(b) < block_quads_of(b)) sample.push_back(b);
-            std::vector<std::pair<double, uint32_t>> steps;  // (key, quads removed from that key on)
+                if (job_of(b, HUGE_VAL).floor < block_quads_of(b)) sample.push_back(b);  // it simplifies
+            struct Step {
+                double key;
+                uint32_t block, quads;  // the block removes `quads` more once its limit reaches key
+                bool operator<(const Step& o) const { return key < o.key || (key == o.key && block < o.block); }
+            };
+            std::vector<Step> steps;
             double need = 0;
             for (size_t i0 = 0; i0 < sample.size(); i0 += conc) {
                 const size_t i1 = std::min(sample.size(), i0 + conc);
@@ -836,22 +846,26 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
                     if (!o.status) return o.status;
                     need += block_quads_of(sample[i]) - share_of(sample[i]);
                     for (size_t k = 0; k + 1 < o.trail.size(); ++k)
-                        steps.push_back({o.trail[k].first, o.trail[k + 1].second - o.trail[k].second});
+                        steps.push_back({o.trail[k].first, sample[i], o.trail[k + 1].second - o.trail[k].second});
                     result.peak_block_bytes = std::max(result.peak_block_bytes, o.bytes);
                 }
             }
+            // Steps in key order, ties by block: the limit is the key of the step that reaches the need; blocks
+            // after that step's block stop just below it (keys are floats: many collapses share one).
             std::sort(steps.begin(), steps.end());
             double removed = 0;
-            for (const auto& st : steps) {
-                removed += st.second;
+            for (const Step& st : steps) {
+                removed += st.quads;
                 if (removed >= need) {
-                    key_limit = st.first;
+                    key_limit = st.key;
+                    tie_block = st.block;
                     break;
                 }
             }
             pi.key_limit = key_limit;
             pi.sampled_blocks = uint32_t(sample.size());
-            spdlog::info("block pass {}: key limit {:.4f} from {} sampled blocks", pass, key_limit, sample.size());
+            spdlog::info("block pass {}: key limit {:.6f} (ties up to block {}) from {} sampled blocks: {} of the {} quads "
+                         "their shares remove", pass, key_limit, tie_block, sample.size(), uint64_t(removed), uint64_t(need));
         }
         std::vector<uint32_t> new_ends;
         for (uint32_t b0 = 0; b0 < nb; b0 += conc) {
@@ -859,7 +873,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             std::vector<BlockOut> outs(b1 - b0);
             tbb::parallel_for(b0, b1, [&](uint32_t b) {
                 const uint32_t lo = b == 0 ? 0 : ends[b - 1], hi = ends[b];
-                run_block(store, po, lo, hi, job_of(b, key_limit), run_cfg, bs, diag, outs[b - b0]);
+                run_block(store, po, lo, hi, job_of(b, limit_of(b)), run_cfg, bs, diag, outs[b - b0]);
             });
             for (BlockOut& o : outs) {
                 if (!o.status) return o.status;
@@ -906,6 +920,23 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
         const bool stuck = double(n - store.live_faces) < bs.min_pass_progress * n;
         const bool reached = store.live_faces <= target;
         if (reached || ((stuck || level_passes >= bs.max_passes) && !fits(store))) {
+            // The seams (BlockSettings::improve_seams): the rotations the pass's blocks refused at their
+            // locked borders, in one sweep over the whole store, before the level is handed over.
+            if (settings.improve_levels && bs.improve_seams) {
+                const Clock::time_point st = Clock::now();
+                OpScratch sc;
+                Touched touched;
+                ValenceImproveStats vs;
+                const uint64_t rot = improve_valences_all(store, run_cfg.improve, sc, touched, &vs);
+                result.passes.back().seam_rotations = uint32_t(rot);
+                result.passes.back().seam_seconds = seconds_since(st);
+                spdlog::info("block pass {}: {} rotations over the seams, {:.2f} s", pass, rot, seconds_since(st));
+                if (bs.check) {
+                    if (Status s = validate(store); !s)
+                        return Status::error(ErrorKind::internal, "seam rotations after pass " + std::to_string(pass) +
+                                                                      ": " + s.message());
+                }
+            }
             LevelInfo info;
             info.index = uint32_t(result.levels.size() + 1);
             info.target = target;

@@ -140,6 +140,11 @@ struct BlockSettings {
     bool cost_threshold = false;
     double threshold_floor = 0.5;
     uint32_t threshold_sample = 4;
+    // When a block pass hands a level over, one valence-improvement sweep (valence_improve.h
+    // improve_valences_all, with SimplifySettings::improve) over the whole store first: each block improved
+    // its own interior, but rotations at its locked borders were refused, and the in-core run improves the
+    // whole level.
+    bool improve_seams = true;
     // Called from the pass loop (never from the parallel blocks) after every group of `concurrency` blocks:
     // the pass number, blocks done and blocks in the pass, and the quads of the input handled so far.
     // SimplifySettings::progress is not called inside blocks (they run in parallel); the in-core phase
@@ -161,6 +166,8 @@ struct BlockPassInfo {
     double global_seconds = 0;
     double key_limit = 0;          // (cost_threshold) the pass's key limit (+inf: the floors bound it)
     uint32_t sampled_blocks = 0;   // (cost_threshold) blocks run twice to find it
+    uint32_t seam_rotations = 0;   // (improve_seams) rotations of the sweep after a level's last pass
+    double seam_seconds = 0;
     double seconds = 0;
 };
 

@@ -919,7 +919,8 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
 
         const bool stuck = double(n - store.live_faces) < bs.min_pass_progress * n;
         const bool reached = store.live_faces <= target;
-        if (reached || ((stuck || level_passes >= bs.max_passes) && !fits(store))) {
+        const bool hand_over = reached || ((stuck || level_passes >= bs.max_passes) && !fits(store));
+        if (hand_over) {
             // The seams (BlockSettings::improve_seams): the rotations the pass's blocks refused at their
             // locked borders, in one sweep over the whole store, before the level is handed over.
             if (settings.improve_levels && bs.improve_seams) {

@@ -14,6 +14,7 @@
 #include <tbb/task_arena.h>
 
 #include "block_simplify.h"
+#include "catmull_clark.h"
 #include "build_store.h"
 #include "fixtures.h"
 #include "hausdorff.h"
@@ -23,6 +24,7 @@
 #include "polychord_collapse.h"
 #include "quadric.h"
 #include "support.h"
+#include "valence_improve.h"
 #include "validate.h"
 
 using namespace qlod;
@@ -583,4 +585,56 @@ TEST_CASE("block_simplify: cost threshold, invariants at every level and the sam
             CHECK(same_soup(runs[0][i].mesh, runs[1][i].mesh));
         }
     }
+}
+
+// BlockSettings::improve_seams: a Catmull-Clark split of a triangulated bumpy torus (valences 3, 4 and 6,
+// like the dragon split's) in blocks with a tiny budget: the sweep before a block level is handed over
+// finds rotations the blocks refused at their locked borders, the level stays valid (run_checked), and
+// its valence energy is below the same run's without the sweep.
+TEST_CASE("block_simplify: the seam sweep rotates across the locked borders", "[blocks]") {
+    auto make = [](QuadStore& s) {
+        QuadStore t;
+        bumpy_torus(t);
+        PolygonSoup quads, tris, split;
+        store_to_soup(t, quads);
+        for (size_t v = 0; v < quads.num_vertices(); ++v) tris.positions.push_back(quads.positions[v]);
+        for (size_t f = 0; f < quads.num_faces(); ++f) {
+            const uint32_t* q = quads.face(f);
+            const uint32_t a[3] = {q[0], q[1], q[2]}, b[3] = {q[0], q[2], q[3]};
+            tris.add_face(a, 3);
+            tris.add_face(b, 3);
+        }
+        REQUIRE(catmull_clark_split(tris, split));
+        BuildReport br;
+        REQUIRE(build_store(split, s, br));
+    };
+    int64_t energy[2] = {0, 0};
+    for (int on = 0; on < 2; ++on) {
+        QuadStore s;
+        make(s);
+        REQUIRE(s.live_faces == 6 * 3200);
+        SimplifySettings cfg;
+        cfg.target_ratio = 0.25;
+        cfg.levels = 2;
+        BlockSettings bs;
+        bs.budget = budget_for(s, s.live_faces / 20);
+        bs.block_quads = 1500;
+        bs.check = true;
+        bs.improve_seams = on == 1;
+        BlockResult r;
+        const std::vector<Level> levels = run_checked(s, cfg, bs, r);
+        REQUIRE(r.block_levels >= 1);
+        REQUIRE(levels[0].info.reached);
+        uint32_t rotations = 0;
+        for (const BlockPassInfo& p : r.passes) rotations += p.seam_rotations;
+        INFO("improve_seams " << on);
+        if (on) CHECK(rotations > 0);
+        else CHECK(rotations == 0);
+        QuadStore l;
+        BuildReport br;
+        REQUIRE(build_store(levels[0].mesh, l, br));
+        energy[on] = valence_energy_sum(l);
+    }
+    INFO("valence energy of level 1: without the sweep " << energy[0] << ", with it " << energy[1]);
+    CHECK(energy[1] < energy[0]);
 }

@@ -207,7 +207,7 @@ int main(int argc, char** argv) {
         bs.global_polychords = arg(argc, argv, "--global-polychords", "1") != "0";
         bs.carry_quadrics = arg(argc, argv, "--carry-quadrics", "0") != "0";
         bs.area_shares = arg(argc, argv, "--area-shares", "1") != "0";
-        bs.passes_per_level = uint32_t(std::atoi(arg(argc, argv, "--passes-per-level", "2").c_str()));
+        bs.passes_per_level = uint32_t(std::atoi(arg(argc, argv, "--passes-per-level", std::to_string(bs.passes_per_level)).c_str()));
         bs.global_frame = arg(argc, argv, "--global-frame", "1") != "0";
         bs.improve_seams = arg(argc, argv, "--improve-seams", bs.improve_seams ? "1" : "0") != "0";
         bs.cost_threshold = arg(argc, argv, "--cost-threshold", bs.cost_threshold ? "1" : "0") != "0";

@@ -107,7 +107,7 @@ struct BlockSettings {
     uint32_t min_block_quads = 4096;  // below this a block has too little interior: the budget is refused
     uint32_t concurrency = 2;         // blocks simplified at once (sizes the blocks: not the thread count,
                                       // so the output does not depend on the threads)
-    uint32_t passes_per_level = 2;    // block passes per level target (the last one shifted)
+    uint32_t passes_per_level = 4;    // block passes per level target (the last one shifted; see the trail above)
     uint32_t max_passes = 16;         // per level target, before giving up (reason stuck)
     double min_pass_progress = 0.01;  // a pass removing less than this share of the live quads is stuck
     std::string scratch_dir;          // empty: next stores and maps in anonymous memory; else file-backed here

@@ -96,6 +96,7 @@ TEST_CASE("block_simplify: grid in blocks then in core", "[blocks]") {
     BlockSettings bs;
     bs.budget = budget_for(s, 700);  // 4096, 2048 and 1024 do not fit, 256 does
     bs.block_quads = 300;
+    bs.passes_per_level = 2;  // the figures below (the default is 4)
     bs.check = true;
     bs.global_polychords = false;  // the blocks alone (every chord of the grid is eligible globally: below)
     BlockResult r;
@@ -127,6 +128,7 @@ TEST_CASE("block_simplify: grid, the global poly-chord rounds take the chords th
     BlockSettings bs;
     bs.budget = budget_for(s, 700);
     bs.block_quads = 300;
+    bs.passes_per_level = 2;  // the figures below (the default is 4)
     bs.check = true;
     BlockResult r;
     const std::vector<Level> levels = run_checked(s, cfg, bs, r);
@@ -167,6 +169,7 @@ TEST_CASE("block_simplify: torus, blocks sized from the budget, several levels i
     CHECK(block_minimum_budget(wi, bs) == block_fixed_bytes(wi, false) + 2 * 64 * 227);
     CHECK(block_minimum_budget(wi, bs) < in_core_working_set(wi).total());
     bs.block_quads = 500;
+    bs.passes_per_level = 2;  // the figures below (the default is 4)
     BlockResult r;
     const std::vector<Level> levels = run_checked(s, cfg, bs, r);
     REQUIRE(levels.size() == 4);

@@ -45,6 +45,9 @@
 //     is byte-identical for any thread count. Memory: `concurrency` sub-stores with their simplify()
 //     working sets, plus the next store (file-backed when a scratch dir is given) and 4 B per vertex and
 //     8 B per face of locality maps (file-backed too).
+//  5. (improve_seams) when a pass hands a level over, one valence-improvement sweep over the whole store
+//     (improve_valences_all, as simplify() ends every level): the rotations the blocks refused at their
+//     locked borders.
 // Once the level fits, simplify() goes on in core, in place, to the remaining targets.
 //
 // Levels. The chain's targets are level_targets(settings, input quads). A target reached by block passes
@@ -56,6 +59,20 @@
 // block passes'). If a pass removes less than `min_pass_progress` of the live quads while the level does
 // not fit, the chain stops there (reason stuck), as simplify() stops when no collapse is left.
 // Quality (measured, bench/ooc_quality.sh: bench_ooc.cpp's blocks, incore and compare, 10^6 samples).
+// Session 8 (newest first; the older trail follows). Stand-in: dragon_res2_s1 (607,560 quads) `blocks
+// --memory 32M --block-quads 8600 --levels 2`, 3*10^5 samples, level 1/4 % ideal against in core (68.32):
+// shares as before -4.91; cost threshold (cost_threshold: every block of a pass stops at one heap key,
+// found exactly from trial runs; off) -5.60, so an equal key per block is not what the blocks miss: the
+// key limits the trials find (0.9027 for 1/4, ties included) are about in core's costliest key (0.903)
+// and the blocks still fall short of the quads: the locked borders, not the split of the target. The
+// seams: one improve_valences_all sweep over the block level gains 1.75 points by itself (1,657 rotations
+// on 151,868 quads): seams -3.16, seams and 3 passes per level -2.32, 4 passes -1.49 (CPU 6.8 -> 8.6 s),
+// cost threshold with seams -3.69; a sweep after every pass instead of at the level only -2.69 (not kept).
+// Dragon split at --memory 32M (blocks of 36,954): seams with 2 passes +0.22 / -3.90 / +6.23 / +1.71
+// points, Hausdorff 1.00 / 1.38 / 1.06 / 0.75x; seams with 4 passes (the default now) +1.39 / -1.02 /
+// +5.83 / +2.00 points, Hausdorff 1.00 / 1.24 / 1.29 / 0.61x (mean distance 1.00 / 1.04 / 0.89 / 0.72x),
+// CPU of the blocks run 33.3 s against 27.6 s: % ideal within 2 points at every level, the worst-point
+// Hausdorff of 1/16 and 1/64 not within 10 % (1/64 comes from the in-core phase, from 115,519 quads).
 // Before the global poly-chord rounds, blub (7,104 quads) forced into six blocks lost 16 to 24 points of
 // % ideal against in core and had up to 4.95x its Hausdorff: the blocks cut every long chord and the
 // levels fell back on quad collapses. With them (commit of global_polychord.h), levels 1/4, 1/16, 1/64:

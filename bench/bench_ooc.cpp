@@ -141,6 +141,8 @@ int main(int argc, char** argv) {
         t = c == std::string::npos ? "" : t.substr(c + 1);
     }
     // Poly-chord walk amortisation (simplify.h), for diagnosis.
+    // Pair moves of the valence improvement (valence_improve.h), for diagnosis.
+    cfg.improve.pair_moves = arg(argc, argv, "--pair-moves", "1") != "0";
     cfg.polychord_walk_credit = std::atof(arg(argc, argv, "--walk-credit", "64").c_str());
     cfg.polychord_walk_reserve = uint32_t(std::atoll(arg(argc, argv, "--walk-reserve", "65536").c_str()));
     // Collapses taken past the error or move gate (heap key in tier 1 or above, simplify.h), per level: with
@@ -209,6 +211,7 @@ int main(int argc, char** argv) {
         bs.area_shares = arg(argc, argv, "--area-shares", "1") != "0";
         bs.passes_per_level = uint32_t(std::atoi(arg(argc, argv, "--passes-per-level", std::to_string(bs.passes_per_level)).c_str()));
         bs.global_frame = arg(argc, argv, "--global-frame", "1") != "0";
+        bs.check = arg(argc, argv, "--check", "0") != "0";  // validate() every pass and block (diagnosis)
         bs.improve_seams = arg(argc, argv, "--improve-seams", bs.improve_seams ? "1" : "0") != "0";
         bs.cost_threshold = arg(argc, argv, "--cost-threshold", bs.cost_threshold ? "1" : "0") != "0";
         bs.threshold_floor = std::atof(arg(argc, argv, "--threshold-floor", std::to_string(bs.threshold_floor)).c_str());

@@ -318,6 +318,10 @@ void run_block(const QuadStore& g, const PassOrder& po, uint32_t lo, uint32_t hi
         cfg.key_limit = job.key_limit;
         cfg.check_levels = bs.check;
         cfg.given_quadrics = carry;
+        // Pair moves (valence_improve.h) crash the block path (a segfault in run_block, not every run:
+        // dragon_res2_s1 --block-quads 8600 after the merge of main e0cae46, 3 of 3 runs; none without
+        // them): off in blocks and in the seam sweep until that is found; the in-core phase keeps them.
+        cfg.improve.pair_moves = false;
         if (std::isfinite(base.max_error) && rescale > 0) cfg.max_error = base.max_error / rescale;
         const uint32_t live0 = s.live_faces;
         uint32_t last_live = live0;
@@ -928,7 +932,9 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
                 OpScratch sc;
                 Touched touched;
                 ValenceImproveStats vs;
-                const uint64_t rot = improve_valences_all(store, run_cfg.improve, sc, touched, &vs);
+                ValenceImproveSettings is = run_cfg.improve;
+                is.pair_moves = false;  // as in the blocks (run_block)
+                const uint64_t rot = improve_valences_all(store, is, sc, touched, &vs);
                 result.passes.back().seam_rotations = uint32_t(rot);
                 result.passes.back().seam_seconds = seconds_since(st);
                 spdlog::info("block pass {}: {} rotations over the seams, {:.2f} s", pass, rot, seconds_since(st));

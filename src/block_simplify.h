@@ -45,6 +45,9 @@
 //     is byte-identical for any thread count. Memory: `concurrency` sub-stores with their simplify()
 //     working sets, plus the next store (file-backed when a scratch dir is given) and 4 B per vertex and
 //     8 B per face of locality maps (file-backed too).
+//  5. (improve_seams) when a pass hands a level over, one valence-improvement sweep over the whole store
+//     (improve_valences_all, as simplify() ends every level): the rotations the blocks refused at their
+//     locked borders.
 // Once the level fits, simplify() goes on in core, in place, to the remaining targets.
 //
 // Levels. The chain's targets are level_targets(settings, input quads). A target reached by block passes
@@ -56,6 +59,26 @@
 // block passes'). If a pass removes less than `min_pass_progress` of the live quads while the level does
 // not fit, the chain stops there (reason stuck), as simplify() stops when no collapse is left.
 // Quality (measured, bench/ooc_quality.sh: bench_ooc.cpp's blocks, incore and compare, 10^6 samples).
+// Session 8 (newest first; the older trail follows). Stand-in: dragon_res2_s1 (607,560 quads) `blocks
+// --memory 32M --block-quads 8600 --levels 2`, 3*10^5 samples, level 1/4 % ideal against in core (68.32):
+// shares as before -4.91; cost threshold (cost_threshold: every block of a pass stops at one heap key,
+// found exactly from trial runs; off) -5.60, so an equal key per block is not what the blocks miss: the
+// key limits the trials find (0.9027 for 1/4, ties included) are about in core's costliest key (0.903)
+// and the blocks still fall short of the quads: the locked borders, not the split of the target. The
+// seams: one improve_valences_all sweep over the block level gains 1.75 points by itself (1,657 rotations
+// on 151,868 quads): seams -3.16, seams and 3 passes per level -2.32, 4 passes -1.49 (CPU 6.8 -> 8.6 s),
+// cost threshold with seams -3.69; a sweep after every pass instead of at the level only -2.69 (not kept).
+// Dragon split at --memory 32M (blocks of 36,954): seams with 2 passes +0.22 / -3.90 / +6.23 / +1.71
+// points, Hausdorff 1.00 / 1.38 / 1.06 / 0.75x; seams with 4 passes (the default now) +1.39 / -1.02 /
+// +5.83 / +2.00 points, Hausdorff 1.00 / 1.24 / 1.29 / 0.61x (mean distance 1.00 / 1.04 / 0.89 / 0.72x),
+// CPU of the blocks run 33.3 s against 27.6 s: % ideal within 2 points at every level, the worst-point
+// Hausdorff of 1/16 and 1/64 not within 10 % (1/64 comes from the in-core phase, from 115,519 quads).
+// After the merge of main e0cae46, pair moves (valence_improve.h) crashed the blocks (a segfault in
+// run_block in 3 of 3 runs on the stand-in at 2 passes, none without them): off in blocks and in the seam
+// sweep; then the dragon's levels 1 to 3 are as above and 1/256 +2.28 points, 0.61x (8e28609).
+// At 3*10^5 samples (4 passes: Hausdorff 1.00 / 1.14 / 1.29 / 0.59x): with the cost threshold +0.46 /
+// -1.11 / +6.77 / +2.14 points, 1.16 / 0.93 / 0.97 / 0.71x for 50 % more CPU; 6 passes per level +2.04 /
+// -0.91 / +6.38 / +2.33, 1.00 / 1.42 / 0.80 / 0.78x: the worst points move, neither meets both everywhere.
 // Before the global poly-chord rounds, blub (7,104 quads) forced into six blocks lost 16 to 24 points of
 // % ideal against in core and had up to 4.95x its Hausdorff: the blocks cut every long chord and the
 // levels fell back on quad collapses. With them (commit of global_polychord.h), levels 1/4, 1/16, 1/64:
@@ -107,7 +130,7 @@ struct BlockSettings {
     uint32_t min_block_quads = 4096;  // below this a block has too little interior: the budget is refused
     uint32_t concurrency = 2;         // blocks simplified at once (sizes the blocks: not the thread count,
                                       // so the output does not depend on the threads)
-    uint32_t passes_per_level = 2;    // block passes per level target (the last one shifted)
+    uint32_t passes_per_level = 4;    // block passes per level target (the last one shifted; see the trail above)
     uint32_t max_passes = 16;         // per level target, before giving up (reason stuck)
     double min_pass_progress = 0.01;  // a pass removing less than this share of the live quads is stuck
     std::string scratch_dir;          // empty: next stores and maps in anonymous memory; else file-backed here
@@ -131,6 +154,20 @@ struct BlockSettings {
     // Each block's share of the pass target follows its surface area (else its quad count): a block
     // holding the denser band left by the previous pass's locked borders then removes that excess.
     bool area_shares = true;
+    // Cost threshold: every block of a pass stops at one heap key (SimplifySettings::key_limit) instead of
+    // at its share, so that cheap blocks remove more and costly ones less, as the in-core greedy order
+    // does over the whole model; a block keeps at least threshold_floor of its share, and its gates stay
+    // those of its share. The key is the least at which trial runs of every threshold_sample-th block
+    // (every block in a level's last pass, so that the level lands on its target), each stopped there,
+    // remove what their shares would: those blocks are simplified twice.
+    bool cost_threshold = false;
+    double threshold_floor = 0.5;
+    uint32_t threshold_sample = 4;
+    // When a block pass hands a level over, one valence-improvement sweep (valence_improve.h
+    // improve_valences_all, with SimplifySettings::improve) over the whole store first: each block improved
+    // its own interior, but rotations at its locked borders were refused, and the in-core run improves the
+    // whole level.
+    bool improve_seams = true;
     // Called from the pass loop (never from the parallel blocks) after every group of `concurrency` blocks:
     // the pass number, blocks done and blocks in the pass, and the quads of the input handled so far.
     // SimplifySettings::progress is not called inside blocks (they run in parallel); the in-core phase
@@ -150,6 +187,10 @@ struct BlockPassInfo {
     uint32_t global_chords = 0;    // poly-chords collapsed by the global pass before the blocks
     uint32_t global_chord_quads = 0;  // quads they removed
     double global_seconds = 0;
+    double key_limit = 0;          // (cost_threshold) the pass's key limit (+inf: the floors bound it)
+    uint32_t sampled_blocks = 0;   // (cost_threshold) blocks run twice to find it
+    uint32_t seam_rotations = 0;   // (improve_seams) rotations of the sweep after a level's last pass
+    double seam_seconds = 0;
     double seconds = 0;
 };
 

@@ -318,9 +318,10 @@ void run_block(const QuadStore& g, const PassOrder& po, uint32_t lo, uint32_t hi
         cfg.key_limit = job.key_limit;
         cfg.check_levels = bs.check;
         cfg.given_quadrics = carry;
-        // Pair moves (valence_improve.h) crash the block path (a segfault in run_block, not every run:
-        // dragon_res2_s1 --block-quads 8600 after the merge of main e0cae46, 3 of 3 runs; none without
-        // them): off in blocks and in the seam sweep until that is found; the in-core phase keeps them.
+        // Pair moves (valence_improve.h) off in blocks and in the seam sweep: a block's level is not the
+        // chain's last, and moved pairs block later collapses (simplify.h, improve_levels); the in-core phase
+        // keeps them for its last level. (They first showed a segfault here, which was Column::push_back
+        // of an element of its own column in the fan split below: fixed in column.h.)
         cfg.improve.pair_moves = false;
         if (std::isfinite(base.max_error) && rescale > 0) cfg.max_error = base.max_error / rescale;
         const uint32_t live0 = s.live_faces;

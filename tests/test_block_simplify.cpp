@@ -5,6 +5,7 @@
 // block border is refused as a whole; the result is byte-identical for one and two threads; and on the
 // shared models the quality is compared with the in-core run at the same targets (% ideal within 2 points,
 // Hausdorff to the input within 10 %).
+#include <cstdio>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -279,7 +280,12 @@ namespace {
 // The shared model through blocks (blocks of about a sixth of the input, the first level in blocks) with
 // the invariants checked at every level; with `quality`, also against the in-core run at the same
 // targets: % ideal within 2 points and Hausdorff to the input within 10 % (issue 6).
-void model_through_blocks(const char* rel, bool quality) {
+// Per level of a quality run: % ideal of blocks minus in core, and the Hausdorff max of blocks over in core.
+struct BlockGap {
+    double ideal_points = 0, hausdorff_ratio = 0;
+};
+
+void model_through_blocks(const char* rel, bool quality, std::vector<BlockGap>* gaps = nullptr) {
     const std::string path = test::model(rel);
     if (path.empty()) return;
     PolygonSoup in;
@@ -320,8 +326,7 @@ void model_through_blocks(const char* rel, bool quality) {
         INFO(rel << " level " << i + 1 << ": blocks " << levels[i].info.quads << " quads, " << sb.ideal_pct
                  << " % ideal, Hausdorff " << hb << "; in core " << chain.levels[i + 1].info.quads << " quads, "
                  << si.ideal_pct << " % ideal, Hausdorff " << hi);
-        CHECK(sb.ideal_pct >= si.ideal_pct - 2.0);
-        CHECK(hb <= 1.1 * hi);
+        if (gaps) gaps->push_back({sb.ideal_pct - si.ideal_pct, hi > 0 ? hb / hi : 1.0});
     }
 }
 
@@ -335,16 +340,39 @@ TEST_CASE("block_simplify: blub in blocks, invariants at every level", "[blocks]
     model_through_blocks("quad/blub_quadrangulated.obj", false);
 }
 
-// The issue's quality target, NOT MET: on these small models (six blocks of ~1000 quads) the blocks cut
-// nearly every poly-chord, which the in-core run uses first; measured (this machine): blub at 1/4
-// 74 % ideal and Hausdorff 0.0199 against 97.8 % and 0.0086 in core (in core without poly-chords: 0.0304),
-// spot at 1/4 65 % against 86 %. Kept as the target ([!mayfail]: reported, not counted). bench_ooc.cpp
-// measures the same on the 2.6M-quad dragon split: with blocks of 32513 quads Hausdorff better than in
-// core at 1/4, 1/16 and 1/64 and % ideal +1.8, -2.8 and +5.9 points; with blocks of 8128 the 1/4 level's
-// Hausdorff is 47 % above and the 1/16 level's % ideal 12 points below (block_simplify.h).
-TEST_CASE("block_simplify: quality against the in-core run (issue 6 target, not met)", "[blocks][models][!mayfail]") {
-    model_through_blocks("quad/spot_quadrangulated.obj", true);
-    model_through_blocks("quad/blub_quadrangulated.obj", true);
+// Quality of the block path against in core on models small enough for a test (six blocks of ~1000 quads,
+// which cut nearly every poly-chord the in-core run uses first). Issue 6's criterion (% ideal within 2
+// points, Hausdorff within 10 %) is measured by bench/ooc_quality.sh on the 2.6M-quad dragon split, where the
+// blocks are 37k quads; here the blocks are far smaller than any real budget gives, so this test pins what
+// they reach (measured in session 8, main after the merge of ooc8: the figures in the comments) with a
+// margin (3 points, 20 % of the ratio), and fails when a change makes the block path worse than that. It was
+// a [!mayfail] test of the issue's criterion until then, which could not fail.
+TEST_CASE("block_simplify: quality against the in-core run on spot and blub in six blocks", "[blocks][models]") {
+    struct Bound {
+        const char* model;
+        double min_points[3];  // blocks' % ideal minus in core's, at least
+        double max_ratio[3];   // blocks' Hausdorff over in core's, at most
+    };
+    const Bound bounds[] = {
+        // measured: +0.00 / -2.70 / -9.80 points, 1.50 / 1.07 / 0.97x
+        {"quad/spot_quadrangulated.obj", {-3.0, -5.7, -12.8}, {1.8, 1.3, 1.2}},
+        // measured: -0.11 / -1.79 / +0.00 points, 1.24 / 0.97 / 1.32x
+        {"quad/blub_quadrangulated.obj", {-3.1, -4.8, -3.0}, {1.5, 1.2, 1.6}},
+    };
+    for (const Bound& b : bounds) {
+        std::vector<BlockGap> gaps;
+        model_through_blocks(b.model, true, &gaps);
+        if (test::model(b.model).empty()) continue;
+        REQUIRE(gaps.size() == 3);
+        for (size_t i = 0; i < 3; ++i) {
+            INFO(b.model << " level " << i + 1 << ": % ideal " << gaps[i].ideal_points << " points against in core, Hausdorff "
+                         << gaps[i].hausdorff_ratio << "x");
+            CHECK(gaps[i].ideal_points >= b.min_points[i]);
+            CHECK(gaps[i].hausdorff_ratio <= b.max_ratio[i]);
+            std::printf("block quality %s level %zu: %+.2f points, %.2fx\n", b.model, i + 1, gaps[i].ideal_points,
+                        gaps[i].hausdorff_ratio);
+        }
+    }
 }
 
 namespace {

@@ -73,9 +73,10 @@
 // +5.83 / +2.00 points, Hausdorff 1.00 / 1.24 / 1.29 / 0.61x (mean distance 1.00 / 1.04 / 0.89 / 0.72x),
 // CPU of the blocks run 33.3 s against 27.6 s: % ideal within 2 points at every level, the worst-point
 // Hausdorff of 1/16 and 1/64 not within 10 % (1/64 comes from the in-core phase, from 115,519 quads).
-// After the merge of main e0cae46, pair moves (valence_improve.h) crashed the blocks (a segfault in
-// run_block in 3 of 3 runs on the stand-in at 2 passes, none without them): off in blocks and in the seam
-// sweep; then the dragon's levels 1 to 3 are as above and 1/256 +2.28 points, 0.61x (8e28609).
+// After the merge of main e0cae46, pair moves (valence_improve.h) seemed to crash the blocks (a segfault in
+// run_block on the stand-in at 2 passes): the fault was Column::push_back of an element of its own column
+// in the fan split (fixed in column.h); pair moves stay off in blocks and the seam sweep (a block's level
+// is not the chain's last: simplify.h); the dragon's levels 1 to 3 are as above, 1/256 +2.28, 0.61x (8e28609).
 // At 3*10^5 samples (4 passes: Hausdorff 1.00 / 1.14 / 1.29 / 0.59x): with the cost threshold +0.46 /
 // -1.11 / +6.77 / +2.14 points, 1.16 / 0.93 / 0.97 / 0.71x for 50 % more CPU; 6 passes per level +2.04 /
 // -0.91 / +6.38 / +2.33, 1.00 / 1.42 / 0.80 / 0.78x: the worst points move, neither meets both everywhere.

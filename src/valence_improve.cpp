@@ -95,22 +95,7 @@ public:
         while (!work.empty() && applied < max_ops) {
             const uint32_t v = work.back();
             work.pop_back();
-            if (v >= s_.num_vertices() || s_.vertex_dead(v)) continue;
-            // The quads around v (copied: a rotation rewrites them).
-            uint32_t quads[32], nq = 0;
-            s_.for_each_outgoing(v, [&](uint32_t h) {
-                if (nq < 32) quads[nq++] = he_face(h);
-            });
-            bool changed = false;
-            for (uint32_t i = 0; i < nq && !changed; ++i) {
-                const uint32_t f = quads[i];
-                if (s_.face_dead(f)) continue;
-                if (cfg_.edge_rotations)
-                    for (uint32_t k = 0; k < 4 && !changed; ++k) changed = try_edge(4 * f + k);
-                if (cfg_.vertex_rotations)
-                    for (uint32_t k = 0; k < 4 && !changed; ++k) changed = try_vertex(s_.he_vert[4 * f + k]);
-            }
-            if (changed) {
+            if (try_around(v)) {
                 ++applied;
                 work.push_back(v);  // look again around v
                 for (size_t j = mark_; j < touched_.vertices.size(); ++j) work.push_back(touched_.vertices[j]);
@@ -188,7 +173,8 @@ private:
         return false;
     }
 
-    // The rotations of run() around one vertex: true when one was applied.
+    // The rotations around one vertex (the quads around it copied first: a rotation rewrites them), edges
+    // then corners of each quad; true when one was applied.
     bool try_around(uint32_t v) {
         if (v >= s_.num_vertices() || s_.vertex_dead(v)) return false;
         uint32_t quads[32], nq = 0;

@@ -701,15 +701,7 @@ void add_build_command(CLI::App& app, Runner& run) {
                 threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                                 size_t(o->threads));
             Status s = run_build(*o, summary);
-            if (o->json) {
-                nlohmann::json& j = summary.j;
-                j["ok"] = s.is_ok();
-                j["exit"] = int(s.kind());
-                if (!s) j["error"] = s.message();
-                std::printf("%s\n", j.dump(2).c_str());
-                std::fflush(stdout);
-            }
-            return s ? 0 : fail(s);
+            return finish(s, o->json, summary.j);
         };
     });
 }

@@ -66,14 +66,7 @@ void add_demo_command(CLI::App& app, Runner& run) {
         run = [opts] {
             nlohmann::json summary = nlohmann::json::object();
             Status s = run_demo(*opts, summary);
-            if (opts->json) {
-                summary["ok"] = s.is_ok();
-                summary["exit"] = int(s.kind());
-                if (!s) summary["error"] = s.message();
-                std::cout << summary.dump(2) << "\n";
-                std::cout.flush();
-            }
-            return s ? 0 : fail(s);
+            return finish(s, opts->json, summary);
         };
     });
 }

@@ -122,14 +122,7 @@ void add_remesh_command(CLI::App& app, Runner& run) {
         run = [o] {
             nlohmann::json summary = nlohmann::json::object();
             Status s = run_remesh(*o, summary);
-            if (o->json) {
-                summary["ok"] = s.is_ok();
-                summary["exit"] = int(s.kind());
-                if (!s) summary["error"] = s.message();
-                std::printf("%s\n", summary.dump(2).c_str());
-                std::fflush(stdout);
-            }
-            return s ? 0 : fail(s);
+            return finish(s, o->json, summary);
         };
     });
 }

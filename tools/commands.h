@@ -7,6 +7,7 @@
 #include <functional>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "status.h"
 
@@ -16,6 +17,9 @@ using Runner = std::function<int()>;
 
 // Prints one error line (through spdlog, to stderr) and returns the exit code for its class.
 int fail(const Status& s);
+// The end of a command: with `json`, `summary` gets ok, exit and (on failure) error and is printed on
+// stdout as one indented object; then fail(s)'s exit code (0 on success).
+int finish(const Status& s, bool json, nlohmann::json& summary);
 
 void add_stats_command(CLI::App& app, Runner& run);
 void add_demo_command(CLI::App& app, Runner& run);

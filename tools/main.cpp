@@ -17,6 +17,17 @@ int fail(const Status& s) {
     return s.is_ok() ? 0 : int(s.kind());
 }
 
+int finish(const Status& s, bool json, nlohmann::json& summary) {
+    if (json) {
+        summary["ok"] = s.is_ok();
+        summary["exit"] = int(s.kind());
+        if (!s) summary["error"] = s.message();
+        std::printf("%s\n", summary.dump(2).c_str());
+        std::fflush(stdout);
+    }
+    return s ? 0 : fail(s);
+}
+
 }  // namespace qlod::cli
 
 int main(int argc, char** argv) {

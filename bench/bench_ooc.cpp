@@ -17,10 +17,13 @@
 //                                               every block of a pass stops at one key (BlockSettings);
 //                                               --improve-seams 0|1 (BlockSettings::improve_seams)
 //   qlod_bench_ooc incore IN OUT [--levels L]   build_store + simplify() in core, levels to OUT_lodK.ply
-//                                               (positions and quads only, as stream_ingest reads them)
+//                                               (positions and quads only, as stream_ingest reads them);
+//                                               --permute SEED: vertices and faces shuffled first
 //   qlod_bench_ooc compare IN A B [--levels L] [--samples N]
 //                                               per level: quads, % ideal, Hausdorff (relative to the
 //                                               input's diagonal) of A_lodK.ply and B_lodK.ply
+//   qlod_bench_ooc permute IN OUT [--permute S] IN with its vertices and faces shuffled (seed S, default 1):
+//                                               the same mesh for the blocks run in another storage order
 //   qlod_bench_ooc improve IN OUT               diagnosis: one improve_valences_all sweep over IN
 // Diagnosis options (session 7, see block_simplify.h "Why"): blocks: --passes-per-level N, --area-shares 0;
 // both run modes: --ratio R, --targets A,B,... (explicit quad counts), --walk-credit X and --walk-reserve N
@@ -37,6 +40,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -124,6 +128,30 @@ int fail(const Status& s) {
 }
 
 }  // namespace
+
+// `m` with vertex ids and face order shuffled by a fixed-seed generator (std::mt19937_64 and a
+// Fisher-Yates pass written out here, so that the order is the same with every standard library).
+PolygonSoup permuted(const PolygonSoup& m, uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    auto shuffle = [&](std::vector<uint32_t>& p) {
+        for (size_t i = p.size(); i > 1; --i) std::swap(p[i - 1], p[size_t(rng() % i)]);
+    };
+    std::vector<uint32_t> vnew(m.num_vertices()), forder(m.num_faces());
+    for (uint32_t i = 0; i < vnew.size(); ++i) vnew[i] = i;
+    for (uint32_t i = 0; i < forder.size(); ++i) forder[i] = i;
+    shuffle(vnew);
+    shuffle(forder);
+    PolygonSoup out;
+    out.positions.resize(m.num_vertices());
+    for (uint32_t v = 0; v < vnew.size(); ++v) out.positions[vnew[v]] = m.positions[v];
+    std::vector<uint32_t> f;
+    for (uint32_t k : forder) {
+        f.assign(m.face(k), m.face(k) + m.face_size(k));
+        for (uint32_t& v : f) v = vnew[v];
+        out.add_face(f.data(), uint32_t(f.size()));
+    }
+    return out;
+}
 
 int main(int argc, char** argv) {
     if (argc < 4) {
@@ -254,6 +282,11 @@ int main(int argc, char** argv) {
         soup.corner_nrm = Column<uint32_t>();
         soup.normals = Column<Vec3f>();
         soup.face_material = Column<uint16_t>();
+        // --permute SEED (> 0): the same mesh with its vertices and faces stored in a shuffled order (each
+        // face keeps its corners): in-core runs of one input that differ only where equal keys are taken
+        // in storage order, for the run-to-run spread of the worst point (README "Block quality").
+        if (const uint64_t seed = uint64_t(std::atoll(arg(argc, argv, "--permute", "0").c_str())); seed != 0)
+            soup = permuted(soup, seed);
         const double read_s = wall();
         QuadStore s;
         BuildReport br;
@@ -291,10 +324,20 @@ int main(int argc, char** argv) {
                 if (Status st = read_mesh(p, l); !st) return fail(st);
                 const MeshStats ms = compute_stats(l);
                 const HausdorffResult h = hausdorff(in, l, hs);
-                std::printf("level %u %s: %zu quads, %.2f %% ideal, Hausdorff %.6f (rel %.6f), mean %.6f\n", k,
-                            argv[which], l.num_faces(), ms.ideal_pct, h.max, h.max_rel, h.mean_rel);
+                std::printf("level %u %s: %zu quads, %.2f %% ideal, Hausdorff %.6f (rel %.6f), mean %.6f; "
+                            "input->level %.6f at (%.5f %.5f %.5f), level->input %.6f at (%.5f %.5f %.5f)\n",
+                            k, argv[which], l.num_faces(), ms.ideal_pct, h.max, h.max_rel, h.mean_rel,
+                            h.a_to_b_max, h.a_to_b_where.x, h.a_to_b_where.y, h.a_to_b_where.z, h.b_to_a_max,
+                            h.b_to_a_where.x, h.b_to_a_where.y, h.b_to_a_where.z);
             }
         }
+        return 0;
+    }
+    if (mode == "permute") {  // IN -> OUT with vertices and faces shuffled (--permute SEED, default 1)
+        PolygonSoup in;
+        if (!read_quads(argv[2], in)) return 1;
+        const uint64_t seed = uint64_t(std::atoll(arg(argc, argv, "--permute", "1").c_str()));
+        if (Status st = write_mesh(argv[3], permuted(in, seed)); !st) return fail(st);
         return 0;
     }
     if (mode == "improve") {  // diagnosis: IN -> OUT after one improve_valences_all sweep over the whole mesh

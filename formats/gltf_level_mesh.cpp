@@ -93,11 +93,6 @@ std::vector<uint32_t> smooth_sectors(const PolygonSoup& soup, uint32_t& num_sect
     return parent;
 }
 
-float dist2(Vec3f a, Vec3f b) {
-    const float x = a.x - b.x, y = a.y - b.y, z = a.z - b.z;
-    return x * x + y * y + z * z;
-}
-
 }  // namespace
 
 Status build_level_mesh(const PolygonSoup& soup, const LevelMeshSettings& settings, std::vector<GltfPrimitiveMesh>& out) {

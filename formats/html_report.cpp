@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "atomic_file.h"
+#include "vec.h"
 #include "viewer_bundle.h"
 
 namespace qlod {
@@ -59,11 +60,6 @@ std::string base64(const std::vector<uint8_t>& d) {
         r += t[v >> 18], r += t[(v >> 12) & 63], r += t[(v >> 6) & 63], r += '=';
     }
     return r;
-}
-
-float dist2(const Vec3f& a, const Vec3f& b) {
-    const float x = a.x - b.x, y = a.y - b.y, z = a.z - b.z;
-    return x * x + y * y + z * z;
 }
 
 // One level's viewer buffer: float32 positions, uint32 triangles, uint32 edge pairs (little endian,

@@ -147,6 +147,7 @@ void renumber_first_use(QuadStore& s, std::vector<uint32_t>& gid, std::vector<ui
 // and `trial` leaves the survivors out (the run only measures).
 struct BlockJob {
     uint32_t share = 0, floor = 0;
+    uint32_t stop_at = 0;  // > 0: down to this many quads at most (the cost threshold's tie block, below)
     double key_limit = std::numeric_limits<double>::infinity();
     bool trail = false, trial = false;
 };
@@ -309,7 +310,7 @@ void run_block(const QuadStore& g, const PassOrder& po, uint32_t lo, uint32_t hi
     // Simplify toward the block's share.
     const double diag = base.given_frame ? base.frame.scale : compute_quadric_frame(s).scale;
     const double rescale = global_diag > 0 ? diag / global_diag : 1;
-    const uint32_t stop = std::min(share, job.floor ? job.floor : share);
+    const uint32_t stop = job.stop_at ? job.stop_at : std::min(share, job.floor ? job.floor : share);
     if (stop < m) {
         SimplifySettings cfg = base;
         cfg.progress = nullptr;  // blocks run in parallel: BlockSettings::progress reports the pass instead
@@ -810,10 +811,11 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
         auto share_of = [&](uint32_t b) {
             return uint32_t(std::max<double>(1, std::min<double>(block_quads_of(b), std::floor(rho * weight[b] + 1e-6))));
         };
+        bool threshold = bs.cost_threshold;  // off again below when the sampled blocks have nothing to remove
         auto job_of = [&](uint32_t b, double key_limit) {
             BlockJob job;
             job.share = share_of(b);
-            if (bs.cost_threshold) job.floor = std::max(1u, uint32_t(std::floor(job.share * bs.threshold_floor)));
+            if (threshold) job.floor = std::max(1u, uint32_t(std::floor(job.share * bs.threshold_floor)));
             job.key_limit = key_limit;
             return job;
         };
@@ -821,12 +823,13 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
         // (every block in a level's last pass) record their keys; the pass's key limit is the least key at
         // which the sampled blocks, each stopped there, remove what their shares would.
         double key_limit = HUGE_VAL;
-        uint32_t tie_block = kInvalid;
+        uint32_t tie_block = kInvalid, tie_stop = 0;
         auto limit_of = [&](uint32_t b) {
             return b <= tie_block ? key_limit : double(std::nextafter(float(key_limit), -HUGE_VALF));
         };
         if (bs.cost_threshold) {
-            const uint32_t stride = pass_target == target ? 1u : std::max(1u, bs.threshold_sample);
+            // (at least 8 blocks, or all, so that a pass of few blocks does not take its key from one or two)
+            const uint32_t stride = pass_target == target ? 1u : std::max(1u, std::min(bs.threshold_sample, nb / 8));
             std::vector<uint32_t> sample;
             for (uint32_t b = 0; b < nb; b += stride)
                 if (job_of(b, HUGE_VAL).floor < block_quads_of(b)) sample.push_back(b);  // it simplifies
@@ -857,13 +860,24 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             }
             // Steps in key order, ties by block: the limit is the key of the step that reaches the need; blocks
             // after that step's block stop just below it (keys are floats: many collapses share one).
+            // In a level's last pass every block is sampled, so the tie block can stop inside its step at
+            // exactly the quads still needed: the level lands on its target (a step can hold hundreds of
+            // collapses under one float key).
             std::sort(steps.begin(), steps.end());
             double removed = 0;
+            std::vector<uint32_t> removed_by(nb, 0);
+            // Sampled blocks already at their shares (the global rounds met the pass target, or the sample
+            // missed the blocks that are not): no key to learn, the pass runs on shares.
+            if (need <= 0) threshold = false;
             for (const Step& st : steps) {
+                if (need <= 0) break;
                 removed += st.quads;
+                removed_by[st.block] += st.quads;
                 if (removed >= need) {
                     key_limit = st.key;
                     tie_block = st.block;
+                    if (stride == 1)
+                        tie_stop = block_quads_of(st.block) - (removed_by[st.block] - uint32_t(removed - need));
                     break;
                 }
             }
@@ -878,7 +892,12 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             std::vector<BlockOut> outs(b1 - b0);
             tbb::parallel_for(b0, b1, [&](uint32_t b) {
                 const uint32_t lo = b == 0 ? 0 : ends[b - 1], hi = ends[b];
-                run_block(store, po, lo, hi, job_of(b, limit_of(b)), run_cfg, bs, diag, outs[b - b0]);
+                BlockJob job = job_of(b, limit_of(b));
+                // The tie block runs to its stop without the limit: its collapses up to there are those of
+                // its trial (all within the tie step's key), and where simplify() refuses a poly-chord that
+                // would pass the stop it takes the next collapses instead of ending the run short.
+                if (b == tie_block && tie_stop) job.stop_at = tie_stop, job.key_limit = HUGE_VAL;
+                run_block(store, po, lo, hi, job, run_cfg, bs, diag, outs[b - b0]);
             });
             for (BlockOut& o : outs) {
                 if (!o.status) return o.status;

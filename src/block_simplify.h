@@ -160,8 +160,14 @@ struct BlockSettings {
     // does over the whole model; a block keeps at least threshold_floor of its share, and its gates stay
     // those of its share. The key is the least at which trial runs of every threshold_sample-th block
     // (every block in a level's last pass, so that the level lands on its target), each stopped there,
-    // remove what their shares would: those blocks are simplified twice.
-    bool cost_threshold = false;
+    // remove what their shares would: those blocks are simplified twice. In a level's last pass the block
+    // at the tie stops inside its last step at exactly the quads still needed (unless that step opens with
+    // a poly-chord too large for it), so block levels land on their targets. On by default since session 9:
+    // on dragon_split1 at 32M, over the file order and three shuffled storage orders of the same input, the
+    // median worst-point Hausdorff against the median of in core's four runs went from 0.84 / 1.33 / 1.19 /
+    // 0.71x to 0.94 / 1.14 / 1.12 / 0.88x at 1/4 .. 1/256 (in core's own spread over the orders: 1.51 /
+    // 1.36 / 1.10 / 1.37x), for 1.55x the blocks' CPU (50 s against 32 s); README "Block quality".
+    bool cost_threshold = true;
     double threshold_floor = 0.5;
     uint32_t threshold_sample = 4;
     // When a block pass hands a level over, one valence-improvement sweep (valence_improve.h

@@ -270,9 +270,14 @@ double nearest_d2(const Bvh& bvh, Vec3d p, uint32_t& hint) {
 struct OneSided {
     double max = 0, sum = 0;
     uint64_t count = 0;
-    void add(double d) { max = std::max(max, d); sum += d; ++count; }
+    Vec3d where{0, 0, 0};
+    void add(double d, Vec3d p) {
+        if (d > max) max = d, where = p;
+        sum += d;
+        ++count;
+    }
     static OneSided join(OneSided a, const OneSided& b) {
-        a.max = std::max(a.max, b.max);
+        if (b.max > a.max) a.max = b.max, a.where = b.where;
         a.sum += b.sum;
         a.count += b.count;
         return a;
@@ -290,7 +295,10 @@ OneSided one_sided(const PolygonSoup& from, const std::vector<Tri>& src, const B
             [&](const tbb::blocked_range<size_t>& r, OneSided acc) {
                 uint32_t hint = kInvalid;
                 for (size_t v = r.begin(); v < r.end(); ++v)
-                    if (used[v]) acc.add(std::sqrt(nearest_d2(to, to_d(from.positions[v]), hint)));
+                    if (used[v]) {
+                        const Vec3d p = to_d(from.positions[v]);
+                        acc.add(std::sqrt(nearest_d2(to, p, hint)), p);
+                    }
                 return acc;
             },
             OneSided::join));
@@ -319,7 +327,8 @@ OneSided one_sided(const PolygonSoup& from, const std::vector<Tri>& src, const B
                 for (uint64_t j = 0; j < k1 - k0; ++j) {
                     double u = std::fmod(0.5 + a1 * double(j), 1.0), v = std::fmod(0.5 + a2 * double(j), 1.0);
                     if (u + v > 1) { u = 1 - u; v = 1 - v; }
-                    acc.add(std::sqrt(nearest_d2(to, a + ab * u + ac * v, hint)));
+                    const Vec3d p = a + ab * u + ac * v;
+                    acc.add(std::sqrt(nearest_d2(to, p, hint)), p);
                 }
             }
             return acc;
@@ -355,6 +364,8 @@ HausdorffResult hausdorff(const PolygonSoup& a, const PolygonSoup& b, const Haus
     r.a_to_b_mean = ab.count ? ab.sum / double(ab.count) : 0;
     r.b_to_a_max = bab.max;
     r.b_to_a_mean = bab.count ? bab.sum / double(bab.count) : 0;
+    r.a_to_b_where = ab.where;
+    r.b_to_a_where = bab.where;
     r.max = std::max(r.a_to_b_max, r.b_to_a_max);
     r.mean = 0.5 * (r.a_to_b_mean + r.b_to_a_mean);
     r.diagonal = bbox_diagonal(a);

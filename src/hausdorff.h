@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "soup.h"
+#include "vec.h"
 
 namespace qlod {
 
@@ -28,6 +29,9 @@ struct HausdorffResult {
     double b_to_a_max = 0, b_to_a_mean = 0;
     uint64_t a_samples = 0, b_samples = 0;  // points measured from each side
     double diagonal = 0;                     // the first mesh's bounding-box diagonal
+    // Where each one-sided maximum was measured: the sample point (on a for a_to_b, on b for b_to_a).
+    // Among equal distances the first in the deterministic sample order.
+    Vec3d a_to_b_where{0, 0, 0}, b_to_a_where{0, 0, 0};
 };
 
 // Deterministic for given inputs and settings, whatever the thread count. A mesh without faces has no

@@ -275,7 +275,7 @@ void blend_uvs(QuadStore& s, const std::vector<uint32_t>& corners, const std::ve
     }
     if (seam_members == 0) {
         if (!differ || first_index == kInvalid) return;
-        Vec2f uv;
+        Vec2f uv{0, 0};
         if (!uv_by_projection(s, corners, removed, n_removed, place, uv)) return;
         s.uv.push_back(uv);
         const uint32_t fresh = uint32_t(s.uv.size() - 1);

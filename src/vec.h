@@ -21,6 +21,12 @@ struct Vec3d {
 
 inline Vec3d to_d(Vec3f a) { return {a.x, a.y, a.z}; }
 inline Vec3f to_f(Vec3d a) { return {float(a.x), float(a.y), float(a.z)}; }
+// Squared distance in float: the glTF writer's quad diagonal rule (gltf_level_mesh.h) and the measures
+// of the surface it writes (hausdorff.h) use this one expression, so they pick the same diagonal.
+inline float dist2(Vec3f a, Vec3f b) {
+    const float x = a.x - b.x, y = a.y - b.y, z = a.z - b.z;
+    return x * x + y * y + z * z;
+}
 
 inline Vec3d operator+(Vec3d a, Vec3d b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 inline Vec3d operator-(Vec3d a, Vec3d b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }

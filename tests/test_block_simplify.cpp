@@ -344,7 +344,7 @@ TEST_CASE("block_simplify: blub in blocks, invariants at every level", "[blocks]
 // which cut nearly every poly-chord the in-core run uses first). Issue 6's criterion (% ideal within 2
 // points, Hausdorff within 10 %) is measured by bench/ooc_quality.sh on the 2.6M-quad dragon split, where the
 // blocks are 37k quads; here the blocks are far smaller than any real budget gives, so this test pins what
-// they reach (measured in session 8, main after the merge of ooc8: the figures in the comments) with a
+// they reach (measured in session 9, with the cost threshold: the figures in the comments) with a
 // margin (3 points, 20 % of the ratio), and fails when a change makes the block path worse than that. It was
 // a [!mayfail] test of the issue's criterion until then, which could not fail.
 TEST_CASE("block_simplify: quality against the in-core run on spot and blub in six blocks", "[blocks][models]") {
@@ -354,10 +354,13 @@ TEST_CASE("block_simplify: quality against the in-core run on spot and blub in s
         double max_ratio[3];   // blocks' Hausdorff over in core's, at most
     };
     const Bound bounds[] = {
-        // measured: +0.00 / -2.70 / -9.80 points, 1.50 / 1.07 / 0.97x
-        {"quad/spot_quadrangulated.obj", {-3.0, -5.7, -12.8}, {1.8, 1.3, 1.2}},
-        // measured: -0.11 / -1.79 / +0.00 points, 1.24 / 0.97 / 1.32x
-        {"quad/blub_quadrangulated.obj", {-3.1, -4.8, -3.0}, {1.5, 1.2, 1.6}},
+        // measured with the cost threshold (on since session 9): +1.91 / +3.24 / +2.08 points, 1.50 / 1.19 /
+        // 1.10x (without it, session 8: +0.00 / -2.70 / -9.80, 1.50 / 1.07 / 0.97x)
+        {"quad/spot_quadrangulated.obj", {-1.1, 0.2, -0.9}, {1.8, 1.43, 1.32}},
+        // measured: -0.22 / -8.52 / -7.53 points, 1.24 / 1.99 / 0.90x (without it -0.11 / -1.79 / +0.00,
+        // 1.24 / 0.97 / 1.32x: in blocks this small the global rounds make most of the levels, and the
+        // key limit then ranks the few collapses left; real budgets give blocks of at least 4096 quads)
+        {"quad/blub_quadrangulated.obj", {-3.2, -11.5, -10.5}, {1.49, 2.39, 1.08}},
     };
     for (const Bound& b : bounds) {
         std::vector<BlockGap> gaps;
@@ -569,8 +572,8 @@ TEST_CASE("simplify: a key limit stops at the first costlier collapse of the unl
 }
 
 // BlockSettings::cost_threshold: on a bumpy torus and on spot with a tiny budget, every level valid (the
-// invariants of run_checked), the block levels reached, the passes stop their blocks at a finite key limit, and the
-// output is the same bytes for one and two threads.
+// invariants of run_checked), the block levels reached (within 2 % below their targets), the passes stop
+// their blocks at a finite key limit, and the output is the same bytes for one and two threads.
 TEST_CASE("block_simplify: cost threshold, invariants at every level and the same bytes for one and two threads", "[blocks]") {
     const std::string spot = test::model("quad/spot_quadrangulated.obj");
     for (int model = 0; model < 2; ++model) {
@@ -602,7 +605,14 @@ TEST_CASE("block_simplify: cost threshold, invariants at every level and the sam
                 runs[t] = run_checked(s, cfg, bs, r);
                 REQUIRE(runs[t].size() == 3);
                 CHECK(r.block_levels >= 2);
-                for (uint32_t i = 0; i < r.block_levels; ++i) CHECK(runs[t][i].info.reached);
+                for (uint32_t i = 0; i < r.block_levels; ++i) {
+                    CHECK(runs[t][i].info.reached);
+                    // A level's last pass lands on the target: its tie block stops inside its last step
+                    // (here 789 for 800 where that step opens with a poly-chord, which takes the whole step;
+                    // spot 731 for 732 and 183 for 183).
+                    CHECK(runs[t][i].info.quads <= runs[t][i].info.target);
+                    CHECK(runs[t][i].info.quads >= runs[t][i].info.target - runs[t][i].info.target / 50);
+                }
                 // (the first pass's global poly-chord rounds may leave its blocks nothing to do)
                 uint32_t finite = 0;
                 for (const BlockPassInfo& p : r.passes) finite += p.sampled_blocks > 0 && std::isfinite(p.key_limit);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // hausdorff(): identical meshes, a square and its copy shifted along the normal, a sphere and a scaled
-// copy (exact at the vertices), an asymmetric pair, the BVH against brute force, determinism.
+// copy (exact at the vertices), an asymmetric pair (and where its maximum lies), the BVH against brute
+// force, determinism.
 #include <cmath>
 #include <random>
 #include <vector>
@@ -90,6 +91,8 @@ TEST_CASE("unit square vs the same square shifted 0.1 along its normal: exactly 
     CHECK(r.max == Approx(d).epsilon(1e-12));
     CHECK(r.mean == Approx(d).epsilon(1e-12));
     CHECK(r.a_to_b_max == Approx(d).epsilon(1e-12));
+    CHECK(r.a_to_b_where.z == 0.0);  // on a, the first mesh
+    CHECK(r.b_to_a_where.z == Approx(d).epsilon(1e-12));
     CHECK(r.b_to_a_mean == Approx(d).epsilon(1e-12));
     CHECK(r.max_rel == Approx(d / std::sqrt(2.0)).epsilon(1e-12));
     CHECK(r.a_samples == 1004);
@@ -126,6 +129,11 @@ TEST_CASE("asymmetric pair: a square inside a larger rectangle", "[hausdorff]") 
     CHECK(r.b_to_a_max == Approx(1.0).epsilon(1e-12));
     CHECK(r.max == Approx(1.0).epsilon(1e-12));
     CHECK(r.b_to_a_mean == Approx(0.25).margin(0.002));
+    // Where the maximum was measured: b's vertex (2, 0, 0), the first of the two at distance 1 in the
+    // sample order (vertices first, by index); a_to_b's maximum is 0 everywhere, so no point is kept.
+    CHECK(r.b_to_a_where.x == 2.0);
+    CHECK(r.b_to_a_where.y == 0.0);
+    CHECK(r.b_to_a_where.z == 0.0);
     // Swapping the arguments swaps the sides; the relative figures then use b's diagonal.
     HausdorffResult s = hausdorff(b, a, hs);
     CHECK(s.a_to_b_max == r.b_to_a_max);

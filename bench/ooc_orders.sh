@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# Block (out-of-core) quality against in core over several storage orders of the same input (issue 6).
+# The worst point of a level (the Hausdorff maximum) is set by a few collapses, and which collapses come
+# first among equal keys follows the storage order: the in-core run of the same mesh with its vertices and
+# faces shuffled moves its worst point by up to 1.5x. So one pair of runs cannot decide a 10 % criterion;
+# this runs both paths on the file order and on ORDERS-1 shuffles (qlod_bench_ooc permute, fixed seeds
+# 1, 2, ...), and compares the medians:
+#   incore  qlod_bench_ooc incore ORDER.ply   (build_store + simplify() in memory)
+#   blocks  qlod_bench_ooc blocks ORDER.ply --memory 32M   (stream_ingest + block_simplify, as qlod build)
+#   compare qlod_bench_ooc compare INPUT ... --samples SAMPLES   (against the file-order input)
+# Prints per level and order the % ideal, the worst-point and the mean distance (relative to the input's
+# diagonal) of both paths, then the medians, their ratio, and in core's own spread (max / min over the
+# orders), and whether the issue's criteria hold on the medians (% ideal within 2 points, Hausdorff within
+# 10 %).
+# Usage: nice -n 10 bench/ooc_orders.sh [BUILD_DIR]   (default: build beside this script)
+# Environment: INPUT (/tmp/qlod-bench/dragon_split1.ply, bench/make_inputs.sh), MEMORY (32M), LEVELS (4),
+# ORDERS (4), SAMPLES (1000000), BLOCK_ARGS (more options for the blocks runs, e.g. "--cost-threshold 0"),
+# QLOD_BENCH_DIR (/tmp/qlod-bench; outputs in its orders/ directory).
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$here/build}
+dir=${QLOD_BENCH_DIR:-/tmp/qlod-bench}
+input=${INPUT:-$dir/dragon_split1.ply}
+mem=${MEMORY:-32M}
+levels=${LEVELS:-4}
+orders=${ORDERS:-4}
+samples=${SAMPLES:-1000000}
+bench=$build/qlod_bench_ooc
+[ -x "$bench" ] || { echo "ooc_orders.sh: $bench not built" >&2; exit 1; }
+[ -f "$input" ] || { echo "ooc_orders.sh: $input missing (bench/make_inputs.sh)" >&2; exit 1; }
+out=$dir/orders
+mkdir -p "$out"
+name=$(basename "$input" .ply)
+for ((k = 0; k < orders; ++k)); do
+  in=$input
+  if [ "$k" -gt 0 ]; then
+    in=$out/${name}_p$k.ply
+    [ -f "$in" ] || "$bench" permute "$input" "$in" --permute "$k"
+  fi
+  rm -rf "$out"/qlod-scratch-*
+  "$bench" incore "$in" "$out/i$k" --levels "$levels" > "$out/i$k.txt"
+  "$bench" blocks "$in" "$out/b$k" --levels "$levels" --memory "$mem" --scratch "$out" ${BLOCK_ARGS:-} > "$out/b$k.txt"
+  "$bench" compare "$input" "$out/i$k" "$out/b$k" --levels "$levels" --samples "$samples" > "$out/c$k.txt"
+  echo "order $k: $(grep -E '^blocks: wall' "$out/b$k.txt")"
+done
+python3 - "$out" "$orders" <<'EOF'
+import re, statistics, sys
+out, orders = sys.argv[1], int(sys.argv[2])
+rows = {}  # (level, path) -> list over orders of (ideal, worst, mean)
+for k in range(orders):
+    for line in open("%s/c%d.txt" % (out, k)):
+        m = re.match(r"level (\d+) \S*/([ib])\d+: (\d+) quads, ([\d.]+) % ideal, Hausdorff \S+ \(rel ([\d.e-]+)\), mean ([\d.e-]+)", line)
+        if m:
+            rows.setdefault((int(m.group(1)), m.group(2)), []).append((float(m.group(4)), float(m.group(5)), float(m.group(6))))
+med = lambda xs: statistics.median(xs)
+print("level path    " + "  ".join("order %d: ideal worst mean        " % k for k in range(orders)))
+for (l, p), v in sorted(rows.items()):
+    print("%5d %-7s " % (l, "incore" if p == "i" else "blocks") + "  ".join("%6.2f %.6f %.6f" % x for x in v))
+print()
+print("level  ideal i/b (median)   diff   worst i/b (median)     ratio  mean ratio  in-core worst spread  ideal<=2  worst<=10%")
+for l in sorted({l for l, _ in rows}):
+    i, b = rows[(l, "i")], rows[(l, "b")]
+    ii, bi = med([x[0] for x in i]), med([x[0] for x in b])
+    iw, bw = med([x[1] for x in i]), med([x[1] for x in b])
+    im, bm = med([x[2] for x in i]), med([x[2] for x in b])
+    spread = max(x[1] for x in i) / min(x[1] for x in i)
+    print("%5d  %6.2f / %6.2f     %+5.2f  %.6f / %.6f  %5.2f  %5.2f       %5.2f                 %-8s  %s" % (
+        l, ii, bi, bi - ii, iw, bw, bw / iw, bm / im, spread, "yes" if bi - ii >= -2 else "NO", "yes" if bw / iw <= 1.1 else "NO"))
+EOF

@@ -860,9 +860,9 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             }
             // Steps in key order, ties by block: the limit is the key of the step that reaches the need; blocks
             // after that step's block stop just below it (keys are floats: many collapses share one).
-            // In a level's last pass every block is sampled, so the tie block can stop inside its step at
-            // exactly the quads still needed: the level lands on its target (a step can hold hundreds of
-            // collapses under one float key).
+            // When every block is sampled (a level's last pass, or a pass of under 16 blocks) the tie block
+            // can stop inside its step at exactly the quads still needed: the pass lands on its target (a
+            // step can hold hundreds of collapses under one float key).
             std::sort(steps.begin(), steps.end());
             double removed = 0;
             std::vector<uint32_t> removed_by(nb, 0);

@@ -109,7 +109,12 @@
 // borders itself (a stopping rule by heap key instead of a quad share, or larger blocks). After main
 // c329d8d (move gate shortcut) both chains moved: -0.37 / -5.24 / +6.76 / +2.49 points, 1.00 / 1.28 / 1.51
 // / 0.71x (mean distance 1.00 / 1.10 / 0.93 / 0.70x): the worst-point ratios swing by 0.3 between runs of
-// code that changes a few collapses; the 1/16 % ideal gap (about 5 points) does not.
+// code that changes a few collapses; the 1/16 % ideal gap (about 5 points) does not. Session 9: the
+// worst point moves as much in core when only the storage order of the input changes (1.1 to 1.5x over
+// four orders), so bench/ooc_orders.sh compares medians over the file order and three shuffles; with the
+// cost threshold on (made exact in a level's last pass) they are 0.94 / 1.13 / 0.93 / 0.85x, % ideal
+// +0.69 / -0.35 / +5.79 / +2.39 points; off, 0.84 / 1.33 / 1.19 / 0.71x. Blocks of 74,000 quads (twice the
+// budget's) gave 1/16 in core's mean distance: the block copy's bytes are the lever left.
 #pragma once
 
 #include <cstdint>
@@ -158,15 +163,17 @@ struct BlockSettings {
     // Cost threshold: every block of a pass stops at one heap key (SimplifySettings::key_limit) instead of
     // at its share, so that cheap blocks remove more and costly ones less, as the in-core greedy order
     // does over the whole model; a block keeps at least threshold_floor of its share, and its gates stay
-    // those of its share. The key is the least at which trial runs of every threshold_sample-th block
-    // (every block in a level's last pass, so that the level lands on its target), each stopped there,
-    // remove what their shares would: those blocks are simplified twice. In a level's last pass the block
-    // at the tie stops inside its last step at exactly the quads still needed (unless that step opens with
-    // a poly-chord too large for it), so block levels land on their targets. On by default since session 9:
-    // on dragon_split1 at 32M, over the file order and three shuffled storage orders of the same input, the
-    // median worst-point Hausdorff against the median of in core's four runs went from 0.84 / 1.33 / 1.19 /
-    // 0.71x to 0.94 / 1.14 / 1.12 / 0.88x at 1/4 .. 1/256 (in core's own spread over the orders: 1.51 /
-    // 1.36 / 1.10 / 1.37x), for 1.55x the blocks' CPU (50 s against 32 s); README "Block quality".
+    // those of its share. The key is the least at which trial runs of every threshold_sample-th block (at
+    // least 8 blocks or all; every block in a level's last pass, so that the level lands on its target),
+    // each stopped there, remove what their shares would: those blocks are simplified twice; a sample
+    // with nothing to remove leaves the pass on shares. When every block is sampled the block at the tie
+    // runs, without the limit, to exactly the quads still needed (its trial's collapses up to there are
+    // within the tie key), so block levels land on their targets. On by default since session 9: on
+    // dragon_split1 at 32M, over the file order and three shuffled storage orders of the same input
+    // (bench/ooc_orders.sh), the median worst-point Hausdorff against the median of in core's four runs
+    // went from 0.84 / 1.33 / 1.19 / 0.71x to 0.94 / 1.13 / 0.93 / 0.85x at 1/4 .. 1/256 (in core's own
+    // spread over the orders: 1.51 / 1.36 / 1.10 / 1.37x), for 1.6x the blocks' CPU (53 s against 32 s);
+    // README "Block quality".
     bool cost_threshold = true;
     double threshold_floor = 0.5;
     uint32_t threshold_sample = 4;

@@ -572,7 +572,7 @@ TEST_CASE("simplify: a key limit stops at the first costlier collapse of the unl
 }
 
 // BlockSettings::cost_threshold: on a bumpy torus and on spot with a tiny budget, every level valid (the
-// invariants of run_checked), the block levels reached (within 2 % below their targets), the passes stop
+// invariants of run_checked), the block levels exactly on their targets, the passes stop
 // their blocks at a finite key limit, and the output is the same bytes for one and two threads.
 TEST_CASE("block_simplify: cost threshold, invariants at every level and the same bytes for one and two threads", "[blocks]") {
     const std::string spot = test::model("quad/spot_quadrangulated.obj");
@@ -607,11 +607,10 @@ TEST_CASE("block_simplify: cost threshold, invariants at every level and the sam
                 CHECK(r.block_levels >= 2);
                 for (uint32_t i = 0; i < r.block_levels; ++i) {
                     CHECK(runs[t][i].info.reached);
-                    // A level's last pass lands on the target: its tie block stops inside its last step
-                    // (here 789 for 800 where that step opens with a poly-chord, which takes the whole step;
-                    // spot 731 for 732 and 183 for 183).
-                    CHECK(runs[t][i].info.quads <= runs[t][i].info.target);
-                    CHECK(runs[t][i].info.quads >= runs[t][i].info.target - runs[t][i].info.target / 50);
+                    // A level's last pass lands on the target: its tie block runs to exactly the quads still
+                    // needed (torus 800 and 200, spot 732 and 183; before, the tie block took its whole last
+                    // step: 789 for 800). A last collapse that is a poly-chord may end it a few quads below.
+                    CHECK(runs[t][i].info.quads == runs[t][i].info.target);
                 }
                 // (the first pass's global poly-chord rounds may leave its blocks nothing to do)
                 uint32_t finite = 0;

@@ -127,8 +127,6 @@ int fail(const Status& s) {
     return 1;
 }
 
-}  // namespace
-
 // `m` with vertex ids and face order shuffled by a fixed-seed generator (std::mt19937_64 and a
 // Fisher-Yates pass written out here, so that the order is the same with every standard library).
 PolygonSoup permuted(const PolygonSoup& m, uint64_t seed) {
@@ -152,6 +150,8 @@ PolygonSoup permuted(const PolygonSoup& m, uint64_t seed) {
     }
     return out;
 }
+
+}  // namespace
 
 int main(int argc, char** argv) {
     if (argc < 4) {

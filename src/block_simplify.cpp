@@ -831,15 +831,24 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             // (at least 8 blocks, or all, so that a pass of few blocks does not take its key from one or two)
             const uint32_t stride = pass_target == target ? 1u : std::max(1u, std::min(bs.threshold_sample, nb / 8));
             std::vector<uint32_t> sample;
+            double need = 0;  // what the sampled blocks' shares remove
             for (uint32_t b = 0; b < nb; b += stride)
-                if (job_of(b, HUGE_VAL).floor < block_quads_of(b)) sample.push_back(b);  // it simplifies
+                if (job_of(b, HUGE_VAL).floor < block_quads_of(b)) {  // it simplifies
+                    sample.push_back(b);
+                    need += block_quads_of(b) - share_of(b);
+                }
+            // Sampled blocks already at their shares (the global rounds met the pass target, or the sample
+            // missed the blocks that are not): no key to learn and no trial to run, the pass runs on shares.
+            if (need <= 0) {
+                threshold = false;
+                sample.clear();
+            }
             struct Step {
                 double key;
                 uint32_t block, quads;  // the block removes `quads` more once its limit reaches key
                 bool operator<(const Step& o) const { return key < o.key || (key == o.key && block < o.block); }
             };
             std::vector<Step> steps;
-            double need = 0;
             for (size_t i0 = 0; i0 < sample.size(); i0 += conc) {
                 const size_t i1 = std::min(sample.size(), i0 + conc);
                 std::vector<BlockOut> outs(i1 - i0);
@@ -852,7 +861,6 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
                 for (size_t i = i0; i < i1; ++i) {
                     const BlockOut& o = outs[i - i0];
                     if (!o.status) return o.status;
-                    need += block_quads_of(sample[i]) - share_of(sample[i]);
                     for (size_t k = 0; k + 1 < o.trail.size(); ++k)
                         steps.push_back({o.trail[k].first, sample[i], o.trail[k + 1].second - o.trail[k].second});
                     result.peak_block_bytes = std::max(result.peak_block_bytes, o.bytes);
@@ -866,11 +874,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             std::sort(steps.begin(), steps.end());
             double removed = 0;
             std::vector<uint32_t> removed_by(nb, 0);
-            // Sampled blocks already at their shares (the global rounds met the pass target, or the sample
-            // missed the blocks that are not): no key to learn, the pass runs on shares.
-            if (need <= 0) threshold = false;
             for (const Step& st : steps) {
-                if (need <= 0) break;
                 removed += st.quads;
                 removed_by[st.block] += st.quads;
                 if (removed >= need) {

@@ -13,7 +13,8 @@
 //                                               --carry-quadrics 0: quadrics re-derived from the current
 //                                               surface by every pass; --global-frame 0 (with it): each
 //                                               block in its own frame (block_simplify.h BlockSettings);
-//                                               --cost-threshold 0|1, --threshold-floor F, --threshold-sample K:
+//                                               --cost-threshold 0|1, --threshold-floor F, --threshold-sample K,
+//                                               --threshold-min-sample M:
 //                                               every block of a pass stops at one key (BlockSettings);
 //                                               --improve-seams 0|1 (BlockSettings::improve_seams)
 //   qlod_bench_ooc incore IN OUT [--levels L]   build_store + simplify() in core, levels to OUT_lodK.ply
@@ -244,6 +245,8 @@ int main(int argc, char** argv) {
         bs.cost_threshold = arg(argc, argv, "--cost-threshold", bs.cost_threshold ? "1" : "0") != "0";
         bs.threshold_floor = std::atof(arg(argc, argv, "--threshold-floor", std::to_string(bs.threshold_floor)).c_str());
         bs.threshold_sample = uint32_t(std::atoi(arg(argc, argv, "--threshold-sample", std::to_string(bs.threshold_sample)).c_str()));
+        bs.threshold_min_sample =
+            uint32_t(std::atoi(arg(argc, argv, "--threshold-min-sample", std::to_string(bs.threshold_min_sample)).c_str()));
         if (Status st = stream_ingest(argv[2], scratch, s, ir, is); !st) return fail(st);
         std::printf("ingest: %u quads, %u vertices, %.2f s\n", s.live_faces, s.live_vertices, wall());
         std::fflush(stdout);

@@ -16,7 +16,9 @@
 # Usage: nice -n 10 bench/ooc_orders.sh [BUILD_DIR]   (default: build beside this script)
 # Environment: INPUT (/tmp/qlod-bench/dragon_split1.ply, bench/make_inputs.sh), MEMORY (32M), LEVELS (4),
 # ORDERS (4), SAMPLES (1000000), BLOCK_ARGS (more options for the blocks runs, e.g. "--cost-threshold 0"),
-# QLOD_BENCH_DIR (/tmp/qlod-bench; outputs in its orders/ directory).
+# QLOD_BENCH_DIR (/tmp/qlod-bench; outputs in its orders/ directory, or in OUT_DIR), INCORE_FROM (a
+# directory of an earlier run whose in-core outputs i0.. are taken instead of running in core again: the
+# in-core path is deterministic, so variants of the block path can share one set of in-core runs).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
@@ -29,17 +31,21 @@ samples=${SAMPLES:-1000000}
 bench=$build/qlod_bench_ooc
 [ -x "$bench" ] || { echo "ooc_orders.sh: $bench not built" >&2; exit 1; }
 [ -f "$input" ] || { echo "ooc_orders.sh: $input missing (bench/make_inputs.sh)" >&2; exit 1; }
-out=$dir/orders
-mkdir -p "$out"
+out=${OUT_DIR:-$dir/orders}
+mkdir -p "$out" "$dir/orders"
 name=$(basename "$input" .ply)
 for ((k = 0; k < orders; ++k)); do
   in=$input
   if [ "$k" -gt 0 ]; then
-    in=$out/${name}_p$k.ply
+    in=$dir/orders/${name}_p$k.ply  # the shuffled inputs are shared by every OUT_DIR
     [ -f "$in" ] || "$bench" permute "$input" "$in" --permute "$k"
   fi
   rm -rf "$out"/qlod-scratch-*
-  "$bench" incore "$in" "$out/i$k" --levels "$levels" > "$out/i$k.txt"
+  if [ -n "${INCORE_FROM:-}" ] && [ "$INCORE_FROM" != "$out" ]; then
+    for f in "$INCORE_FROM/i$k".txt "$INCORE_FROM/i${k}"_lod*.ply; do cp "$f" "$out/"; done
+  elif [ -z "${INCORE_FROM:-}" ]; then
+    "$bench" incore "$in" "$out/i$k" --levels "$levels" > "$out/i$k.txt"
+  fi
   "$bench" blocks "$in" "$out/b$k" --levels "$levels" --memory "$mem" --scratch "$out" ${BLOCK_ARGS:-} > "$out/b$k.txt"
   "$bench" compare "$input" "$out/i$k" "$out/b$k" --levels "$levels" --samples "$samples" > "$out/c$k.txt"
   echo "order $k: $(grep -E '^blocks: wall' "$out/b$k.txt")"

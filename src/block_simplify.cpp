@@ -49,16 +49,22 @@ Status scratch_column(Column<T>& c, const std::string& dir, const char* name, si
 
 // No readahead on a mapped column file: a page fault reads that page, not the device's readahead window
 // (8 MiB here: under memcap every fault then evicted what the blocks still needed, 25 GB read per pass).
+// A sequential sweep (the in-place compaction) takes the readahead back: MADV_SEQUENTIAL.
 template <class T>
-void advise_random(const Column<T>& c) {
+void advise(const Column<T>& c, int how) {
     if (!c.file_backed() || c.mapped_bytes() <= ColumnBuffer::kHeaderBytes) return;
-    madvise(const_cast<T*>(c.data()), c.mapped_bytes() - ColumnBuffer::kHeaderBytes, MADV_RANDOM);
+    madvise(const_cast<T*>(c.data()), c.mapped_bytes() - ColumnBuffer::kHeaderBytes, how);
 }
 
-void advise_random(const QuadStore& s) {
-    advise_random(s.he_vert), advise_random(s.he_twin), advise_random(s.he_flags), advise_random(s.v_pos);
-    advise_random(s.v_out), advise_random(s.v_flags), advise_random(s.he_uv), advise_random(s.uv);
-    advise_random(s.he_nrm), advise_random(s.nrm), advise_random(s.f_material), advise_random(s.v_quadric);
+void advise(const QuadStore& s, int how) {
+    advise(s.he_vert, how), advise(s.he_twin, how), advise(s.he_flags, how), advise(s.v_pos, how);
+    advise(s.v_out, how), advise(s.v_flags, how), advise(s.he_uv, how), advise(s.uv, how);
+    advise(s.he_nrm, how), advise(s.nrm, how), advise(s.f_material, how), advise(s.v_quadric, how);
+}
+
+template <class C>
+void advise_random(const C& c) {
+    advise(c, MADV_RANDOM);
 }
 
 // Bits of x spread to every third position (21 bits).
@@ -610,6 +616,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
     double error = 0;
     uint32_t pass = 0, level_passes = 0, level_start_quads = store.live_faces;
     bool rounds_on = bs.global_polychords;  // the global poly-chord rounds, until they stop paying (below)
+    bool ordered = bs.presorted;            // the store is in a locality order (after the first Morton sort)
     std::vector<uint32_t> prev_ends;
     Clock::time_point level_t0 = Clock::now();
     std::string prev_dir;
@@ -657,7 +664,6 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             std::filesystem::create_directories(dir, ec);
             if (ec) return Status::io(dir + ": cannot create the scratch directory: " + ec.message());
         }
-        const bool compact = store.num_faces() == store.live_faces;
         // The global poly-chord rounds (global_polychord.h) over the whole store, before its blocks.
         BlockPassInfo pi;
         advise_random(store);  // the chord walks fault pages one by one too (no 8 MiB readahead per fault)
@@ -676,9 +682,9 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             pi.global_chord_quads = uint32_t(n - store.live_faces);
             pi.global_seconds = gr.seconds;
             spdlog::info("block pass {}: global poly-chords: {} collapsed ({} quads, {} doublets) in {} rounds, {} "
-                         "candidates, {} conflicts, {:.2f} s",
+                         "candidates in {} buckets, {} conflicts, {:.2f} s (walks {} quads, traces {}, longest chord {})",
                          pass, gr.ops.polychord, n - store.live_faces, gr.ops.doublet, gr.rounds, gr.candidates,
-                         gr.conflicts, gr.seconds);
+                         gr.buckets, gr.conflicts, gr.seconds, gr.walk_steps, gr.trace_steps, gr.longest);
             // Rounds that take under 1 % of the pass's quads (a model whose long chords are not eligible, as
             // the dragon's) cost a scan of the whole store for little: none in the later passes.
             if (uint64_t(n - store.live_faces) * 100 < uint64_t(n)) {
@@ -691,10 +697,48 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
                                          "global poly-chords before pass " + std::to_string(pass) + ": " + s.message());
             }
         }
+        // The rounds met the pass target short of the level's: no blocks in this pass. They would remove
+        // nothing and only rewrite the store through their sub-stores (dragon split three times at 128M:
+        // 397 of 537 s of blocks); the store is compacted in place instead, one sequential sweep (the next
+        // rounds on a store with its tombstones took 2.3x as long on the split twice), the previous block
+        // ends moved with it. A level's last pass always runs its blocks.
+        // (Met exactly: rounds that end a few quads short, when only chords longer than what is left qualify,
+        // still run the blocks; taking 2 % of the step as met moved spot's 1/16 in six blocks by -2.7 points.)
+        if (pi.global_chords > 0 && ordered && store.live_faces <= pass_target && store.live_faces > target &&
+            level_passes < bs.passes_per_level && !fits(store)) {
+            {
+                Column<uint32_t> fmap;
+                advise(store, MADV_SEQUENTIAL);
+                if (Status s = store.compact(dir, fmap); !s) return s;
+                const uint32_t nf = uint32_t(fmap.size());
+                for (uint32_t& e : prev_ends) {
+                    uint32_t f = e;
+                    while (f < nf && fmap[f] == kInvalid) ++f;
+                    e = f < nf ? fmap[f] : store.live_faces;
+                }
+                prev_ends.erase(std::unique(prev_ends.begin(), prev_ends.end()), prev_ends.end());
+                if (!prev_ends.empty() && prev_ends[0] == 0) prev_ends.erase(prev_ends.begin());
+                if (bs.check) {
+                    if (Status s = validate(store); !s)
+                        return Status::error(ErrorKind::internal, "compaction after pass " + std::to_string(pass) + ": " + s.message());
+                }
+            }
+            pi.pass = pass;
+            pi.target = pass_target;
+            pi.quads_before = n;
+            pi.quads_after = store.live_faces;
+            pi.seconds = seconds_since(pt);
+            result.passes.push_back(pi);
+            spdlog::info("block pass {}: {} -> {} quads (target {}) by the global poly-chords alone, no blocks (compacted), {:.2f} s",
+                         pass, n, store.live_faces, pass_target, pi.seconds);
+            remove_dir(dir);
+            continue;
+        }
         const uint32_t nb_quads = store.live_faces;  // what the blocks share
         Column<uint32_t> order, rank;
         PassOrder po;
-        if ((pass == 1 && !bs.presorted) || !compact) {
+        if (!ordered) {
+            ordered = true;
             const uint32_t nf = store.num_faces();
             Vec3d lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
             for (uint32_t v = 0; v < store.num_vertices(); ++v) {
@@ -730,8 +774,9 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             po.rank = &rank;
             prev_ends.clear();
         } else if (store.num_faces() != store.live_faces) {
-            // The global pass left tombstones: the live faces in storage order (the locality order the
-            // passes keep), the previous block ends moved onto the live positions.
+            // The global rounds (of this pass or of passes without blocks) left tombstones: the live faces in
+            // storage order (the locality order the passes keep), the previous block ends moved onto the live
+            // positions.
             const uint32_t nf = store.num_faces();
             if (Status s = scratch_column(order, dir, "order", nb_quads, 0u); !s) return s;
             if (Status s = scratch_column(rank, dir, "rank", nf, kInvalid); !s) return s;
@@ -829,7 +874,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
         };
         if (bs.cost_threshold) {
             // (at least 8 blocks, or all, so that a pass of few blocks does not take its key from one or two)
-            const uint32_t stride = pass_target == target ? 1u : std::max(1u, std::min(bs.threshold_sample, nb / 8));
+            const uint32_t stride = pass_target == target ? 1u : std::max(1u, std::min(bs.threshold_sample, nb / std::max(1u, bs.threshold_min_sample)));
             std::vector<uint32_t> sample;
             double need = 0;  // what the sampled blocks' shares remove
             for (uint32_t b = 0; b < nb; b += stride)

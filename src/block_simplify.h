@@ -177,6 +177,9 @@ struct BlockSettings {
     bool cost_threshold = true;
     double threshold_floor = 0.5;
     uint32_t threshold_sample = 4;
+    // Blocks sampled at least (all when the pass has fewer). 3 instead of 8 (bench/ooc_orders.sh,
+    // BLOCK_ARGS="--threshold-min-sample 3", session 10): 1/16 and 1/64 worst points 1.14 and 1.17x in core's.
+    uint32_t threshold_min_sample = 8;
     // When a block pass hands a level over, one valence-improvement sweep (valence_improve.h
     // improve_valences_all, with SimplifySettings::improve) over the whole store first: each block improved
     // its own interior, but rotations at its locked borders were refused, and the in-core run improves the

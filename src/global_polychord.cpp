@@ -307,6 +307,7 @@ Status Pass::run() {
                 sc_.recycle();
                 if (!trace_polychord(s_, 4 * f + d, pc_, sc_, max_chord())) continue;
                 ++r_.chords_traced;
+                r_.trace_steps += pc_.quads.size();
                 for (size_t i = 0; i < pc_.quads.size(); ++i) mark_[pc_.quads[i]] |= uint8_t(kSeen0 << (pc_.edges[i] & 1));
                 if (pc_.num_distinct_quads() > max_chord()) continue;
                 float key;
@@ -320,6 +321,7 @@ Status Pass::run() {
         if (cand_.empty()) break;
         // 2. Quantised E, ties in storage order.
         std::sort(cand_.begin(), cand_.end());
+        for (size_t i = 0; i < cand_.size(); ++i) r_.buckets += i == 0 || cand_[i].bucket != cand_[i - 1].bucket;
         // 3. Independent collapses in that order.
         uint64_t collapsed = 0;
         for (size_t i = 0; i < cand_.size() && budget() > 0; ++i) {
@@ -338,6 +340,7 @@ Status Pass::run() {
                 ++r_.refused;
                 continue;
             }
+            r_.trace_steps += pc_.quads.size();
             bool clean = true;
             for (uint32_t q : pc_.quads) clean = clean && !(mark_[q] & kTouched);
             if (!clean) {
@@ -364,6 +367,7 @@ Status Pass::run() {
             apply_polychord_collapse(s_, pc_, pos_.data(), touched_, sc_);
             ++r_.ops.polychord;
             r_.ops.polychord_quads += before - s_.live_faces;
+            r_.longest = std::max(r_.longest, before - s_.live_faces);
             r_.max_eq = std::max(r_.max_eq, eq);
             sc_.recycle();
             touched2_.clear();

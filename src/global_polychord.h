@@ -71,6 +71,9 @@ struct GlobalPolychordResult {
     uint64_t chords_traced = 0;  // over all rounds: exact traces (after the pre-filter walk)
     uint64_t walk_steps = 0;     // quads visited by the pre-filter walks
     uint64_t candidates = 0;     // eligible chords found by the scans
+    uint64_t buckets = 0;        // distinct sort buckets among them, over all rounds (sweeps of the store)
+    uint64_t trace_steps = 0;    // quads of the exact traces (scans and collapses)
+    uint32_t longest = 0;        // quads of the longest chord collapsed
     uint64_t conflicts = 0;      // candidates skipped because an earlier collapse of the round touched them
     uint64_t refused = 0;        // candidates that no longer were eligible or legal
     OpCounts ops;                // polychord, polychord_quads, doublet

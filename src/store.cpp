@@ -18,9 +18,10 @@ Status make_column(Column<T>& c, const StoreBacking& b, const char* name) {
     return c.create_file(b.dir + "/" + name + ".col", 0, name);
 }
 
-// Keeps the entries of c whose map entry is valid, at their new index.
-template <class T>
-void squeeze(Column<T>& c, const std::vector<uint32_t>& map, size_t per_element) {
+// Keeps the entries of c whose map entry is valid, at their new index (a forward copy: new <= old).
+// The written pages of a mapped column are flushed as they go (a memory cgroup reclaims clean pages only).
+template <class T, class Map>
+void squeeze(Column<T>& c, const Map& map, size_t per_element) {
     if (c.empty()) return;
     size_t kept = 0;
     for (size_t i = 0; i < map.size(); ++i) {
@@ -29,6 +30,39 @@ void squeeze(Column<T>& c, const std::vector<uint32_t>& map, size_t per_element)
         kept = map[i] + 1;
     }
     c.resize(kept * per_element);
+    (void)c.sync();
+}
+
+// compact()'s method with the old-to-new maps in any indexable of the right sizes (vectors in memory,
+// columns in scratch files).
+template <class Map>
+void compact_with(QuadStore& s, Map& face, Map& vertex) {
+    const uint32_t nf = s.num_faces(), nv = s.num_vertices();
+    uint32_t next_f = 0, next_v = 0;
+    for (uint32_t f = 0; f < nf; ++f) face[f] = s.face_dead(f) ? kInvalid : next_f++;
+    for (uint32_t v = 0; v < nv; ++v) vertex[v] = s.vertex_dead(v) ? kInvalid : next_v++;
+
+    auto map_he = [&](uint32_t h) { return h == kInvalid ? kInvalid : 4 * face[h >> 2] + (h & 3); };
+    for (uint32_t h = 0; h < 4 * nf; ++h) {
+        if (face[h >> 2] == kInvalid) continue;
+        s.he_vert[h] = vertex[s.he_vert[h]];
+        s.he_twin[h] = map_he(s.he_twin[h]);
+    }
+    for (uint32_t v = 0; v < nv; ++v)
+        if (vertex[v] != kInvalid) s.v_out[v] = map_he(s.v_out[v]);
+
+    squeeze(s.he_vert, face, 4);
+    squeeze(s.he_twin, face, 4);
+    squeeze(s.he_flags, face, 4);
+    squeeze(s.he_uv, face, 4);
+    squeeze(s.he_nrm, face, 4);
+    squeeze(s.f_material, face, 1);
+    squeeze(s.v_pos, vertex, 1);
+    squeeze(s.v_out, vertex, 1);
+    squeeze(s.v_flags, vertex, 1);
+    squeeze(s.v_quadric, vertex, 1);
+    s.live_faces = next_f;
+    s.live_vertices = next_v;
 }
 
 }  // namespace
@@ -110,37 +144,25 @@ void QuadStore::rebuild_vertex_links() {
 
 CompactMap QuadStore::compact() {
     CompactMap m;
-    const uint32_t nf = num_faces(), nv = num_vertices();
-    m.face.assign(nf, kInvalid);
-    m.vertex.assign(nv, kInvalid);
-    uint32_t next_f = 0, next_v = 0;
-    for (uint32_t f = 0; f < nf; ++f)
-        if (!face_dead(f)) m.face[f] = next_f++;
-    for (uint32_t v = 0; v < nv; ++v)
-        if (!vertex_dead(v)) m.vertex[v] = next_v++;
-
-    auto map_he = [&](uint32_t h) { return h == kInvalid ? kInvalid : 4 * m.face[h >> 2] + (h & 3); };
-    for (uint32_t h = 0; h < 4 * nf; ++h) {
-        if (m.face[h >> 2] == kInvalid) continue;
-        he_vert[h] = m.vertex[he_vert[h]];
-        he_twin[h] = map_he(he_twin[h]);
-    }
-    for (uint32_t v = 0; v < nv; ++v)
-        if (m.vertex[v] != kInvalid) v_out[v] = map_he(v_out[v]);
-
-    squeeze(he_vert, m.face, 4);
-    squeeze(he_twin, m.face, 4);
-    squeeze(he_flags, m.face, 4);
-    squeeze(he_uv, m.face, 4);
-    squeeze(he_nrm, m.face, 4);
-    squeeze(f_material, m.face, 1);
-    squeeze(v_pos, m.vertex, 1);
-    squeeze(v_out, m.vertex, 1);
-    squeeze(v_flags, m.vertex, 1);
-    squeeze(v_quadric, m.vertex, 1);
-    live_faces = next_f;
-    live_vertices = next_v;
+    m.face.resize(num_faces());
+    m.vertex.resize(num_vertices());
+    compact_with(*this, m.face, m.vertex);
     return m;
+}
+
+Status QuadStore::compact(const std::string& dir, Column<uint32_t>& face_map) {
+    Column<uint32_t> vertex_map;
+    face_map = Column<uint32_t>();
+    if (dir.empty()) {
+        face_map.resize(num_faces());
+        vertex_map.resize(num_vertices());
+    } else {
+        if (Status st = face_map.create_file(dir + "/compact_faces.col", num_faces(), "compact_faces"); !st) return st;
+        if (Status st = vertex_map.create_file(dir + "/compact_vertices.col", num_vertices(), "compact_vertices"); !st)
+            return st;
+    }
+    compact_with(*this, face_map, vertex_map);
+    return Status::ok();
 }
 
 void QuadStore::shrink_to_fit() {

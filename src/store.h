@@ -129,6 +129,10 @@ struct QuadStore {
 
     // Removes tombstones, renumbers faces and vertices (order kept) and returns the maps.
     CompactMap compact();
+    // The same with the maps in columns, file-backed in `dir` (scratch files, for a mapped store whose
+    // 4 B per quad of map may not fit the memory budget; removed with dir) or in memory when dir is empty;
+    // face_map holds the old-to-new face map after. Status io when a map file cannot be made.
+    Status compact(const std::string& dir, Column<uint32_t>& face_map);
 
     // Gives back every column's capacity slack (build_store grows them geometrically: up to 1.5x).
     void shrink_to_fit();

@@ -34,6 +34,7 @@ namespace {
 
 struct Level {
     LevelInfo info;
+    bool compact = false;  // the sink got a store without tombstones
     PolygonSoup mesh;
 };
 
@@ -69,6 +70,7 @@ std::vector<Level> run_checked(QuadStore& s, const SimplifySettings& cfg, const 
         last = info.quads;
         Level l;
         l.info = info;
+        l.compact = q.num_faces() == q.live_faces;
         store_to_soup(q, l.mesh);
         for (size_t f = 0; f < l.mesh.num_faces(); ++f) REQUIRE(l.mesh.face_size(f) == 4);
         levels.push_back(std::move(l));
@@ -144,6 +146,40 @@ TEST_CASE("block_simplify: grid, the global poly-chord rounds take the chords th
     for (const Level& l : levels) CHECK(l.info.reached);
     CHECK(levels[0].info.ops.polychord >= 32);
     // The block level is a regular grid: every vertex is ideal except the four corners (valence 2).
+    const MeshStats st = compute_stats(levels[0].mesh);
+    const double nv = double(levels[0].mesh.num_vertices());
+    CHECK(st.ideal_pct == Approx(100.0 * (nv - 4) / nv));
+}
+
+// The same grid in its row order taken as the locality order (presorted): the rounds meet the first pass's
+// target, so that pass runs no blocks (they would only rewrite the store) but compacts the store in place
+// (validated: bs.check); the level's last pass runs its blocks and hands over a compact store. The same
+// level as above.
+TEST_CASE("block_simplify: a pass whose global rounds met its target runs no blocks (grid)", "[blocks][global_polychord]") {
+    QuadStore s;
+    make_grid(s, 64, 64);
+    SimplifySettings cfg;
+    cfg.target_ratio = 0.25;
+    cfg.levels = 3;
+    BlockSettings bs;
+    bs.budget = budget_for(s, 700);
+    bs.block_quads = 300;
+    bs.passes_per_level = 2;
+    bs.presorted = true;
+    bs.check = true;
+    BlockResult r;
+    const std::vector<Level> levels = run_checked(s, cfg, bs, r);
+    REQUIRE(levels.size() == 3);
+    REQUIRE(r.passes.size() >= 2);
+    CHECK(r.passes[0].global_chords == 32);
+    CHECK(r.passes[0].quads_after == 2048);
+    CHECK(r.passes[0].blocks == 0);
+    CHECK(r.passes[1].quads_before == 2048);
+    CHECK(r.passes[1].blocks >= 4);
+    CHECK(r.passes[1].quads_after == 1024);
+    for (const Level& l : levels) CHECK(l.info.reached);
+    CHECK(levels[0].info.quads == 1024);
+    CHECK(levels[0].compact);
     const MeshStats st = compute_stats(levels[0].mesh);
     const double nv = double(levels[0].mesh.num_vertices());
     CHECK(st.ideal_pct == Approx(100.0 * (nv - 4) / nv));

@@ -310,6 +310,52 @@ TEST_CASE("compact removes tombstones and returns the permutation", "[store]") {
     CHECK(s.v_pos[3].y == 1);
 }
 
+// compact(dir, face_map): the maps in scratch files, on a store in mapped files; the result is the same
+// store, element for element, as compact() gives on the same store in memory.
+TEST_CASE("compact with file-backed maps gives what compact gives", "[store][mmap]") {
+    test::TempDir dir("store-compact");
+    QuadStore mem, mapped;
+    BuildReport r;
+    REQUIRE(build_store(grid_soup(6, 5), mem, r));
+    BuildSettings bs;
+    bs.backing.dir = dir.file("store");
+    std::filesystem::create_directories(bs.backing.dir);
+    REQUIRE(build_store(grid_soup(6, 5), mapped, r, bs));
+    REQUIRE(mapped.he_vert.file_backed());
+    // Kill the quads of the last row (and the vertices only they use), cutting the twins, in both.
+    for (QuadStore* s : {&mem, &mapped}) {
+        for (uint32_t f = 24; f < 30; ++f) {
+            for (uint32_t k = 0; k < 4; ++k) {
+                const uint32_t t = s->he_twin[4 * f + k];
+                if (t != kInvalid) s->he_twin[t] = kInvalid;
+            }
+            s->kill_face(f);
+        }
+        for (uint32_t v = 35; v < 42; ++v) s->kill_vertex(v);
+        s->rebuild_vertex_links();
+        REQUIRE(validate(*s));
+    }
+    const CompactMap m = mem.compact();
+    Column<uint32_t> fmap;
+    REQUIRE(mapped.compact(dir.path.string(), fmap));
+    CHECK(fmap.file_backed());
+    REQUIRE(validate(mapped));
+    REQUIRE(fmap.size() == m.face.size());
+    for (size_t f = 0; f < fmap.size(); ++f) CHECK(fmap[f] == m.face[f]);
+    CHECK(mapped.live_faces == 24);
+    REQUIRE(mapped.num_faces() == mem.num_faces());
+    REQUIRE(mapped.num_vertices() == mem.num_vertices());
+    for (uint32_t h = 0; h < mem.num_halfedges(); ++h) {
+        CHECK(mapped.he_vert[h] == mem.he_vert[h]);
+        CHECK(mapped.he_twin[h] == mem.he_twin[h]);
+    }
+    for (uint32_t v = 0; v < mem.num_vertices(); ++v) {
+        CHECK(mapped.v_out[v] == mem.v_out[v]);
+        CHECK(mapped.v_pos[v].x == mem.v_pos[v].x);
+        CHECK(mapped.v_pos[v].y == mem.v_pos[v].y);
+    }
+}
+
 TEST_CASE("store on mapped files: build, validate, reopen a column", "[store][mmap]") {
     test::TempDir dir("store-mmap");
     BuildSettings bs;

@@ -8,7 +8,6 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
-#include <unordered_map>
 
 #include <malloc.h>
 #include <sys/mman.h>
@@ -17,6 +16,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
+#include "id_map.h"
 #include "indexed_heap.h"
 #include "quadric.h"
 #include "valence_improve.h"
@@ -172,7 +172,7 @@ void run_block(const QuadStore& g, const PassOrder& po, uint32_t lo, uint32_t hi
     s.materials = g.materials;
     const bool flags = !g.he_flags.empty(), uvs = !g.he_uv.empty(), nrms = !g.he_nrm.empty(),
                mats = !g.f_material.empty();
-    std::unordered_map<uint32_t, uint32_t> vmap, uvmap, nmap;
+    IdMap vmap, uvmap, nmap;  // global ids to local ones, in first-use order
     vmap.reserve(size_t(m) + m / 4 + 16);
     std::vector<uint32_t> gid;
     std::vector<uint8_t> cut;
@@ -182,14 +182,14 @@ void run_block(const QuadStore& g, const PassOrder& po, uint32_t lo, uint32_t hi
     if (uvs) s.he_uv.resize(4 * size_t(m));
     if (nrms) s.he_nrm.resize(4 * size_t(m));
     if (mats) s.f_material.resize(m);
-    auto local_attr = [](std::unordered_map<uint32_t, uint32_t>& map, uint32_t i, auto& dst, const auto& src) {
+    auto local_attr = [](IdMap& map, uint32_t i, auto& dst, const auto& src) {
         if (i == kInvalid) return kInvalid;
-        auto it = map.emplace(i, uint32_t(dst.size()));
+        const auto it = map.emplace(i, uint32_t(dst.size()));
         if (it.second) dst.push_back(src[i]);
-        return it.first->second;
+        return it.first;
     };
     auto add_vertex = [&](uint32_t v) {
-        auto it = vmap.emplace(v, uint32_t(gid.size()));
+        const auto it = vmap.emplace(v, uint32_t(gid.size()));
         if (it.second) {
             gid.push_back(v);
             cut.push_back(0);
@@ -198,7 +198,7 @@ void run_block(const QuadStore& g, const PassOrder& po, uint32_t lo, uint32_t hi
             s.v_out.push_back(kInvalid);
             if (carry) s.v_quadric.push_back(g.v_quadric[v]);
         }
-        return it.first->second;
+        return it.first;
     };
     auto copy_face = [&](uint32_t f, uint32_t k) {
         for (uint32_t c = 0; c < 4; ++c) {
@@ -539,7 +539,9 @@ uint64_t block_bytes_per_quad(bool uvs, bool normals, bool carried_quadrics) {
     wi.normals = normals;
     const WorkingSet w = in_core_working_set(wi);
     const uint64_t simplify_bytes = w.store + w.quadrics + w.queues + w.scratch;
-    const uint64_t per_vertex_copy = 48 + 4 + 1;  // hash map node and bucket, global id, cut mark
+    // The id map's slots (IdMap: 16 B for each of the 1.25 entries a quad it reserves, over the 1.125
+    // vertices a quad counted here), global id, cut mark. (std::unordered_map before session 10: 48 B.)
+    const uint64_t per_vertex_copy = 18 + 4 + 1;
     const uint64_t out = 4 * (4 + 4 + 1) + (uvs ? 16 + 8 : 0) + (normals ? 16 + 12 : 0) + 16 +
                          (carried_quadrics ? sizeof(Quadric) : 0);  // survivors (and a carried quadric each)
     return (simplify_bytes + wi.vertices * per_vertex_copy) / wi.quads + out + 8;  // + survivor face map
@@ -702,10 +704,12 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
         // 397 of 537 s of blocks); the store is compacted in place instead, one sequential sweep (the next
         // rounds on a store with its tombstones took 2.3x as long on the split twice), the previous block
         // ends moved with it. A level's last pass always runs its blocks.
-        // (Met exactly: rounds that end a few quads short, when only chords longer than what is left qualify,
-        // still run the blocks; taking 2 % of the step as met moved spot's 1/16 in six blocks by -2.7 points.)
-        if (pi.global_chords > 0 && ordered && store.live_faces <= pass_target && store.live_faces > target &&
-            level_passes < bs.passes_per_level && !fits(store)) {
+        // Met: to within 0.1 % of the pass's step. The rounds can end a few quads short, when only chords
+        // longer than what is left qualify (the third dragon split's pass 2: 3 quads, and its blocks then read
+        // and rewrote the whole store for them); 2 % moved spot's 1/16 in six blocks by -2.7 points.
+        const bool met = uint64_t(store.live_faces) <= pass_target + uint64_t(n - pass_target) / 1000;
+        if (pi.global_chords > 0 && ordered && met && store.live_faces > target && level_passes < bs.passes_per_level &&
+            !fits(store)) {
             {
                 Column<uint32_t> fmap;
                 advise(store, MADV_SEQUENTIAL);

@@ -22,6 +22,7 @@ add_executable(qlod_tests
   test_heap.cpp
   test_tournament_queue.cpp
   test_scratch_map.cpp
+  test_id_map.cpp
   test_quadric.cpp
   test_priority.cpp
   test_simplify.cpp

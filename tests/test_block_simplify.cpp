@@ -122,7 +122,11 @@ TEST_CASE("block_simplify: grid in blocks then in core", "[blocks]") {
 // With the global poly-chord rounds (global_polychord.h) the grid's first pass needs no block at all: its
 // 62 interior chords (64 quads each, E = 0) are eligible, and 32 of them reach the pass target 2048
 // exactly before the blocks run. The result is still a regular grid (every interior vertex of valence 4).
-TEST_CASE("block_simplify: grid, the global poly-chord rounds take the chords the blocks cut", "[blocks][global_polychord]") {
+namespace {
+
+// The 64 x 64 grid through blocks of 300 quads, 3 levels of 1/4, 2 passes a level (the figures below; the
+// default is 4), validated after every pass; presorted: its row order taken as the locality order.
+std::vector<Level> grid_through_rounds(bool presorted, BlockResult& r) {
     QuadStore s;
     make_grid(s, 64, 64);
     SimplifySettings cfg;
@@ -131,10 +135,17 @@ TEST_CASE("block_simplify: grid, the global poly-chord rounds take the chords th
     BlockSettings bs;
     bs.budget = budget_for(s, 700);
     bs.block_quads = 300;
-    bs.passes_per_level = 2;  // the figures below (the default is 4)
+    bs.passes_per_level = 2;
+    bs.presorted = presorted;
     bs.check = true;
+    return run_checked(s, cfg, bs, r);
+}
+
+}  // namespace
+
+TEST_CASE("block_simplify: grid, the global poly-chord rounds take the chords the blocks cut", "[blocks][global_polychord]") {
     BlockResult r;
-    const std::vector<Level> levels = run_checked(s, cfg, bs, r);
+    const std::vector<Level> levels = grid_through_rounds(false, r);
     REQUIRE(levels.size() == 3);
     REQUIRE(r.passes.size() >= 2);
     CHECK(r.passes[0].target == 2048);
@@ -156,19 +167,8 @@ TEST_CASE("block_simplify: grid, the global poly-chord rounds take the chords th
 // (validated: bs.check); the level's last pass runs its blocks and hands over a compact store. The same
 // level as above.
 TEST_CASE("block_simplify: a pass whose global rounds met its target runs no blocks (grid)", "[blocks][global_polychord]") {
-    QuadStore s;
-    make_grid(s, 64, 64);
-    SimplifySettings cfg;
-    cfg.target_ratio = 0.25;
-    cfg.levels = 3;
-    BlockSettings bs;
-    bs.budget = budget_for(s, 700);
-    bs.block_quads = 300;
-    bs.passes_per_level = 2;
-    bs.presorted = true;
-    bs.check = true;
     BlockResult r;
-    const std::vector<Level> levels = run_checked(s, cfg, bs, r);
+    const std::vector<Level> levels = grid_through_rounds(true, r);
     REQUIRE(levels.size() == 3);
     REQUIRE(r.passes.size() >= 2);
     CHECK(r.passes[0].global_chords == 32);
@@ -203,7 +203,7 @@ TEST_CASE("block_simplify: torus, blocks sized from the budget, several levels i
     CHECK(block_quads_for_budget(bs.budget, wi, bs) == 0);  // the 16 MiB fixed allowance does not fit
     // Its minimum: the store, the pass maps and the process, and two blocks of 64 quads (in anonymous memory
     // without scratch files), below the in-core working set (which counts the process too).
-    CHECK(block_minimum_budget(wi, bs) == block_fixed_bytes(wi, false) + 2 * 64 * 227);
+    CHECK(block_minimum_budget(wi, bs) == block_fixed_bytes(wi, false) + 2 * 64 * 193);
     CHECK(block_minimum_budget(wi, bs) < in_core_working_set(wi).total());
     bs.block_quads = 500;
     bs.passes_per_level = 2;  // the figures below (the default is 4)
@@ -246,19 +246,20 @@ TEST_CASE("block_simplify: scratch files, and a budget below the block minimum i
 TEST_CASE("block_simplify: the block path's minimum budget", "[blocks]") {
     // Per quad of a block (V = 1.125 F): store 4 * 9 + 1.125 * 17, quadrics 1.125 * 40, queues 4 + 0.5 + 1 + 1
     // + 1.125 (keys, tree, state, poly-chord heap, valence), no operator scratch (in the process allowance),
-    // copy maps 1.125 * 53: 167.375, rounded down; survivors 52 (92 with a carried quadric); face map 8.
-    CHECK(block_bytes_per_quad(false, false) == 227);
-    CHECK(block_bytes_per_quad(false, false, true) == 267);
+    // copy maps 1.125 * 23 (IdMap slots, global id, cut mark): 133.625, rounded down; survivors 52 (92 with a
+    // carried quadric); face map 8.
+    CHECK(block_bytes_per_quad(false, false) == 193);
+    CHECK(block_bytes_per_quad(false, false, true) == 233);
     WorkingSetInput wi;
     wi.quads = 2600000;
     wi.vertices = 2600000;
     BlockSettings bs;
     bs.scratch_dir = "scratch";  // pass stores in files: the fixed part is the 16 MiB allowance
     CHECK(block_fixed_bytes(wi, true) == (uint64_t(16) << 20));
-    CHECK(block_minimum_budget(wi, bs) == (uint64_t(16) << 20) + 2 * 4096 * 227);
+    CHECK(block_minimum_budget(wi, bs) == (uint64_t(16) << 20) + 2 * 4096 * 193);
     CHECK(block_quads_for_budget(block_minimum_budget(wi, bs), wi, bs) == 4096);
     CHECK(block_quads_for_budget(block_minimum_budget(wi, bs) - 1, wi, bs) == 0);
-    CHECK(block_quads_for_budget((uint64_t(16) << 20) + 2 * 100000 * 227, wi, bs) == 100000);
+    CHECK(block_quads_for_budget((uint64_t(16) << 20) + 2 * 100000 * 193, wi, bs) == 100000);
     CHECK(block_minimum_budget(wi, bs) < in_core_working_set(wi).total() / 10);
 }
 

@@ -17,8 +17,9 @@
 # Environment: INPUT (/tmp/qlod-bench/dragon_split1.ply, bench/make_inputs.sh), MEMORY (32M), LEVELS (4),
 # ORDERS (4), SAMPLES (1000000), BLOCK_ARGS (more options for the blocks runs, e.g. "--cost-threshold 0"),
 # QLOD_BENCH_DIR (/tmp/qlod-bench; outputs in its orders/ directory, or in OUT_DIR), INCORE_FROM (a
-# directory of an earlier run whose in-core outputs i0.. are taken instead of running in core again: the
-# in-core path is deterministic, so variants of the block path can share one set of in-core runs).
+# directory of an earlier run whose in-core outputs i0.. are taken, where it has them, instead of running
+# in core again: the in-core path is deterministic, so variants of the block path can share one set of
+# in-core runs).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
@@ -41,9 +42,11 @@ for ((k = 0; k < orders; ++k)); do
     [ -f "$in" ] || "$bench" permute "$input" "$in" --permute "$k"
   fi
   rm -rf "$out"/qlod-scratch-*
-  if [ -n "${INCORE_FROM:-}" ] && [ "$INCORE_FROM" != "$out" ]; then
-    for f in "$INCORE_FROM/i$k".txt "$INCORE_FROM/i${k}"_lod*.ply; do cp "$f" "$out/"; done
-  elif [ -z "${INCORE_FROM:-}" ]; then
+  if [ -n "${INCORE_FROM:-}" ] && [ -f "$INCORE_FROM/i$k.txt" ]; then
+    if [ "$INCORE_FROM" != "$out" ]; then
+      for f in "$INCORE_FROM/i$k".txt "$INCORE_FROM/i${k}"_lod*.ply; do cp "$f" "$out/"; done
+    fi
+  else
     "$bench" incore "$in" "$out/i$k" --levels "$levels" > "$out/i$k.txt"
   fi
   "$bench" blocks "$in" "$out/b$k" --levels "$levels" --memory "$mem" --scratch "$out" ${BLOCK_ARGS:-} > "$out/b$k.txt"

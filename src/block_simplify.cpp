@@ -500,6 +500,25 @@ std::vector<uint32_t> block_ends(uint32_t n, uint32_t size, const std::vector<ui
     return ends;
 }
 
+// Block ends (face indices of a store, ascending) moved onto the positions of its live faces, given the
+// old-to-new face map (kInvalid for a dead face) and the live count: an end goes to the new index of the
+// first live face at or after it (the live count past the last), ends that would leave an empty block
+// go, and the last end is the live count.
+void move_ends(std::vector<uint32_t>& ends, const Column<uint32_t>& map, uint32_t live) {
+    std::vector<uint32_t> moved;
+    auto add = [&](uint32_t p) {
+        if (p > 0 && (moved.empty() || moved.back() < p)) moved.push_back(p);
+    };
+    const size_t nf = map.size();
+    for (uint32_t e : ends) {
+        size_t f = e;
+        while (f < nf && map[f] == kInvalid) ++f;
+        add(f < nf ? map[f] : live);
+    }
+    add(live);
+    ends.swap(moved);
+}
+
 WorkingSetInput level_input(const QuadStore& s, double ratio) {
     WorkingSetInput wi;
     wi.quads = s.live_faces;
@@ -714,14 +733,8 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
                 Column<uint32_t> fmap;
                 advise(store, MADV_SEQUENTIAL);
                 if (Status s = store.compact(dir, fmap); !s) return s;
-                const uint32_t nf = uint32_t(fmap.size());
-                for (uint32_t& e : prev_ends) {
-                    uint32_t f = e;
-                    while (f < nf && fmap[f] == kInvalid) ++f;
-                    e = f < nf ? fmap[f] : store.live_faces;
-                }
-                prev_ends.erase(std::unique(prev_ends.begin(), prev_ends.end()), prev_ends.end());
-                if (!prev_ends.empty() && prev_ends[0] == 0) prev_ends.erase(prev_ends.begin());
+                // (none before the first blocks: the next pass cuts as a first pass does)
+                if (!prev_ends.empty()) move_ends(prev_ends, fmap, store.live_faces);
                 if (bs.check) {
                     if (Status s = validate(store); !s)
                         return Status::error(ErrorKind::internal, "compaction after pass " + std::to_string(pass) + ": " + s.message());
@@ -784,19 +797,14 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             const uint32_t nf = store.num_faces();
             if (Status s = scratch_column(order, dir, "order", nb_quads, 0u); !s) return s;
             if (Status s = scratch_column(rank, dir, "rank", nf, kInvalid); !s) return s;
-            std::vector<uint32_t> moved;
-            size_t e = 0;
             uint32_t i = 0;
             for (uint32_t f = 0; f < nf; ++f) {
-                for (; e < prev_ends.size() && prev_ends[e] <= f; ++e)
-                    if (i > 0 && (moved.empty() || moved.back() < i)) moved.push_back(i);
                 if (store.face_dead(f)) continue;
                 order[i] = f;
                 rank[f] = i;
                 ++i;
             }
-            if (i > 0 && (moved.empty() || moved.back() < i)) moved.push_back(i);
-            prev_ends.swap(moved);
+            move_ends(prev_ends, rank, i);
             po.order = &order;
             po.rank = &rank;
         }
@@ -877,7 +885,8 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             return b <= tie_block ? key_limit : double(std::nextafter(float(key_limit), -HUGE_VALF));
         };
         if (bs.cost_threshold) {
-            // (at least 8 blocks, or all, so that a pass of few blocks does not take its key from one or two)
+            // (at least threshold_min_sample blocks, or all, so that a pass of few blocks does not take its key
+            // from one or two)
             const uint32_t stride = pass_target == target ? 1u : std::max(1u, std::min(bs.threshold_sample, nb / std::max(1u, bs.threshold_min_sample)));
             std::vector<uint32_t> sample;
             double need = 0;  // what the sampled blocks' shares remove
@@ -917,7 +926,8 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             }
             // Steps in key order, ties by block: the limit is the key of the step that reaches the need; blocks
             // after that step's block stop just below it (keys are floats: many collapses share one).
-            // When every block is sampled (a level's last pass, or a pass of under 16 blocks) the tie block
+            // When every block is sampled (a level's last pass, or a pass of under 2 threshold_min_sample
+            // blocks) the tie block
             // can stop inside its step at exactly the quads still needed: the pass lands on its target (a
             // step can hold hundreds of collapses under one float key).
             std::sort(steps.begin(), steps.end());

@@ -164,7 +164,8 @@ struct BlockSettings {
     // at its share, so that cheap blocks remove more and costly ones less, as the in-core greedy order
     // does over the whole model; a block keeps at least threshold_floor of its share, and its gates stay
     // those of its share. The key is the least at which trial runs of every threshold_sample-th block (at
-    // least 8 blocks or all; every block in a level's last pass, so that the level lands on its target),
+    // least threshold_min_sample blocks or all; every block in a level's last pass, so that the level lands
+    // on its target),
     // each stopped there, remove what their shares would: those blocks are simplified twice; a sample
     // with nothing to remove leaves the pass on shares. When every block is sampled the block at the tie
     // runs, without the limit, to exactly the quads still needed (its trial's collapses up to there are

@@ -21,8 +21,8 @@ Status make_column(Column<T>& c, const StoreBacking& b, const char* name) {
 // Keeps the entries of c whose map entry is valid, at their new index (a forward copy: new <= old).
 // The written pages of a mapped column are flushed as they go (a memory cgroup reclaims clean pages only).
 template <class T, class Map>
-void squeeze(Column<T>& c, const Map& map, size_t per_element) {
-    if (c.empty()) return;
+Status squeeze(Column<T>& c, const Map& map, size_t per_element) {
+    if (c.empty()) return Status::ok();
     size_t kept = 0;
     for (size_t i = 0; i < map.size(); ++i) {
         if (map[i] == kInvalid) continue;
@@ -30,13 +30,13 @@ void squeeze(Column<T>& c, const Map& map, size_t per_element) {
         kept = map[i] + 1;
     }
     c.resize(kept * per_element);
-    (void)c.sync();
+    return c.sync();
 }
 
 // compact()'s method with the old-to-new maps in any indexable of the right sizes (vectors in memory,
-// columns in scratch files).
+// columns in scratch files). Status io when flushing a mapped column fails (never in memory).
 template <class Map>
-void compact_with(QuadStore& s, Map& face, Map& vertex) {
+Status compact_with(QuadStore& s, Map& face, Map& vertex) {
     const uint32_t nf = s.num_faces(), nv = s.num_vertices();
     uint32_t next_f = 0, next_v = 0;
     for (uint32_t f = 0; f < nf; ++f) face[f] = s.face_dead(f) ? kInvalid : next_f++;
@@ -51,18 +51,14 @@ void compact_with(QuadStore& s, Map& face, Map& vertex) {
     for (uint32_t v = 0; v < nv; ++v)
         if (vertex[v] != kInvalid) s.v_out[v] = map_he(s.v_out[v]);
 
-    squeeze(s.he_vert, face, 4);
-    squeeze(s.he_twin, face, 4);
-    squeeze(s.he_flags, face, 4);
-    squeeze(s.he_uv, face, 4);
-    squeeze(s.he_nrm, face, 4);
-    squeeze(s.f_material, face, 1);
-    squeeze(s.v_pos, vertex, 1);
-    squeeze(s.v_out, vertex, 1);
-    squeeze(s.v_flags, vertex, 1);
-    squeeze(s.v_quadric, vertex, 1);
     s.live_faces = next_f;
     s.live_vertices = next_v;
+    for (Status st : {squeeze(s.he_vert, face, 4), squeeze(s.he_twin, face, 4), squeeze(s.he_flags, face, 4),
+                      squeeze(s.he_uv, face, 4), squeeze(s.he_nrm, face, 4), squeeze(s.f_material, face, 1),
+                      squeeze(s.v_pos, vertex, 1), squeeze(s.v_out, vertex, 1), squeeze(s.v_flags, vertex, 1),
+                      squeeze(s.v_quadric, vertex, 1)})
+        if (!st) return st;
+    return Status::ok();
 }
 
 }  // namespace
@@ -146,7 +142,7 @@ CompactMap QuadStore::compact() {
     CompactMap m;
     m.face.resize(num_faces());
     m.vertex.resize(num_vertices());
-    compact_with(*this, m.face, m.vertex);
+    (void)compact_with(*this, m.face, m.vertex);  // in memory unless the store is mapped: see compact(dir, ...)
     return m;
 }
 
@@ -161,8 +157,7 @@ Status QuadStore::compact(const std::string& dir, Column<uint32_t>& face_map) {
         if (Status st = vertex_map.create_file(dir + "/compact_vertices.col", num_vertices(), "compact_vertices"); !st)
             return st;
     }
-    compact_with(*this, face_map, vertex_map);
-    return Status::ok();
+    return compact_with(*this, face_map, vertex_map);
 }
 
 void QuadStore::shrink_to_fit() {

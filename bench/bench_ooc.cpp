@@ -20,9 +20,9 @@
 //   qlod_bench_ooc incore IN OUT [--levels L]   build_store + simplify() in core, levels to OUT_lodK.ply
 //                                               (positions and quads only, as stream_ingest reads them);
 //                                               --permute SEED: vertices and faces shuffled first
-//   qlod_bench_ooc compare IN A B [--levels L] [--samples N]
+//   qlod_bench_ooc compare IN A B [--levels L] [--samples N] [--quantile Q]
 //                                               per level: quads, % ideal, Hausdorff (relative to the
-//                                               input's diagonal) of A_lodK.ply and B_lodK.ply
+//                                               input's diagonal; and its Q-quantile, default 0.999) of A_lodK.ply and B_lodK.ply
 //   qlod_bench_ooc permute IN OUT [--permute S] IN with its vertices and faces shuffled (seed S, default 1):
 //                                               the same mesh for the blocks run in another storage order
 //   qlod_bench_ooc improve IN OUT               diagnosis: one improve_valences_all sweep over IN
@@ -236,6 +236,7 @@ int main(int argc, char** argv) {
         is.memory_budget = size_t(bs.budget > 2 * kProcessBytes ? (bs.budget - kProcessBytes) / 2 : bs.budget / 4);
         bs.block_quads = uint32_t(std::atoi(arg(argc, argv, "--block-quads", "0").c_str()));
         bs.global_polychords = arg(argc, argv, "--global-polychords", "1") != "0";
+        bs.rounds_to_level = arg(argc, argv, "--rounds-to-level", bs.rounds_to_level ? "1" : "0") != "0";
         bs.carry_quadrics = arg(argc, argv, "--carry-quadrics", "0") != "0";
         bs.area_shares = arg(argc, argv, "--area-shares", "1") != "0";
         bs.passes_per_level = uint32_t(std::atoi(arg(argc, argv, "--passes-per-level", std::to_string(bs.passes_per_level)).c_str()));
@@ -319,6 +320,7 @@ int main(int argc, char** argv) {
         if (!read_quads(argv[2], in)) return 1;
         HausdorffSettings hs;
         hs.face_samples = uint64_t(std::atoll(arg(argc, argv, "--samples", "1000000").c_str()));
+        hs.quantile = std::atof(arg(argc, argv, "--quantile", "0.999").c_str());
         for (uint32_t k = 1; k <= cfg.levels; ++k) {
             for (int which = 3; which <= 4; ++which) {
                 PolygonSoup l;
@@ -327,9 +329,9 @@ int main(int argc, char** argv) {
                 if (Status st = read_mesh(p, l); !st) return fail(st);
                 const MeshStats ms = compute_stats(l);
                 const HausdorffResult h = hausdorff(in, l, hs);
-                std::printf("level %u %s: %zu quads, %.2f %% ideal, Hausdorff %.6f (rel %.6f), mean %.6f; "
+                std::printf("level %u %s: %zu quads, %.2f %% ideal, Hausdorff %.6f (rel %.6f), mean %.6f, q %.6f; "
                             "input->level %.6f at (%.5f %.5f %.5f), level->input %.6f at (%.5f %.5f %.5f)\n",
-                            k, argv[which], l.num_faces(), ms.ideal_pct, h.max, h.max_rel, h.mean_rel,
+                            k, argv[which], l.num_faces(), ms.ideal_pct, h.max, h.max_rel, h.mean_rel, h.quantile_rel,
                             h.a_to_b_max, h.a_to_b_where.x, h.a_to_b_where.y, h.a_to_b_where.z, h.b_to_a_max,
                             h.b_to_a_where.x, h.b_to_a_where.y, h.b_to_a_where.z);
             }

@@ -601,6 +601,11 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
     if (settings.target_quads.empty() && !(settings.target_ratio > 0 && settings.target_ratio < 1))
         return Status::error(ErrorKind::usage, "simplify: the target ratio must be in (0, 1)");
     const std::vector<uint32_t> targets = level_targets(settings, store.live_faces);
+    // What came before (stream_ingest's sort runs, up to half the budget) was freed, but glibc keeps freed
+    // heap resident: give it back before the blocks are sized against the budget beside it (the 10.5M
+    // split under memcap 128M: 31 MB anonymous from the ingest, then 2 blocks of 304,250 quads, and the
+    // cgroup's OOM killer at the first block pass, session 11).
+    malloc_trim(0);
     const QuadricFrame frame = compute_quadric_frame(store);
     const double diag = frame.scale;
     // The whole model's frame for every simplification of the run (blocks, global rounds, in core), and
@@ -674,6 +679,8 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             pass_target = uint32_t(std::max<double>(
                 target, std::round(level_start_quads * std::pow(double(target) / level_start_quads,
                                                                 double(level_passes) / bs.passes_per_level))));
+        // (BlockSettings::rounds_to_level) the first pass's rounds went past this pass's target already
+        if (bs.rounds_to_level && n <= pass_target && level_passes < bs.passes_per_level) continue;
         ++pass;
         const Clock::time_point pt = Clock::now();
 
@@ -690,7 +697,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
         advise_random(store);  // the chord walks fault pages one by one too (no 8 MiB readahead per fault)
         if (rounds_on && settings.polychords) {
             GlobalPolychordSettings gs;
-            gs.target = pass_target;
+            gs.target = bs.rounds_to_level && level_passes == 1 ? target : pass_target;
             gs.level_target = target;
             gs.max_rounds = bs.global_polychord_rounds;
             gs.scratch_dir = dir;
@@ -703,9 +710,11 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             pi.global_chord_quads = uint32_t(n - store.live_faces);
             pi.global_seconds = gr.seconds;
             spdlog::info("block pass {}: global poly-chords: {} collapsed ({} quads, {} doublets) in {} rounds, {} "
-                         "candidates in {} buckets, {} conflicts, {:.2f} s (walks {} quads, traces {}, longest chord {})",
+                         "candidates in {} buckets, {} conflicts, {:.2f} s (scans {:.2f} s; walks {} quads, traces {}, "
+                         "longest chord {}; major faults {} in the scans, {} in the collapses)",
                          pass, gr.ops.polychord, n - store.live_faces, gr.ops.doublet, gr.rounds, gr.candidates,
-                         gr.buckets, gr.conflicts, gr.seconds, gr.walk_steps, gr.trace_steps, gr.longest);
+                         gr.buckets, gr.conflicts, gr.seconds, gr.scan_seconds, gr.walk_steps, gr.trace_steps,
+                         gr.longest, gr.scan_faults, gr.collapse_faults);
             // Rounds that take under 1 % of the pass's quads (a model whose long chords are not eligible, as
             // the dragon's) cost a scan of the whole store for little: none in the later passes.
             if (uint64_t(n - store.live_faces) * 100 < uint64_t(n)) {

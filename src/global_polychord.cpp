@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include <sys/mman.h>
+#include <sys/resource.h>
 
 #include "doublet_collapse.h"
 #include "merge_deviation.h"
@@ -21,6 +22,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+uint64_t major_faults() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return uint64_t(u.ru_majflt);
+}
+
 constexpr uint8_t kSeen0 = 1;    // chord through edges 0/2 of the quad traced in this scan (kSeen0 << 1: 1/3)
 constexpr uint8_t kTouched = 4;  // changed by a collapse of this round
 
@@ -29,6 +36,21 @@ struct Candidate {
     uint32_t he;      // representative: 4 f + d of the first quad of the chord in storage order
     bool operator<(const Candidate& o) const { return bucket < o.bucket || (bucket == o.bucket && he < o.he); }
 };
+
+// Asks the kernel to read elements [i0, i1) of a mapped column in the background (MADV_WILLNEED: one
+// request of up to the range, no wait), so that a sweep in storage order does not stop on a page fault
+// every few hundred quads: the store is advised MADV_RANDOM (no readahead on a fault, block_simplify.cpp)
+// because the chord walks jump, and under memcap 128M on the 10.5M split the first pass's scans then took
+// 246,283 faults (60 s of 106; 16 s without the cap) and its collapses 135,957.
+template <class T>
+void willneed(const Column<T>& c, size_t i0, size_t i1) {
+    if (!c.file_backed() || i0 >= i1 || i0 >= c.size()) return;
+    i1 = std::min(i1, c.size());
+    const uintptr_t page = 4096;
+    const uintptr_t a = reinterpret_cast<uintptr_t>(c.data() + i0) & ~(page - 1);
+    const uintptr_t b = reinterpret_cast<uintptr_t>(c.data() + i1);
+    madvise(reinterpret_cast<void*>(a), size_t(b - a), MADV_WILLNEED);
+}
 
 template <class T>
 Status make_column(Column<T>& c, const std::string& dir, const char* name, size_t n, const T& value) {
@@ -75,6 +97,10 @@ private:
     bool prefilter(uint32_t h, uint32_t max_quads);
     void mark_touched(const Touched& t);
     Status sync();
+    // willneed() on the face columns for faces [f0, f1) and on the vertex columns for the vertices of the
+    // same share of the vertex range (the store keeps faces and vertices in one locality order: Morton order
+    // from stream_ingest, kept in order by compaction and by the block passes), with a margin.
+    void prefetch(uint32_t f0, uint32_t f1) const;
 
     QuadStore& s_;
     const SimplifySettings& cfg_;
@@ -250,6 +276,22 @@ void Pass::mark_touched(const Touched& t) {
     }
 }
 
+void Pass::prefetch(uint32_t f0, uint32_t f1) const {
+    if (!s_.he_vert.file_backed() || f0 >= f1) return;
+    willneed(s_.he_vert, 4 * size_t(f0), 4 * size_t(f1));
+    willneed(s_.he_twin, 4 * size_t(f0), 4 * size_t(f1));
+    if (!s_.he_flags.empty()) willneed(s_.he_flags, 4 * size_t(f0), 4 * size_t(f1));
+    willneed(mark_, f0, f1);
+    const double per = double(s_.num_vertices()) / double(std::max(1u, s_.num_faces()));
+    const size_t margin = 1024;
+    const size_t v0 = size_t(double(f0) * per), v1 = size_t(double(f1) * per) + margin;
+    const size_t lo = v0 > margin ? v0 - margin : 0;
+    willneed(s_.v_pos, lo, v1);
+    willneed(s_.v_out, lo, v1);
+    willneed(s_.v_flags, lo, v1);
+    if (carried_) willneed(s_.v_quadric, lo, v1);
+}
+
 Status Pass::sync() {
     if (!s_.he_vert.file_backed()) return Status::ok();
     for (Status st : {s_.he_vert.sync(), s_.he_twin.sync(), s_.v_pos.sync(), s_.v_out.sync(), s_.v_flags.sync()})
@@ -298,8 +340,13 @@ Status Pass::run() {
         ++r_.rounds;
         const uint32_t round_before = s_.live_faces;
         // 1. Scan: every chord once, from its first quad in storage order.
+        const Clock::time_point ts = Clock::now();
+        const uint64_t faults0 = major_faults();
         cand_.clear();
+        constexpr uint32_t kWindow = 8192;  // faces: 128 KiB of he_vert, one window read ahead of the scan
+        prefetch(0, kWindow);
         for (uint32_t f = 0; f < nf; ++f) {
+            if (f % kWindow == 0) prefetch(f + kWindow, f + 2 * kWindow);
             if (s_.face_dead(f)) continue;
             for (uint32_t d = 0; d < 2; ++d) {
                 if (mark_[f] & (kSeen0 << d)) continue;
@@ -317,6 +364,9 @@ Status Pass::run() {
             }
         }
         for (uint32_t f = 0; f < nf; ++f) mark_[f] = 0;
+        const uint64_t faults1 = major_faults();
+        r_.scan_faults += faults1 - faults0;
+        r_.scan_seconds += std::chrono::duration<double>(Clock::now() - ts).count();
         r_.candidates += cand_.size();
         if (cand_.empty()) break;
         // 2. Quantised E, ties in storage order.
@@ -324,7 +374,20 @@ Status Pass::run() {
         for (size_t i = 0; i < cand_.size(); ++i) r_.buckets += i == 0 || cand_[i].bucket != cand_[i - 1].bucket;
         // 3. Independent collapses in that order.
         uint64_t collapsed = 0;
+        // The collapses sweep the store once per bucket, in storage order within it: the faces around the
+        // next candidates are read ahead, kStep faces from each one not yet covered.
+        constexpr size_t kAhead = 64;     // candidates
+        constexpr uint32_t kStep = 1024;  // faces: 16 KiB of he_vert
+        size_t ahead = 0;
+        uint32_t pf0 = 0, pf1 = 0;        // the faces read ahead last
         for (size_t i = 0; i < cand_.size() && budget() > 0; ++i) {
+            for (; ahead < cand_.size() && ahead < i + kAhead; ++ahead) {
+                const uint32_t fa = he_face(cand_[ahead].he);
+                if (fa >= pf0 && fa + 64 <= pf1) continue;
+                pf0 = fa >= 64 ? fa - 64 : 0;
+                pf1 = fa + kStep;
+                prefetch(pf0, pf1);
+            }
             // Dirty mapped pages count against a memory cgroup until written back (block_simplify.cpp).
             if (since_sync >= (1u << 16)) {
                 if (Status st = sync(); !st) return st;
@@ -380,6 +443,7 @@ Status Pass::run() {
         }
         for (uint32_t f = 0; f < nf; ++f) mark_[f] = 0;
         if (Status st = sync(); !st) return st;
+        r_.collapse_faults += major_faults() - faults1;
         if (collapsed == 0) break;
         // A round that removed almost nothing: the next scan would cost as much for less.
         if (double(round_before - s_.live_faces) < gs_.min_round_progress * double(round_before)) break;

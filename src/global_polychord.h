@@ -80,6 +80,8 @@ struct GlobalPolychordResult {
     double max_eq = 0;           // largest E_q of a collapsed chord (units of the store's bbox diagonal)
     double diagonal = 0;         // that diagonal (world units)
     double seconds = 0;
+    double scan_seconds = 0;     // of which the scans (the rest: sorts and collapses)
+    uint64_t scan_faults = 0, collapse_faults = 0;  // major page faults of the process in each phase
 };
 
 // Collapses eligible poly-chords of `store` in rounds (see above) until the live quads reach

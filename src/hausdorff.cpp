@@ -284,12 +284,16 @@ struct OneSided {
     }
 };
 
-// Distances from the samples of mesh `from` (its vertices `verts`, its triangles `src`) to `to`.
-OneSided one_sided(const PolygonSoup& from, const std::vector<Tri>& src, const Bvh& to, const HausdorffSettings& s) {
+// Distances from the samples of mesh `from` (its vertices `verts`, its triangles `src`) to `to`; with
+// `dist` each sample's distance too, in sample order (vertices, then faces).
+OneSided one_sided(const PolygonSoup& from, const std::vector<Tri>& src, const Bvh& to, const HausdorffSettings& s,
+                   std::vector<float>* dist) {
     OneSided total;
     if (s.vertex_samples) {
         std::vector<uint8_t> used(from.num_vertices(), 0);
         for (size_t c = 0; c < from.num_corners(); ++c) used[from.corner_vert[c]] = 1;
+        // The unused vertices' slots hold -1 and are dropped below (the quantile is over samples only).
+        if (dist) dist->assign(from.num_vertices(), -1.0f);
         total = OneSided::join(total, tbb::parallel_deterministic_reduce(
             tbb::blocked_range<size_t>(0, from.num_vertices(), 1024), OneSided{},
             [&](const tbb::blocked_range<size_t>& r, OneSided acc) {
@@ -297,11 +301,14 @@ OneSided one_sided(const PolygonSoup& from, const std::vector<Tri>& src, const B
                 for (size_t v = r.begin(); v < r.end(); ++v)
                     if (used[v]) {
                         const Vec3d p = to_d(from.positions[v]);
-                        acc.add(std::sqrt(nearest_d2(to, p, hint)), p);
+                        const double d = std::sqrt(nearest_d2(to, p, hint));
+                        acc.add(d, p);
+                        if (dist) (*dist)[v] = float(d);
                     }
                 return acc;
             },
             OneSided::join));
+        if (dist) dist->erase(std::remove(dist->begin(), dist->end(), -1.0f), dist->end());
     }
     if (s.face_samples == 0 || src.empty()) return total;
     // Area prefix, then systematic sampling: sample j of N falls where the prefix passes (j + 0.5) A / N.
@@ -316,6 +323,8 @@ OneSided one_sided(const PolygonSoup& from, const std::vector<Tri>& src, const B
     auto samples_before = [&](size_t t) { return uint64_t(std::floor(prefix[t] / area * n + 0.5)); };
     const double g = 1.32471795724474602596;  // plastic number: R2 sequence steps 1/g, 1/g^2
     const double a1 = 1 / g, a2 = 1 / (g * g);
+    const size_t base = dist ? dist->size() : 0;
+    if (dist) dist->resize(base + size_t(s.face_samples), 0.0f);
     total = OneSided::join(total, tbb::parallel_deterministic_reduce(
         tbb::blocked_range<size_t>(0, src.size(), 512), OneSided{},
         [&](const tbb::blocked_range<size_t>& r, OneSided acc) {
@@ -328,13 +337,26 @@ OneSided one_sided(const PolygonSoup& from, const std::vector<Tri>& src, const B
                     double u = std::fmod(0.5 + a1 * double(j), 1.0), v = std::fmod(0.5 + a2 * double(j), 1.0);
                     if (u + v > 1) { u = 1 - u; v = 1 - v; }
                     const Vec3d p = a + ab * u + ac * v;
-                    acc.add(std::sqrt(nearest_d2(to, p, hint)), p);
+                    const double d = std::sqrt(nearest_d2(to, p, hint));
+                    acc.add(d, p);
+                    if (dist) (*dist)[base + k0 + j] = float(d);
                 }
             }
             return acc;
         },
         OneSided::join));
+    // Systematic sampling places exactly face_samples points unless rounding leaves the last few out.
+    if (dist) dist->resize(base + size_t(std::min<uint64_t>(samples_before(src.size()), s.face_samples)));
     return total;
+}
+
+// The smallest distance that at most a share 1 - q of the samples exceed (0 for no samples).
+double quantile_of(std::vector<float>& d, double q) {
+    if (d.empty()) return 0;
+    // Ascending, d[k] with k = ceil(q n) - 1 has n - ceil(q n) <= (1 - q) n samples above it (0 < q < 1).
+    const size_t k = std::min(d.size(), std::max<size_t>(1, size_t(std::ceil(q * double(d.size()))))) - 1;
+    std::nth_element(d.begin(), d.begin() + std::ptrdiff_t(k), d.end());
+    return d[k];
 }
 
 double bbox_diagonal(const PolygonSoup& m) {
@@ -356,8 +378,12 @@ HausdorffResult hausdorff(const PolygonSoup& a, const PolygonSoup& b, const Haus
 
     // Face samples are taken on the BVH's triangle order: deterministic, and neighbouring samples
     // are near each other, which keeps the nearest-triangle hint good.
-    const OneSided ab = one_sided(a, ba.tris, bb, settings);
-    const OneSided bab = one_sided(b, bb.tris, ba, settings);
+    const bool want_q = settings.quantile > 0 && settings.quantile < 1;
+    std::vector<float> dist;
+    const OneSided ab = one_sided(a, ba.tris, bb, settings, want_q ? &dist : nullptr);
+    if (want_q) r.a_to_b_quantile = quantile_of(dist, settings.quantile);
+    const OneSided bab = one_sided(b, bb.tris, ba, settings, want_q ? &dist : nullptr);
+    if (want_q) r.b_to_a_quantile = quantile_of(dist, settings.quantile);
     r.a_samples = ab.count;
     r.b_samples = bab.count;
     r.a_to_b_max = ab.max;
@@ -372,6 +398,8 @@ HausdorffResult hausdorff(const PolygonSoup& a, const PolygonSoup& b, const Haus
     const double inv = r.diagonal > 0 ? 1 / r.diagonal : std::numeric_limits<double>::quiet_NaN();
     r.max_rel = r.max * inv;
     r.mean_rel = r.mean * inv;
+    r.quantile = std::max(r.a_to_b_quantile, r.b_to_a_quantile);
+    r.quantile_rel = r.quantile * inv;
     return r;
 }
 

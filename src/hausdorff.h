@@ -16,6 +16,10 @@ struct HausdorffSettings {
     // vertex. Quads are split into two triangles, larger polygons fanned from their first corner.
     uint64_t face_samples = 1000000;
     bool vertex_samples = true;  // also measure from every referenced vertex
+    // When in (0, 1): also the q-quantile of each side's sample distances (HausdorffResult::quantile),
+    // a statistic of the worst share 1 - q of the surface that one collapse cannot swing as it swings
+    // the maximum. Costs 4 B per sample while it runs. 0: not computed.
+    double quantile = 0;
 };
 
 // Distances in the meshes' units; *_rel divides by the FIRST mesh's bounding-box diagonal (referenced
@@ -27,6 +31,10 @@ struct HausdorffResult {
     double mean_rel = 0;
     double a_to_b_max = 0, a_to_b_mean = 0;
     double b_to_a_max = 0, b_to_a_mean = 0;
+    // (HausdorffSettings::quantile) max of the two sides' q-quantiles of the sample distances: the
+    // smallest distance that at most a share 1 - q of a side's samples exceed (0 when not computed).
+    double quantile = 0, quantile_rel = 0;
+    double a_to_b_quantile = 0, b_to_a_quantile = 0;
     uint64_t a_samples = 0, b_samples = 0;  // points measured from each side
     double diagonal = 0;                     // the first mesh's bounding-box diagonal
     // Where each one-sided maximum was measured: the sample point (on a for a_to_b, on b for b_to_a).

@@ -184,6 +184,7 @@ TEST_CASE("hausdorff is identical with one thread and with many", "[hausdorff]")
     PolygonSoup a = uv_sphere(40, 60, 1.0), b = uv_sphere(31, 47, 1.05);
     HausdorffSettings hs;
     hs.face_samples = 50000;
+    hs.quantile = 0.99;
     HausdorffResult many = hausdorff(a, b, hs), one;
     {
         tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
@@ -193,6 +194,8 @@ TEST_CASE("hausdorff is identical with one thread and with many", "[hausdorff]")
     CHECK(one.mean == many.mean);
     CHECK(one.a_to_b_mean == many.a_to_b_mean);
     CHECK(one.b_to_a_mean == many.b_to_a_mean);
+    CHECK(one.quantile == many.quantile);
+    CHECK(one.quantile > 0);
 }
 
 TEST_CASE("a mesh without faces is infinitely far", "[hausdorff]") {
@@ -204,4 +207,27 @@ TEST_CASE("a mesh without faces is infinitely far", "[hausdorff]") {
     CHECK(r.b_samples == 0);
     HausdorffResult e = hausdorff(empty, empty);
     CHECK(e.max == 0);
+}
+
+TEST_CASE("quantile of the sample distances: a square inside a larger rectangle", "[hausdorff]") {
+    // b_to_a over b = [0,2]x[0,1]: half of b's area at distance 0, half uniform in [0, 1], so a share q of
+    // it is within 2 q - 1 (q >= 1/2); a_to_b is 0 everywhere. The maximum is 1 whatever the share.
+    PolygonSoup a = make_soup({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, {{0, 1, 2, 3}});
+    PolygonSoup b = make_soup({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0, 1, 0}, {1, 1, 0}, {2, 1, 0}}, {{0, 1, 4, 3}, {1, 2, 5, 4}});
+    HausdorffSettings hs;
+    hs.face_samples = 100000;
+    for (double q : {0.6, 0.9, 0.999}) {
+        hs.quantile = q;
+        HausdorffResult r = hausdorff(a, b, hs);
+        CHECK(r.b_to_a_quantile == Approx(2 * q - 1).margin(0.002));
+        CHECK(r.a_to_b_quantile < 1e-12);
+        CHECK(r.quantile == r.b_to_a_quantile);
+        CHECK(r.quantile_rel == Approx(r.quantile / std::sqrt(2.0)).epsilon(1e-12));
+        CHECK(r.max == Approx(1.0).epsilon(1e-12));  // unchanged by the quantile
+        CHECK(r.b_samples == 100006);
+    }
+    hs.quantile = 0;  // not asked: not computed
+    HausdorffResult r = hausdorff(a, b, hs);
+    CHECK(r.quantile == 0);
+    CHECK(r.b_to_a_quantile == 0);
 }

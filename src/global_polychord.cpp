@@ -10,7 +10,10 @@
 #include <sys/mman.h>
 #include <sys/resource.h>
 
+#include <tbb/parallel_for.h>
+
 #include "doublet_collapse.h"
+#include "id_map.h"
 #include "merge_deviation.h"
 #include "polychord_collapse.h"
 #include "polychord_terms.h"
@@ -63,6 +66,21 @@ Status make_column(Column<T>& c, const std::string& dir, const char* name, size_
     return Status::ok();
 }
 
+// One range of faces of a scan with what its walks need of their own: the scan runs its ranges in
+// parallel. The marks of the range's quads are its own (mark_ bytes no other range writes); the quads
+// outside it that its walks reach are in `outside`. A chord is the candidate of the range that holds its
+// first quad in storage order, as in a sequential scan, and each range's candidates come in storage order:
+// the candidates, and so the collapses, are those of the sequential scan for any thread count.
+struct ScanRange {
+    uint32_t lo = 0, hi = 0;
+    PolyChord pc;
+    OpScratch sc;
+    std::vector<Vec3f> pos;
+    IdMap outside;  // 2 f + d of the quads outside [lo, hi) seen
+    std::vector<Candidate> out;
+    uint64_t traced = 0, walk_steps = 0, trace_steps = 0;
+};
+
 class Pass {
 public:
     Pass(QuadStore& s, const SimplifySettings& cfg, const GlobalPolychordSettings& gs, GlobalPolychordResult& r)
@@ -74,8 +92,9 @@ private:
     void add_vertex_quadric(uint32_t v, QuadricD& q) const;
     // E_q and position of one group (evaluate_merge's method, with quadrics summed afresh).
     double merge_group(const uint32_t* verts, uint32_t n, Vec3f& position) const;
-    // The freshly traced pc_ is eligible (tier 0); fills pos_, key and eq.
-    bool evaluate(float& key, double& eq);
+    // The freshly traced pc is eligible (tier 0); fills pos, key and eq. Reads the store only (the scan
+    // calls it from several threads).
+    bool evaluate(const PolyChord& pc, std::vector<Vec3f>& pos, float& key, double& eq) const;
     // The sort key: E to 1 / buckets_per_unit, then E_q to 1 / error_steps of the gate.
     uint32_t bucket(float key, double eq) const {
         const double e = std::floor((std::max(-4.0, double(key)) + 4.0) * double(std::max(1u, gs_.buckets_per_unit)));
@@ -94,7 +113,12 @@ private:
     // marking it seen; false at the first pair beyond polychord_max_worst, past max_quads, or at a quad
     // already seen (simplify.cpp's pre-filter). Most chords of an irregular mesh stop within a few quads,
     // so the scan stays near the quads it is at instead of following every chord across the file.
-    bool prefilter(uint32_t h, uint32_t max_quads);
+    // A chord that reaches a quad before the range's first is left to the range that holds its first quad.
+    bool prefilter(ScanRange& r, uint32_t h, uint32_t max_quads);
+    // Marks (f, d) seen by range r; whether it was already.
+    bool see(ScanRange& r, uint32_t f, uint32_t d);
+    // The scan of the faces [r.lo, r.hi): r.out gets their candidates in storage order.
+    void scan_range(ScanRange& r);
     void mark_touched(const Touched& t);
     Status sync();
     // willneed() on the face columns for faces [f0, f1) and on the vertex columns for the vertices of the
@@ -116,6 +140,7 @@ private:
     OpScratch sc_;
     Touched touched_, touched2_;
     std::vector<Vec3f> pos_;
+    std::vector<ScanRange> ranges_ = std::vector<ScanRange>(16);
     uint32_t doublet_rejects_[size_t(Reject::count)] = {};
 };
 
@@ -184,7 +209,7 @@ double Pass::merge_group(const uint32_t* verts, uint32_t n, Vec3f& position) con
     return w > 0 ? std::sqrt(std::max(0.0, qlod::evaluate(q, p)) / w) : 0.0;
 }
 
-bool Pass::evaluate(float& key, double& eq) {
+bool Pass::evaluate(const PolyChord& pc_, std::vector<Vec3f>& pos_, float& key, double& eq) const {
     const uint32_t ng = pc_.num_groups();
     PolychordTerms t;
     if (!polychord_terms(
@@ -234,7 +259,16 @@ bool Pass::evaluate(float& key, double& eq) {
     return true;
 }
 
-bool Pass::prefilter(uint32_t h, uint32_t max_quads) {
+bool Pass::see(ScanRange& r, uint32_t f, uint32_t d) {
+    if (f >= r.lo && f < r.hi) {
+        const bool was = (mark_[f] & (kSeen0 << d)) != 0;
+        mark_[f] = uint8_t(mark_[f] | (kSeen0 << d));
+        return was;
+    }
+    return !r.outside.emplace(2 * f + d, 0).second;
+}
+
+bool Pass::prefilter(ScanRange& r, uint32_t h, uint32_t max_quads) {
     uint32_t visits = 0;
     auto edge_ok = [&](uint32_t e, int quads_on_edge) {
         const uint32_t a = s_.he_vert[e], b = s_.head(e);
@@ -245,11 +279,11 @@ bool Pass::prefilter(uint32_t h, uint32_t max_quads) {
         const double cb = valence_charge(valence_deviation(nb, bb), dv, w_.rule);
         return std::max(ca, cb) <= cfg_.polychord_max_worst;
     };
-    auto walk = [&](uint32_t e) -> int {  // 0: closed, 1: reached a boundary, -1: refused
+    auto walk = [&](uint32_t e) -> int {  // 0: closed, 1: reached a boundary, -1: refused (or not this range's)
         for (;;) {
             const uint32_t f = he_face(e), d = e & 1;
-            if (mark_[f] & (kSeen0 << d)) return (f == he_face(h) && d == (h & 1)) ? 0 : -1;
-            mark_[f] = uint8_t(mark_[f] | (kSeen0 << d));
+            if (f < r.lo) return -1;
+            if (see(r, f, d)) return (f == he_face(h) && d == (h & 1)) ? 0 : -1;
             if (++visits > max_quads) return -1;
             const uint32_t o = he_opp(e), t = s_.he_twin[o];
             if (!edge_ok(o, t == kInvalid ? 1 : 2)) return -1;
@@ -258,13 +292,41 @@ bool Pass::prefilter(uint32_t h, uint32_t max_quads) {
         }
     };
     if (!edge_ok(h, s_.he_twin[h] == kInvalid ? 1 : 2)) {
-        mark_[he_face(h)] = uint8_t(mark_[he_face(h)] | (kSeen0 << (h & 1)));
+        see(r, he_face(h), h & 1);
         return false;
     }
-    int r = walk(h);
-    if (r == 1 && s_.he_twin[h] != kInvalid) r = walk(s_.he_twin[h]);
-    r_.walk_steps += visits;
-    return r >= 0;
+    int res = walk(h);
+    if (res == 1 && s_.he_twin[h] != kInvalid) res = walk(s_.he_twin[h]);
+    r.walk_steps += visits;
+    return res >= 0;
+}
+
+void Pass::scan_range(ScanRange& r) {
+    constexpr uint32_t kWindow = 8192;  // faces: 128 KiB of he_vert, one window read ahead of the scan
+    prefetch(r.lo, std::min(r.hi, r.lo + kWindow));
+    const uint32_t cap = max_chord();
+    for (uint32_t f = r.lo; f < r.hi; ++f) {
+        if ((f - r.lo) % kWindow == 0) prefetch(f + kWindow, std::min(r.hi, f + 2 * kWindow));
+        if (s_.face_dead(f)) continue;
+        for (uint32_t d = 0; d < 2; ++d) {
+            if (mark_[f] & (kSeen0 << d)) continue;
+            if (!prefilter(r, 4 * f + d, cap)) continue;
+            r.sc.recycle();
+            if (!trace_polychord(s_, 4 * f + d, r.pc, r.sc, cap)) continue;
+            ++r.traced;
+            r.trace_steps += r.pc.quads.size();
+            bool ours = true;
+            for (size_t i = 0; i < r.pc.quads.size(); ++i) {
+                ours = ours && r.pc.quads[i] >= r.lo;
+                see(r, r.pc.quads[i], r.pc.edges[i] & 1);
+            }
+            if (!ours || r.pc.num_distinct_quads() > cap) continue;
+            float key;
+            double eq;
+            if (!evaluate(r.pc, r.pos, key, eq)) continue;
+            r.out.push_back({bucket(key, eq), 4 * f + d});
+        }
+    }
 }
 
 void Pass::mark_touched(const Touched& t) {
@@ -343,24 +405,25 @@ Status Pass::run() {
         const Clock::time_point ts = Clock::now();
         const uint64_t faults0 = major_faults();
         cand_.clear();
-        constexpr uint32_t kWindow = 8192;  // faces: 128 KiB of he_vert, one window read ahead of the scan
-        prefetch(0, kWindow);
-        for (uint32_t f = 0; f < nf; ++f) {
-            if (f % kWindow == 0) prefetch(f + kWindow, f + 2 * kWindow);
-            if (s_.face_dead(f)) continue;
-            for (uint32_t d = 0; d < 2; ++d) {
-                if (mark_[f] & (kSeen0 << d)) continue;
-                if (!prefilter(4 * f + d, max_chord())) continue;
-                sc_.recycle();
-                if (!trace_polychord(s_, 4 * f + d, pc_, sc_, max_chord())) continue;
-                ++r_.chords_traced;
-                r_.trace_steps += pc_.quads.size();
-                for (size_t i = 0; i < pc_.quads.size(); ++i) mark_[pc_.quads[i]] |= uint8_t(kSeen0 << (pc_.edges[i] & 1));
-                if (pc_.num_distinct_quads() > max_chord()) continue;
-                float key;
-                double eq;
-                if (!evaluate(key, eq)) continue;
-                cand_.push_back({bucket(key, eq), 4 * f + d});
+        const uint32_t kRange = std::max(1u, gs_.scan_range_faces);
+        constexpr uint32_t kBatch = 16;        // ranges run together (their candidates in memory at once)
+        for (uint64_t b0 = 0; b0 < nf; b0 += uint64_t(kRange) * kBatch) {
+            const uint32_t nr = uint32_t(std::min<uint64_t>(kBatch, (nf - b0 + kRange - 1) / kRange));
+            tbb::parallel_for(0u, nr, [&](uint32_t i) {
+                ScanRange& r = ranges_[i];
+                r.lo = uint32_t(b0 + uint64_t(i) * kRange);
+                r.hi = uint32_t(std::min<uint64_t>(nf, uint64_t(r.lo) + kRange));
+                r.outside.clear();
+                r.out.clear();
+                scan_range(r);
+            });
+            for (uint32_t i = 0; i < nr; ++i) {
+                ScanRange& r = ranges_[i];
+                for (const Candidate& c : r.out) cand_.push_back(c);
+                r_.chords_traced += r.traced;
+                r_.walk_steps += r.walk_steps;
+                r_.trace_steps += r.trace_steps;
+                r.traced = r.walk_steps = r.trace_steps = 0;
             }
         }
         for (uint32_t f = 0; f < nf; ++f) mark_[f] = 0;
@@ -413,7 +476,7 @@ Status Pass::run() {
             float key;
             double eq;
             since_sync += 8;  // the trial application of a check writes the chord's pages too
-            if (!evaluate(key, eq) || check_polychord_collapse(s_, pc_, sc_, pos_.data()) != Reject::none) {
+            if (!evaluate(pc_, pos_, key, eq) || check_polychord_collapse(s_, pc_, sc_, pos_.data()) != Reject::none) {
                 ++r_.refused;
                 continue;
             }

@@ -38,9 +38,13 @@
 // carried ones are used and each group's sum goes to its survivor, as in core; otherwise each member's
 // quadric is summed afresh from the quads around it, exactly as compute_vertex_quadrics would give on the
 // current surface. cfg.given_frame sets the frame (the whole model's, from block_simplify).
+// The scan runs in parallel over ranges of faces (TBB): each range walks the chords from its own faces
+// with marks of its own and keeps those whose first quad in storage order it holds, so the candidates
+// are the sequential scan's, in its order; the collapses are sequential.
 // Memory: the marks (1 B per quad) and the candidates (8 B per eligible chord), in scratch files when
-// a scratch dir is given; the operators' scratch is sized to one chord. The pass is sequential and a pure
-// function of the store and the settings (byte-identical output for any thread count).
+// a scratch dir is given; the operators' scratch is sized to one chord, per scan range. The pass is a
+// pure function of the store and the settings (byte-identical output for any thread count and range
+// size).
 #pragma once
 
 #include <cstdint>
@@ -64,6 +68,7 @@ struct GlobalPolychordSettings {
     uint32_t max_chord_quads = 0;  // longer chords are not collapsed (0: no cap); block_simplify gives
                                    // its block size, so that one chord's pages are no more than a block's
     std::string scratch_dir;    // empty: marks and candidates in anonymous memory; else file-backed here
+    uint32_t scan_range_faces = 1u << 16;  // the scan's ranges (run in parallel; any size, same result)
 };
 
 struct GlobalPolychordResult {

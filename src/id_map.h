@@ -42,6 +42,15 @@ public:
             }
         }
     }
+    // Empty again; keeps up to 2^16 slots for the next use, frees a larger array.
+    void clear() {
+        if (slots_.size() > (size_t(1) << 16)) {
+            std::vector<Slot>().swap(slots_);
+        } else {
+            std::fill(slots_.begin(), slots_.end(), Slot{});
+        }
+        count_ = 0;
+    }
     size_t size() const { return count_; }
     size_t bytes() const { return slots_.capacity() * sizeof(Slot); }
 

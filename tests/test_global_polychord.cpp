@@ -6,6 +6,8 @@
 #include <cstring>
 #include <vector>
 
+#include <tbb/global_control.h>
+
 #include "fixtures.h"
 #include "global_polychord.h"
 #include "support.h"
@@ -119,5 +121,53 @@ TEST_CASE("global_polychord_pass: nothing below the target, nothing locked", "[b
         CHECK(r.ops.polychord == 0);
         CHECK(r.refused > 0);
         CHECK(s.live_faces == 64);
+    }
+}
+
+// The scan's ranges (GlobalPolychordSettings::scan_range_faces) run in parallel with marks of their own;
+// a chord belongs to the range of its first quad. Ranges of 37 faces cut every chord of these fixtures
+// (rings of 64 and 32 quads; the chord that crosses itself), and any range size and thread count must
+// give the one-range pass's candidates, collapses and columns exactly.
+TEST_CASE("global_polychord_pass: scan ranges and threads do not change the result", "[blocks][global_polychord]") {
+    auto run = [](void (*make)(QuadStore&), uint32_t range, bool one_thread, QuadStore& s, GlobalPolychordResult& r) {
+        make(s);
+        const Topology before = topology(s);
+        SimplifySettings cfg;
+        GlobalPolychordSettings gs;
+        gs.target = s.live_faces / 4;
+        gs.scan_range_faces = range;
+        if (one_thread) {
+            tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
+            REQUIRE(global_polychord_pass(s, cfg, gs, r));
+        } else {
+            REQUIRE(global_polychord_pass(s, cfg, gs, r));
+        }
+        check_invariants(s, before);
+    };
+    void (*torus)(QuadStore&) = [](QuadStore& s) { make_torus(s, 64, 32); };
+    void (*crossing)(QuadStore&) = [](QuadStore& s) { make_self_intersecting_torus(s); };
+    void (*cylinder)(QuadStore&) = [](QuadStore& s) { make_cylinder(s, 40, 24); };
+    for (auto make : {torus, crossing, cylinder}) {
+        QuadStore one;
+        GlobalPolychordResult r1;
+        run(make, 1u << 30, true, one, r1);
+        CHECK(r1.ops.polychord > 0);
+        for (uint32_t range : {37u, 5u, 1u}) {
+            for (bool single : {true, false}) {
+                QuadStore s;
+                GlobalPolychordResult r;
+                run(make, range, single, s, r);
+                INFO("range " << range << (single ? ", one thread" : ", all threads"));
+                CHECK(r.candidates == r1.candidates);
+                CHECK(r.ops.polychord == r1.ops.polychord);
+                CHECK(r.ops.polychord_quads == r1.ops.polychord_quads);
+                CHECK(r.conflicts == r1.conflicts);
+                REQUIRE(s.he_vert.size() == one.he_vert.size());
+                REQUIRE(s.v_pos.size() == one.v_pos.size());
+                CHECK(std::memcmp(s.he_vert.data(), one.he_vert.data(), s.he_vert.size() * sizeof(uint32_t)) == 0);
+                CHECK(std::memcmp(s.he_twin.data(), one.he_twin.data(), s.he_twin.size() * sizeof(uint32_t)) == 0);
+                CHECK(std::memcmp(s.v_pos.data(), one.v_pos.data(), s.v_pos.size() * sizeof(Vec3f)) == 0);
+            }
+        }
     }
 }

@@ -236,7 +236,6 @@ int main(int argc, char** argv) {
         is.memory_budget = size_t(bs.budget > 2 * kProcessBytes ? (bs.budget - kProcessBytes) / 2 : bs.budget / 4);
         bs.block_quads = uint32_t(std::atoi(arg(argc, argv, "--block-quads", "0").c_str()));
         bs.global_polychords = arg(argc, argv, "--global-polychords", "1") != "0";
-        bs.rounds_to_level = arg(argc, argv, "--rounds-to-level", bs.rounds_to_level ? "1" : "0") != "0";
         bs.carry_quadrics = arg(argc, argv, "--carry-quadrics", "0") != "0";
         bs.area_shares = arg(argc, argv, "--area-shares", "1") != "0";
         bs.passes_per_level = uint32_t(std::atoi(arg(argc, argv, "--passes-per-level", std::to_string(bs.passes_per_level)).c_str()));

@@ -679,8 +679,6 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             pass_target = uint32_t(std::max<double>(
                 target, std::round(level_start_quads * std::pow(double(target) / level_start_quads,
                                                                 double(level_passes) / bs.passes_per_level))));
-        // (BlockSettings::rounds_to_level) the first pass's rounds went past this pass's target already
-        if (bs.rounds_to_level && n <= pass_target && level_passes < bs.passes_per_level) continue;
         ++pass;
         const Clock::time_point pt = Clock::now();
 
@@ -697,7 +695,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
         advise_random(store);  // the chord walks fault pages one by one too (no 8 MiB readahead per fault)
         if (rounds_on && settings.polychords) {
             GlobalPolychordSettings gs;
-            gs.target = bs.rounds_to_level && level_passes == 1 ? target : pass_target;
+            gs.target = pass_target;
             gs.level_target = target;
             gs.max_rounds = bs.global_polychord_rounds;
             gs.scratch_dir = dir;
@@ -986,8 +984,10 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             }
             if (bs.progress) bs.progress(pass, b1, nb, ends[b1 - 1]);
             // Mapped pages written by the pass are dirty until written back, and a memory cgroup (memcap)
-            // reclaims only clean ones: flush them, so that the pages still to be read keep their room.
-            if (!dir.empty() && ((b0 / conc) & 3) == 3) {
+            // reclaims only clean ones: flush them after every batch, so that the pages still to be read keep
+            // their room (every fourth batch before session 11: at 128M two blocks of 304,250 quads are 123 MB
+            // of anonymous memory, and four batches of survivors about 50 MB of dirty pages beside them).
+            if (!dir.empty()) {
                 for (Status st : {next.he_vert.sync(), next.he_twin.sync(), next.v_pos.sync(), next.v_flags.sync(),
                                   next.v_out.sync(), gmap.sync()})
                     if (!st) return st;

@@ -147,10 +147,6 @@ struct BlockSettings {
     // (global_polychord.h): the chords the blocks cut at their locked borders.
     bool global_polychords = true;
     uint32_t global_polychord_rounds = 4;
-    // The rounds of a level's first pass go toward the level's target instead of the pass's (still tier 0
-    // only: within the gates of the level target), so that the chords are taken in fewer scans of the
-    // whole store; the later passes of the level whose targets the rounds already passed are skipped.
-    bool rounds_to_level = false;
     // The input's vertex quadrics (quadric.h, in the whole model's frame) are computed once and carried
     // across the passes in store.v_quadric (a scratch file with the store's other columns, 40 B per
     // vertex): blocks copy them with their vertices, merges sum them as in core, the survivors take them to

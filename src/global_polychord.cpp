@@ -66,6 +66,29 @@ Status make_column(Column<T>& c, const std::string& dir, const char* name, size_
     return Status::ok();
 }
 
+// What the quadric sums of one evaluation need of a quad, computed once for all of its corners and edges
+// that the chord's groups reach (each quad is around two to four of their vertices): its corners in the
+// local frame, the plane quadrics of its four triangles (p_e, p_e+1, centroid), its normal sums, with the
+// arithmetic of compute_vertex_quadrics and crease_plane, so the sums are the same to the bit.
+struct FaceGeom {
+    Vec3d p[4];
+    Vec3d face_n;       // the four triangles' cross products summed (boundary planes)
+    Vec3d unit;         // face_unit_normal (crease planes)
+    QuadricD tri[4];    // the plane quadric of triangle e (empty when degenerate: tri_ok)
+    bool tri_ok[4];
+};
+
+// One evaluation's scratch: the group positions and the quads' geometry, by face.
+struct EvalScratch {
+    std::vector<Vec3f> pos;
+    IdMap slot;                  // face -> index in geom
+    std::vector<FaceGeom> geom;
+    void clear() {
+        slot.clear();
+        geom.clear();
+    }
+};
+
 // One range of faces of a scan with what its walks need of their own: the scan runs its ranges in
 // parallel. The marks of the range's quads are its own (mark_ bytes no other range writes); the quads
 // outside it that its walks reach are in `outside`. A chord is the candidate of the range that holds its
@@ -75,7 +98,7 @@ struct ScanRange {
     uint32_t lo = 0, hi = 0;
     PolyChord pc;
     OpScratch sc;
-    std::vector<Vec3f> pos;
+    EvalScratch es;
     IdMap outside;  // 2 f + d of the quads outside [lo, hi) seen
     std::vector<Candidate> out;
     uint64_t traced = 0, walk_steps = 0, trace_steps = 0;
@@ -89,12 +112,13 @@ public:
 
 private:
     // The quadric of v on the current surface, as compute_vertex_quadrics sums it (local frame).
-    void add_vertex_quadric(uint32_t v, QuadricD& q) const;
+    void add_vertex_quadric(uint32_t v, EvalScratch& es, QuadricD& q) const;
+    const FaceGeom& geom(uint32_t f, EvalScratch& es) const;
     // E_q and position of one group (evaluate_merge's method, with quadrics summed afresh).
-    double merge_group(const uint32_t* verts, uint32_t n, Vec3f& position) const;
+    double merge_group(const uint32_t* verts, uint32_t n, EvalScratch& es, Vec3f& position) const;
     // The freshly traced pc is eligible (tier 0); fills pos, key and eq. Reads the store only (the scan
     // calls it from several threads).
-    bool evaluate(const PolyChord& pc, std::vector<Vec3f>& pos, float& key, double& eq) const;
+    bool evaluate(const PolyChord& pc, EvalScratch& es, float& key, double& eq) const;
     // The sort key: E to 1 / buckets_per_unit, then E_q to 1 / error_steps of the gate.
     uint32_t bucket(float key, double eq) const {
         const double e = std::floor((std::max(-4.0, double(key)) + 4.0) * double(std::max(1u, gs_.buckets_per_unit)));
@@ -139,50 +163,71 @@ private:
     PolyChord pc_;
     OpScratch sc_;
     Touched touched_, touched2_;
-    std::vector<Vec3f> pos_;
-    std::vector<ScanRange> ranges_ = std::vector<ScanRange>(16);
+    EvalScratch eval_;  // the collapses' (the scan's are in its ranges)
+    std::vector<ScanRange> ranges_ = std::vector<ScanRange>(8);
     uint32_t doublet_rejects_[size_t(Reject::count)] = {};
 };
 
-void Pass::add_vertex_quadric(uint32_t v, QuadricD& q) const {
+const FaceGeom& Pass::geom(uint32_t f, EvalScratch& es) const {
+    const auto [slot, fresh] = es.slot.emplace(f, uint32_t(es.geom.size()));
+    if (!fresh) return es.geom[slot];
+    FaceGeom& g = es.geom.emplace_back();
+    for (uint32_t i = 0; i < 4; ++i) g.p[i] = frame_.to_local(s_.v_pos[s_.he_vert[4 * f + i]]);
+    const Vec3d* p = g.p;
+    const Vec3d m = (p[0] + p[1] + p[2] + p[3]) * 0.25;
+    g.face_n = {0, 0, 0};
+    for (uint32_t i = 0; i < 4; ++i) g.face_n += cross(p[(i + 1) & 3] - p[i], m - p[i]);
+    for (uint32_t e = 0; e < 4; ++e) {
+        const uint32_t e1 = (e + 1) & 3;
+        const Vec3d n2 = cross(p[e1] - p[e], m - p[e]);
+        const double len = norm(n2);
+        g.tri_ok[e] = len > 0;
+        if (len > 0) {
+            const Vec3d n = n2 * (1.0 / len);
+            g.tri[e] = plane_quadric(n, -dot(n, p[e]), 0.5 * len);
+        }
+    }
+    g.unit = normalized(cross(p[2] - p[0], p[3] - p[1]));  // face_unit_normal's
+    return g;
+}
+
+void Pass::add_vertex_quadric(uint32_t v, EvalScratch& es, QuadricD& q) const {
     if (carried_) {  // the caller's quadrics (cfg.given_quadrics: the input's, carried across passes)
         add(q, s_.v_quadric[v]);
         return;
     }
     s_.for_each_outgoing(v, [&](uint32_t h) {
         const uint32_t f = he_face(h), k = h & 3;
-        Vec3d p[4];
-        for (uint32_t i = 0; i < 4; ++i) p[i] = frame_.to_local(s_.v_pos[s_.he_vert[4 * f + i]]);
-        const Vec3d m = (p[0] + p[1] + p[2] + p[3]) * 0.25;
-        Vec3d face_n{0, 0, 0};
-        for (uint32_t i = 0; i < 4; ++i) face_n += cross(p[(i + 1) & 3] - p[i], m - p[i]);
+        const FaceGeom& g = geom(f, es);
+        const Vec3d* p = g.p;
         // The two triangles (p_i, p_i+1, m) that have v as a mesh corner: edges k and k - 1.
         for (uint32_t e : {k, (k + 3) & 3}) {
             const uint32_t e1 = (e + 1) & 3;
-            const Vec3d n2 = cross(p[e1] - p[e], m - p[e]);
-            const double len = norm(n2);
-            if (len > 0) {
-                const Vec3d n = n2 * (1.0 / len);
-                add(q, plane_quadric(n, -dot(n, p[e]), 0.5 * len));
-            }
+            if (g.tri_ok[e]) add(q, g.tri[e]);
             if (cfg_.quadric.boundary_weight > 0 && s_.he_twin[4 * f + e] == kInvalid) {
                 const Vec3d ed = p[e1] - p[e];
-                const Vec3d n = normalized(cross(ed, face_n));
+                const Vec3d n = normalized(cross(ed, g.face_n));
                 if (dot(n, n) != 0) add(q, plane_quadric(n, -dot(n, p[e]), cfg_.quadric.boundary_weight * dot(ed, ed)));
             }
         }
         // The crease plane of the interior edge h (v to its head), as compute_vertex_quadrics adds it: each
-        // interior edge at v has exactly one half-edge leaving v.
+        // interior edge at v has exactly one half-edge leaving v. (crease_plane() with the faces' normals
+        // kept: the same steps.)
+        const uint32_t t = s_.he_twin[h];
+        if (cfg_.quadric.crease_weight <= 0 || t == kInvalid) return;
+        if (!s_.he_flags.empty() && (s_.he_flags[h] & kHFeature)) return;
+        const Vec3d n1 = g.unit, pa = p[k], pb = p[(k + 1) & 3];
+        const Vec3d n2 = geom(he_face(t), es).unit;  // (may move es.geom: g and p are not used after this)
         QuadricD c;
-        if (crease_plane(s_, frame_, cfg_.quadric, h, c)) add(q, c);
+        if (crease_plane_of(cfg_.quadric, n1, n2, pa, pb, c)) add(q, c);
     });
 }
 
-double Pass::merge_group(const uint32_t* verts, uint32_t n, Vec3f& position) const {
+double Pass::merge_group(const uint32_t* verts, uint32_t n, EvalScratch& es, Vec3f& position) const {
     QuadricD q;
     Vec3d c{0, 0, 0};
     for (uint32_t i = 0; i < n; ++i) {
-        add_vertex_quadric(verts[i], q);
+        add_vertex_quadric(verts[i], es, q);
         c += frame_.to_local(s_.v_pos[verts[i]]);
     }
     c = c * (1.0 / double(n ? n : 1));
@@ -209,7 +254,9 @@ double Pass::merge_group(const uint32_t* verts, uint32_t n, Vec3f& position) con
     return w > 0 ? std::sqrt(std::max(0.0, qlod::evaluate(q, p)) / w) : 0.0;
 }
 
-bool Pass::evaluate(const PolyChord& pc_, std::vector<Vec3f>& pos_, float& key, double& eq) const {
+bool Pass::evaluate(const PolyChord& pc_, EvalScratch& es, float& key, double& eq) const {
+    es.clear();
+    std::vector<Vec3f>& pos_ = es.pos;
     const uint32_t ng = pc_.num_groups();
     PolychordTerms t;
     if (!polychord_terms(
@@ -223,7 +270,7 @@ bool Pass::evaluate(const PolyChord& pc_, std::vector<Vec3f>& pos_, float& key, 
     eq = 0;
     double move = 0;
     for (uint32_t g = 0; g < ng; ++g) {
-        eq = std::max(eq, merge_group(pc_.group(g), pc_.group_size(g), pos_[g]));
+        eq = std::max(eq, merge_group(pc_.group(g), pc_.group_size(g), es, pos_[g]));
         if (move_limit_ > 0) {
             // Moves within the gate's share cannot fail it: no coherence walk for them (folded_move).
             const double f = cfg_.polychord_gate_factor > 0 ? cfg_.polychord_gate_factor : 1.0;
@@ -323,7 +370,7 @@ void Pass::scan_range(ScanRange& r) {
             if (!ours || r.pc.num_distinct_quads() > cap) continue;
             float key;
             double eq;
-            if (!evaluate(r.pc, r.pos, key, eq)) continue;
+            if (!evaluate(r.pc, r.es, key, eq)) continue;
             r.out.push_back({bucket(key, eq), 4 * f + d});
         }
     }
@@ -406,7 +453,8 @@ Status Pass::run() {
         const uint64_t faults0 = major_faults();
         cand_.clear();
         const uint32_t kRange = std::max(1u, gs_.scan_range_faces);
-        constexpr uint32_t kBatch = 16;        // ranges run together (their candidates in memory at once)
+        // Ranges run together: their candidates (at most 2 a face, 8 B each) are in memory at once.
+        constexpr uint32_t kBatch = 8;
         for (uint64_t b0 = 0; b0 < nf; b0 += uint64_t(kRange) * kBatch) {
             const uint32_t nr = uint32_t(std::min<uint64_t>(kBatch, (nf - b0 + kRange - 1) / kRange));
             tbb::parallel_for(0u, nr, [&](uint32_t i) {
@@ -476,7 +524,7 @@ Status Pass::run() {
             float key;
             double eq;
             since_sync += 8;  // the trial application of a check writes the chord's pages too
-            if (!evaluate(pc_, pos_, key, eq) || check_polychord_collapse(s_, pc_, sc_, pos_.data()) != Reject::none) {
+            if (!evaluate(pc_, eval_, key, eq) || check_polychord_collapse(s_, pc_, sc_, eval_.pos.data()) != Reject::none) {
                 ++r_.refused;
                 continue;
             }
@@ -490,7 +538,7 @@ Status Pass::run() {
                 }
             }
             touched_.clear();
-            apply_polychord_collapse(s_, pc_, pos_.data(), touched_, sc_);
+            apply_polychord_collapse(s_, pc_, eval_.pos.data(), touched_, sc_);
             ++r_.ops.polychord;
             r_.ops.polychord_quads += before - s_.live_faces;
             r_.longest = std::max(r_.longest, before - s_.live_faces);

@@ -68,7 +68,7 @@ struct GlobalPolychordSettings {
     uint32_t max_chord_quads = 0;  // longer chords are not collapsed (0: no cap); block_simplify gives
                                    // its block size, so that one chord's pages are no more than a block's
     std::string scratch_dir;    // empty: marks and candidates in anonymous memory; else file-backed here
-    uint32_t scan_range_faces = 1u << 16;  // the scan's ranges (run in parallel; any size, same result)
+    uint32_t scan_range_faces = 1u << 15;  // the scan's ranges (run in parallel; any size, same result)
 };
 
 struct GlobalPolychordResult {

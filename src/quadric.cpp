@@ -137,25 +137,30 @@ void compute_vertex_quadrics(QuadStore& store, const QuadricFrame& frame, const 
 // normals). On a flat or smoothly curved part the weight vanishes (theta^2 / 4); on a thin sheet's rim
 // (theta near 180 degrees) it is a boundary plane, which the two sides' planes (the same plane up to
 // sign) cannot replace: without it the rim slides inwards at no cost.
-bool crease_plane(const QuadStore& store, const QuadricFrame& frame, const QuadricSettings& settings, uint32_t h,
-                  QuadricD& out) {
-    const uint32_t t = store.he_twin[h];
-    if (settings.crease_weight <= 0 || t == kInvalid || store.face_dead(he_face(h))) return false;
-    if (!store.he_flags.empty() && (store.he_flags[h] & kHFeature)) return false;  // kept by the feature rules
-    auto unit_normal = [&](uint32_t f) {
-        const Vec3d a = frame.to_local(store.v_pos[store.he_vert[4 * f]]), b = frame.to_local(store.v_pos[store.he_vert[4 * f + 1]]);
-        const Vec3d c = frame.to_local(store.v_pos[store.he_vert[4 * f + 2]]), d = frame.to_local(store.v_pos[store.he_vert[4 * f + 3]]);
-        return normalized(cross(c - a, d - b));
-    };
-    const Vec3d n1 = unit_normal(he_face(h)), n2 = unit_normal(he_face(t));
+Vec3d face_unit_normal(const QuadStore& store, const QuadricFrame& frame, uint32_t f) {
+    const Vec3d a = frame.to_local(store.v_pos[store.he_vert[4 * f]]), b = frame.to_local(store.v_pos[store.he_vert[4 * f + 1]]);
+    const Vec3d c = frame.to_local(store.v_pos[store.he_vert[4 * f + 2]]), d = frame.to_local(store.v_pos[store.he_vert[4 * f + 3]]);
+    return normalized(cross(c - a, d - b));
+}
+
+bool crease_plane_of(const QuadricSettings& settings, Vec3d n1, Vec3d n2, Vec3d pa, Vec3d pb, QuadricD& out) {
     const double sharp = 0.5 * (1.0 - dot(n1, n2));
     if (!(sharp > settings.crease_min)) return false;
-    const Vec3d pa = frame.to_local(store.v_pos[store.he_vert[h]]), pb = frame.to_local(store.v_pos[store.head(h)]);
     const Vec3d e = pb - pa;
     const Vec3d n = normalized(cross(e, n1 - n2));
     if (dot(n, n) == 0) return false;
     out = plane_quadric(n, -dot(n, pa), settings.crease_weight * sharp * dot(e, e));
     return true;
+}
+
+bool crease_plane(const QuadStore& store, const QuadricFrame& frame, const QuadricSettings& settings, uint32_t h,
+                  QuadricD& out) {
+    const uint32_t t = store.he_twin[h];
+    if (settings.crease_weight <= 0 || t == kInvalid || store.face_dead(he_face(h))) return false;
+    if (!store.he_flags.empty() && (store.he_flags[h] & kHFeature)) return false;  // kept by the feature rules
+    const Vec3d n1 = face_unit_normal(store, frame, he_face(h)), n2 = face_unit_normal(store, frame, he_face(t));
+    const Vec3d pa = frame.to_local(store.v_pos[store.he_vert[h]]), pb = frame.to_local(store.v_pos[store.head(h)]);
+    return crease_plane_of(settings, n1, n2, pa, pb, out);
 }
 
 bool minimize(const QuadricD& q, Vec3d c, double radius, const QuadricSettings& settings, Vec3d& out) {

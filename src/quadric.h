@@ -82,6 +82,12 @@ void compute_vertex_quadrics(QuadStore& store, const QuadricFrame& frame, const 
 // false when there is none (boundary or feature edge, dead face, crease planes off, below crease_min).
 bool crease_plane(const QuadStore& store, const QuadricFrame& frame, const QuadricSettings& settings, uint32_t h,
                   QuadricD& out);
+// crease_plane()'s two steps, for callers that keep the faces' normals (global_polychord.cpp): the unit
+// normal of quad f in the local frame (its diagonals' cross product), and the crease plane of an interior
+// edge from its two faces' unit normals and its ends pa -> pb (local frame; false below crease_min).
+// crease_plane() is exactly face_unit_normal() on both faces, then crease_plane_of().
+Vec3d face_unit_normal(const QuadStore& store, const QuadricFrame& frame, uint32_t f);
+bool crease_plane_of(const QuadricSettings& settings, Vec3d n1, Vec3d n2, Vec3d pa, Vec3d pb, QuadricD& out);
 
 // Where a merged group goes and what it costs.
 struct MergeResult {

@@ -214,7 +214,20 @@ void run_block(const QuadStore& g, const PassOrder& po, uint32_t lo, uint32_t hi
         const uint32_t p = po.pos(f);
         return p >= lo && p < hi;
     };
-    for (uint32_t k = 0; k < m; ++k) copy_face(po.face(lo + k), k);
+    // The copy reads the block's faces in pass order, which is storage order after the first pass: read
+    // ahead a window at a time (the store is advised MADV_RANDOM for the chord walks: without it every
+    // page of the copy was a fault of its own).
+    constexpr uint32_t kWindow = 8192;
+    auto read_ahead = [&](uint32_t k0) {
+        if (k0 >= m) return;
+        const uint32_t k1 = std::min(m, k0 + kWindow), f0 = po.face(lo + k0), f1 = po.face(lo + k1 - 1);
+        if (f1 >= f0 && f1 - f0 < 2 * kWindow) g.prefetch(f0, f1 + 1);  // (not the Morton order of a first pass)
+    };
+    read_ahead(0);
+    for (uint32_t k = 0; k < m; ++k) {
+        if (k % kWindow == 0) read_ahead(k + kWindow);
+        copy_face(po.face(lo + k), k);
+    }
     // Border vertices (ends of an edge whose other quad is outside) and the halo: every outside quad
     // around them, copied with all its vertices locked, so that a border vertex sees its whole fan (its
     // true valence, interior or boundary) while nothing outside the block can change.
@@ -830,6 +843,10 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
                 if (!bs.area_shares) {
                     w += 1;
                     continue;
+                }
+                if (i % 8192 == 0 && i + 8192 < nb_quads) {  // read ahead (MADV_RANDOM: see run_block)
+                    const uint32_t f0 = po.face(i + 8192), f1 = po.face(std::min(nb_quads, i + 16384) - 1);
+                    if (f1 >= f0 && f1 - f0 < 16384) store.prefetch(f0, f1 + 1);
                 }
                 const uint32_t* q = &store.he_vert[4 * size_t(po.face(i))];
                 const Vec3d d1 = to_d(store.v_pos[q[2]]) - to_d(store.v_pos[q[0]]),

@@ -184,6 +184,15 @@ Status ColumnBuffer::open_file(const std::string& path, size_t elem_size, const 
     return Status::ok();
 }
 
+void ColumnBuffer::willneed(size_t i0, size_t i1) const {
+    i1 = std::min(i1, count_);
+    if (fd_ < 0 || i0 >= i1) return;
+    const uintptr_t page = 4096;
+    const uintptr_t a = reinterpret_cast<uintptr_t>(static_cast<const char*>(data_) + i0 * elem_size_) & ~(page - 1);
+    const uintptr_t b = reinterpret_cast<uintptr_t>(static_cast<const char*>(data_) + i1 * elem_size_);
+    madvise(reinterpret_cast<void*>(a), size_t(b - a), MADV_WILLNEED);  // advice: a failure changes nothing
+}
+
 Status ColumnBuffer::sync() {
     if (fd_ < 0 || !base_) return Status::ok();
     write_header();

@@ -54,6 +54,10 @@ public:
     Status sync();
     // Unmaps; a file-backed buffer keeps its file (remove it yourself if it was scratch).
     void release();
+    // File-backed: asks the kernel to read the pages of elements [i0, i1) in the background
+    // (MADV_WILLNEED), so that a sweep over a column advised MADV_RANDOM does not fault page by page.
+    // In memory: nothing.
+    void willneed(size_t i0, size_t i1) const;
 
     void* data() const { return data_; }
     size_t size() const { return count_; }
@@ -102,6 +106,7 @@ public:
     Status open_file(const std::string& path, const char* tag) { return buf_.open_file(path, sizeof(T), tag); }
     Status sync() { return buf_.sync(); }
     void release() { buf_.release(); }
+    void willneed(size_t i0, size_t i1) const { buf_.willneed(i0, i1); }
 
     T* data() { return static_cast<T*>(buf_.data()); }
     const T* data() const { return static_cast<const T*>(buf_.data()); }

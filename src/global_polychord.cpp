@@ -40,21 +40,6 @@ struct Candidate {
     bool operator<(const Candidate& o) const { return bucket < o.bucket || (bucket == o.bucket && he < o.he); }
 };
 
-// Asks the kernel to read elements [i0, i1) of a mapped column in the background (MADV_WILLNEED: one
-// request of up to the range, no wait), so that a sweep in storage order does not stop on a page fault
-// every few hundred quads: the store is advised MADV_RANDOM (no readahead on a fault, block_simplify.cpp)
-// because the chord walks jump, and under memcap 128M on the 10.5M split the first pass's scans then took
-// 246,283 faults (60 s of 106; 16 s without the cap) and its collapses 135,957.
-template <class T>
-void willneed(const Column<T>& c, size_t i0, size_t i1) {
-    if (!c.file_backed() || i0 >= i1 || i0 >= c.size()) return;
-    i1 = std::min(i1, c.size());
-    const uintptr_t page = 4096;
-    const uintptr_t a = reinterpret_cast<uintptr_t>(c.data() + i0) & ~(page - 1);
-    const uintptr_t b = reinterpret_cast<uintptr_t>(c.data() + i1);
-    madvise(reinterpret_cast<void*>(a), size_t(b - a), MADV_WILLNEED);
-}
-
 template <class T>
 Status make_column(Column<T>& c, const std::string& dir, const char* name, size_t n, const T& value) {
     if (dir.empty()) {
@@ -145,9 +130,10 @@ private:
     void scan_range(ScanRange& r);
     void mark_touched(const Touched& t);
     Status sync();
-    // willneed() on the face columns for faces [f0, f1) and on the vertex columns for the vertices of the
-    // same share of the vertex range (the store keeps faces and vertices in one locality order: Morton order
-    // from stream_ingest, kept in order by compaction and by the block passes), with a margin.
+    // Reads ahead the store (QuadStore::prefetch) and the marks of faces [f0, f1): the store is advised
+    // MADV_RANDOM (no readahead on a fault, block_simplify.cpp) because the chord walks jump, and under
+    // memcap 128M on the 10.5M split the first pass's scans then took 246,283 faults (60 s of 106; 16 s
+    // without the cap) and its collapses 135,957; 98,641 and 84,916 with it.
     void prefetch(uint32_t f0, uint32_t f1) const;
 
     QuadStore& s_;
@@ -386,19 +372,8 @@ void Pass::mark_touched(const Touched& t) {
 }
 
 void Pass::prefetch(uint32_t f0, uint32_t f1) const {
-    if (!s_.he_vert.file_backed() || f0 >= f1) return;
-    willneed(s_.he_vert, 4 * size_t(f0), 4 * size_t(f1));
-    willneed(s_.he_twin, 4 * size_t(f0), 4 * size_t(f1));
-    if (!s_.he_flags.empty()) willneed(s_.he_flags, 4 * size_t(f0), 4 * size_t(f1));
-    willneed(mark_, f0, f1);
-    const double per = double(s_.num_vertices()) / double(std::max(1u, s_.num_faces()));
-    const size_t margin = 1024;
-    const size_t v0 = size_t(double(f0) * per), v1 = size_t(double(f1) * per) + margin;
-    const size_t lo = v0 > margin ? v0 - margin : 0;
-    willneed(s_.v_pos, lo, v1);
-    willneed(s_.v_out, lo, v1);
-    willneed(s_.v_flags, lo, v1);
-    if (carried_) willneed(s_.v_quadric, lo, v1);
+    s_.prefetch(f0, f1);
+    mark_.willneed(f0, f1);
 }
 
 Status Pass::sync() {
@@ -423,7 +398,10 @@ Status Pass::run() {
     r_.diagonal = frame_.scale;
     const uint32_t nf = s_.num_faces();
     double area = 0;
+    constexpr uint32_t kWindow = 8192;  // faces read ahead of this sweep (the store is advised MADV_RANDOM)
+    prefetch(0, kWindow);
     for (uint32_t f = 0; f < nf; ++f) {
+        if (f % kWindow == 0) prefetch(f + kWindow, f + 2 * kWindow);
         if (s_.face_dead(f)) continue;
         const uint32_t* q = &s_.he_vert[4 * f];
         const Vec3d d1 = to_d(s_.v_pos[q[2]]) - to_d(s_.v_pos[q[0]]), d2 = to_d(s_.v_pos[q[3]]) - to_d(s_.v_pos[q[1]]);

@@ -63,6 +63,18 @@ Status compact_with(QuadStore& s, Map& face, Map& vertex) {
 
 }  // namespace
 
+void QuadStore::prefetch(uint32_t f0, uint32_t f1) const {
+    if (!he_vert.file_backed() || f0 >= f1) return;
+    const size_t h0 = 4 * size_t(f0), h1 = 4 * size_t(f1);
+    he_vert.willneed(h0, h1), he_twin.willneed(h0, h1), he_flags.willneed(h0, h1);
+    he_uv.willneed(h0, h1), he_nrm.willneed(h0, h1), f_material.willneed(f0, f1);
+    const double per = double(num_vertices()) / double(std::max(1u, num_faces()));
+    const size_t margin = 1024;
+    const size_t v0 = size_t(double(f0) * per), v1 = size_t(double(f1) * per) + margin;
+    const size_t lo = v0 > margin ? v0 - margin : 0;
+    v_pos.willneed(lo, v1), v_out.willneed(lo, v1), v_flags.willneed(lo, v1), v_quadric.willneed(lo, v1);
+}
+
 Status QuadStore::init(const StoreBacking& b) {
     Status s;
     if (!(s = make_column(he_vert, b, "he_vert"))) return s;

@@ -126,6 +126,11 @@ struct QuadStore {
 
     // Recomputes v_out and the kVBoundary flag of every live vertex from he_vert and he_twin.
     void rebuild_vertex_links();
+    // Mapped columns: reads ahead (Column::willneed) the face columns of faces [f0, f1) and the vertex
+    // columns of the same share of the vertices, with a margin: faces and vertices are kept in one
+    // locality order (stream_ingest's Morton order; compaction and the block passes keep it), so a sweep
+    // over faces meets its vertices in about that range.
+    void prefetch(uint32_t f0, uint32_t f1) const;
 
     // Removes tombstones, renumbers faces and vertices (order kept) and returns the maps.
     CompactMap compact();

@@ -328,7 +328,7 @@ int main(int argc, char** argv) {
                 if (Status st = read_mesh(p, l); !st) return fail(st);
                 const MeshStats ms = compute_stats(l);
                 const HausdorffResult h = hausdorff(in, l, hs);
-                std::printf("level %u %s: %zu quads, %.2f %% ideal, Hausdorff %.6f (rel %.6f), mean %.6f, q %.6f; "
+                std::printf("level %u %s: %zu quads, %.2f %% ideal, Hausdorff %.6f (rel %.6e), mean %.6e, q %.6e; "
                             "input->level %.6f at (%.5f %.5f %.5f), level->input %.6f at (%.5f %.5f %.5f)\n",
                             k, argv[which], l.num_faces(), ms.ideal_pct, h.max, h.max_rel, h.mean_rel, h.quantile_rel,
                             h.a_to_b_max, h.a_to_b_where.x, h.a_to_b_where.y, h.a_to_b_where.z, h.b_to_a_max,

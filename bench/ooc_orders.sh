@@ -70,11 +70,11 @@ for k in range(orders):
             q = float(m.group(7)) if m.group(7) else float("nan")
             rows.setdefault((int(m.group(1)), m.group(2)), []).append((float(m.group(4)), float(m.group(5)), float(m.group(6)), q))
 med = lambda xs: statistics.median(xs)
-print("level path    " + "  ".join("order %d: ideal worst mean q999          " % k for k in range(orders)))
+print("level path    " + "  ".join("order %d: ideal worst mean q999                    " % k for k in range(orders)))
 for (l, p), v in sorted(rows.items()):
-    print("%5d %-7s " % (l, "incore" if p == "i" else "blocks") + "  ".join("%6.2f %.6f %.6f %.6f" % x for x in v))
+    print("%5d %-7s " % (l, "incore" if p == "i" else "blocks") + "  ".join("%6.2f %.4e %.4e %.4e" % x for x in v))
 print()
-print("level  ideal i/b (median)   diff   worst i/b (median)     ratio  mean ratio  q999 ratio  in-core spread worst q999  ideal<=2  worst<=10%  q999<=10%")
+print("level  ideal i/b (median)   diff   worst i/b (median)         ratio  mean ratio  q999 ratio  in-core spread worst q999  ideal<=2  worst<=10%  q999<=10%")
 for l in sorted({l for l, _ in rows}):
     i, b = rows[(l, "i")], rows[(l, "b")]
     ii, bi = med([x[0] for x in i]), med([x[0] for x in b])
@@ -83,7 +83,7 @@ for l in sorted({l for l, _ in rows}):
     iq, bq = med([x[3] for x in i]), med([x[3] for x in b])
     spread = max(x[1] for x in i) / min(x[1] for x in i)
     qspread = max(x[3] for x in i) / min(x[3] for x in i)
-    print("%5d  %6.2f / %6.2f     %+5.2f  %.6f / %.6f  %5.2f  %5.2f       %5.2f       %5.2f  %5.2f                %-8s  %-10s  %s" % (
+    print("%5d  %6.2f / %6.2f     %+5.2f  %.4e / %.4e  %5.2f  %5.2f       %5.2f       %5.2f  %5.2f                %-8s  %-10s  %s" % (
         l, ii, bi, bi - ii, iw, bw, bw / iw, bm / im, bq / iq, spread, qspread, "yes" if bi - ii >= -2 else "NO",
         "yes" if bw / iw <= 1.1 else "NO", "yes" if bq / iq <= 1.1 else "NO"))
 EOF

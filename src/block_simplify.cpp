@@ -117,6 +117,18 @@ struct PassOrder {
     uint32_t pos(uint32_t f) const { return rank ? (*rank)[f] : f; }
 };
 
+// Reads ahead (QuadStore::prefetch) the faces at positions [i0, i1) of the pass order, a window of at
+// most kReadAhead positions, when they lie in one stretch of storage (storage order after the first pass;
+// not the Morton order of a first pass). The store is advised MADV_RANDOM for the chord walks: without
+// this a sweep faulted page by page.
+constexpr uint32_t kReadAhead = 8192;
+
+void read_ahead(const QuadStore& s, const PassOrder& po, uint32_t i0, uint32_t i1) {
+    if (i0 >= i1) return;
+    const uint32_t f0 = po.face(i0), f1 = po.face(i1 - 1);
+    if (f1 >= f0 && f1 - f0 < 2 * kReadAhead) s.prefetch(f0, f1 + 1);
+}
+
 // Renumbers the vertices of s in order of first use by its quads (simplify()'s reorder_vertices then is
 // the identity) and permutes gid and cut along.
 void renumber_first_use(QuadStore& s, std::vector<uint32_t>& gid, std::vector<uint8_t>& cut) {
@@ -214,18 +226,11 @@ void run_block(const QuadStore& g, const PassOrder& po, uint32_t lo, uint32_t hi
         const uint32_t p = po.pos(f);
         return p >= lo && p < hi;
     };
-    // The copy reads the block's faces in pass order, which is storage order after the first pass: read
-    // ahead a window at a time (the store is advised MADV_RANDOM for the chord walks: without it every
-    // page of the copy was a fault of its own).
-    constexpr uint32_t kWindow = 8192;
-    auto read_ahead = [&](uint32_t k0) {
-        if (k0 >= m) return;
-        const uint32_t k1 = std::min(m, k0 + kWindow), f0 = po.face(lo + k0), f1 = po.face(lo + k1 - 1);
-        if (f1 >= f0 && f1 - f0 < 2 * kWindow) g.prefetch(f0, f1 + 1);  // (not the Morton order of a first pass)
-    };
-    read_ahead(0);
+    // The copy reads the block's faces in pass order: read ahead, a window at a time.
+    read_ahead(g, po, lo, std::min(hi, lo + kReadAhead));
     for (uint32_t k = 0; k < m; ++k) {
-        if (k % kWindow == 0) read_ahead(k + kWindow);
+        if (k % kReadAhead == 0 && k + kReadAhead < m)
+            read_ahead(g, po, lo + k + kReadAhead, std::min(hi, lo + k + 2 * kReadAhead));
         copy_face(po.face(lo + k), k);
     }
     // Border vertices (ends of an edge whose other quad is outside) and the halo: every outside quad
@@ -844,10 +849,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
                     w += 1;
                     continue;
                 }
-                if (i % 8192 == 0 && i + 8192 < nb_quads) {  // read ahead (MADV_RANDOM: see run_block)
-                    const uint32_t f0 = po.face(i + 8192), f1 = po.face(std::min(nb_quads, i + 16384) - 1);
-                    if (f1 >= f0 && f1 - f0 < 16384) store.prefetch(f0, f1 + 1);
-                }
+                if (i % kReadAhead == 0) read_ahead(store, po, i + kReadAhead, std::min(nb_quads, i + 2 * kReadAhead));
                 const uint32_t* q = &store.he_vert[4 * size_t(po.face(i))];
                 const Vec3d d1 = to_d(store.v_pos[q[2]]) - to_d(store.v_pos[q[0]]),
                             d2 = to_d(store.v_pos[q[3]]) - to_d(store.v_pos[q[1]]);

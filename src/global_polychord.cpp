@@ -25,6 +25,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// Faces read ahead of a sweep in storage order, a window at a time (128 KiB of he_vert): the store is
+// advised MADV_RANDOM, see prefetch() below.
+constexpr uint32_t kReadAhead = 8192;
+
 uint64_t major_faults() {
     rusage u{};
     getrusage(RUSAGE_SELF, &u);
@@ -173,7 +177,7 @@ const FaceGeom& Pass::geom(uint32_t f, EvalScratch& es) const {
             g.tri[e] = plane_quadric(n, -dot(n, p[e]), 0.5 * len);
         }
     }
-    g.unit = normalized(cross(p[2] - p[0], p[3] - p[1]));  // face_unit_normal's
+    g.unit = face_unit_normal(s_, frame_, f);
     return g;
 }
 
@@ -199,11 +203,9 @@ void Pass::add_vertex_quadric(uint32_t v, EvalScratch& es, QuadricD& q) const {
         // The crease plane of the interior edge h (v to its head), as compute_vertex_quadrics adds it: each
         // interior edge at v has exactly one half-edge leaving v. (crease_plane() with the faces' normals
         // kept: the same steps.)
-        const uint32_t t = s_.he_twin[h];
-        if (cfg_.quadric.crease_weight <= 0 || t == kInvalid) return;
-        if (!s_.he_flags.empty() && (s_.he_flags[h] & kHFeature)) return;
+        if (!crease_edge(s_, cfg_.quadric, h)) return;
         const Vec3d n1 = g.unit, pa = p[k], pb = p[(k + 1) & 3];
-        const Vec3d n2 = geom(he_face(t), es).unit;  // (may move es.geom: g and p are not used after this)
+        const Vec3d n2 = geom(he_face(s_.he_twin[h]), es).unit;  // (may move es.geom: g, p unused after this)
         QuadricD c;
         if (crease_plane_of(cfg_.quadric, n1, n2, pa, pb, c)) add(q, c);
     });
@@ -335,11 +337,10 @@ bool Pass::prefilter(ScanRange& r, uint32_t h, uint32_t max_quads) {
 }
 
 void Pass::scan_range(ScanRange& r) {
-    constexpr uint32_t kWindow = 8192;  // faces: 128 KiB of he_vert, one window read ahead of the scan
-    prefetch(r.lo, std::min(r.hi, r.lo + kWindow));
+    prefetch(r.lo, std::min(r.hi, r.lo + kReadAhead));
     const uint32_t cap = max_chord();
     for (uint32_t f = r.lo; f < r.hi; ++f) {
-        if ((f - r.lo) % kWindow == 0) prefetch(f + kWindow, std::min(r.hi, f + 2 * kWindow));
+        if ((f - r.lo) % kReadAhead == 0) prefetch(f + kReadAhead, std::min(r.hi, f + 2 * kReadAhead));
         if (s_.face_dead(f)) continue;
         for (uint32_t d = 0; d < 2; ++d) {
             if (mark_[f] & (kSeen0 << d)) continue;
@@ -398,10 +399,9 @@ Status Pass::run() {
     r_.diagonal = frame_.scale;
     const uint32_t nf = s_.num_faces();
     double area = 0;
-    constexpr uint32_t kWindow = 8192;  // faces read ahead of this sweep (the store is advised MADV_RANDOM)
-    prefetch(0, kWindow);
+    prefetch(0, kReadAhead);
     for (uint32_t f = 0; f < nf; ++f) {
-        if (f % kWindow == 0) prefetch(f + kWindow, f + 2 * kWindow);
+        if (f % kReadAhead == 0) prefetch(f + kReadAhead, f + 2 * kReadAhead);
         if (s_.face_dead(f)) continue;
         const uint32_t* q = &s_.he_vert[4 * f];
         const Vec3d d1 = to_d(s_.v_pos[q[2]]) - to_d(s_.v_pos[q[0]]), d2 = to_d(s_.v_pos[q[3]]) - to_d(s_.v_pos[q[1]]);

@@ -153,11 +153,15 @@ bool crease_plane_of(const QuadricSettings& settings, Vec3d n1, Vec3d n2, Vec3d 
     return true;
 }
 
+bool crease_edge(const QuadStore& store, const QuadricSettings& settings, uint32_t h) {
+    if (settings.crease_weight <= 0 || store.he_twin[h] == kInvalid || store.face_dead(he_face(h))) return false;
+    return store.he_flags.empty() || !(store.he_flags[h] & kHFeature);  // features: kept by the feature rules
+}
+
 bool crease_plane(const QuadStore& store, const QuadricFrame& frame, const QuadricSettings& settings, uint32_t h,
                   QuadricD& out) {
+    if (!crease_edge(store, settings, h)) return false;
     const uint32_t t = store.he_twin[h];
-    if (settings.crease_weight <= 0 || t == kInvalid || store.face_dead(he_face(h))) return false;
-    if (!store.he_flags.empty() && (store.he_flags[h] & kHFeature)) return false;  // kept by the feature rules
     const Vec3d n1 = face_unit_normal(store, frame, he_face(h)), n2 = face_unit_normal(store, frame, he_face(t));
     const Vec3d pa = frame.to_local(store.v_pos[store.he_vert[h]]), pb = frame.to_local(store.v_pos[store.head(h)]);
     return crease_plane_of(settings, n1, n2, pa, pb, out);

@@ -87,6 +87,9 @@ bool crease_plane(const QuadStore& store, const QuadricFrame& frame, const Quadr
 // edge from its two faces' unit normals and its ends pa -> pb (local frame; false below crease_min).
 // crease_plane() is exactly face_unit_normal() on both faces, then crease_plane_of().
 Vec3d face_unit_normal(const QuadStore& store, const QuadricFrame& frame, uint32_t f);
+// Whether interior half-edge h can have a crease plane at all: crease planes on, an interior edge of a live
+// quad, not a feature edge (kept by the feature rules). crease_plane() checks it first.
+bool crease_edge(const QuadStore& store, const QuadricSettings& settings, uint32_t h);
 bool crease_plane_of(const QuadricSettings& settings, Vec3d n1, Vec3d n2, Vec3d pa, Vec3d pb, QuadricD& out);
 
 // Where a merged group goes and what it costs.

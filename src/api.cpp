@@ -6,6 +6,7 @@
 #include "qlod.h"
 
 #include <cmath>
+#include <memory>
 
 #include "build_store.h"
 #include "catmull_clark.h"
@@ -143,6 +144,8 @@ LodResult build_lods(const LodMesh& input, const LodSettings& settings) {
     HausdorffSettings hs;
     hs.face_samples = settings.hausdorff_samples;
     r.levels.resize(chain.levels.size());
+    std::unique_ptr<HausdorffReference> reference;  // the input's BVH, built once for every level
+    if (settings.measure && chain.levels.size() > 1) reference = std::make_unique<HausdorffReference>(soup);
     for (size_t i = 0; i < chain.levels.size(); ++i) {
         const PolygonSoup& mesh = chain.levels[i].mesh;
         const LevelInfo& info = chain.levels[i].info;
@@ -162,7 +165,7 @@ LodResult build_lods(const LodMesh& input, const LodSettings& settings) {
         ls.sj_mean = st.sj_mean;
         ls.seconds = info.seconds;
         if (settings.measure && i > 0) {
-            const HausdorffResult hd = hausdorff(soup, mesh, hs);
+            const HausdorffResult hd = reference->measure(mesh, hs);
             ls.hausdorff = hd.max;
             ls.hausdorff_rel = hd.max_rel;
         }

@@ -259,6 +259,7 @@ void run_block(const QuadStore& g, const PassOrder& po, uint32_t lo, uint32_t hi
     if (mats) s.f_material.resize(nall);
     const uint32_t nv_block = uint32_t(gid.size());
     for (uint32_t j = 0; j < nh; ++j) copy_face(halo[j], m + j);
+    vmap.clear();  // every vertex is copied: the map's slots go before simplify() needs its room
     auto local_face = [&](uint32_t f) {
         if (in_block(f)) return po.pos(f) - lo;
         auto it = std::lower_bound(halo.begin(), halo.end(), f);
@@ -370,6 +371,8 @@ void run_block(const QuadStore& g, const PassOrder& po, uint32_t lo, uint32_t hi
     }
     out.bytes = s.bytes() + out.sr.peak_queue_bytes;
     if (job.trial) return;
+    // simplify()'s queues went with it; the quadrics go too unless carried, before the survivors take room.
+    if (!carry) s.v_quadric = Column<Quadric>();
 
     // Survivors. Locked vertices never move (checked) and keep their global id.
     const uint32_t nf = s.num_faces(), nv = s.num_vertices();
@@ -575,13 +578,20 @@ uint64_t block_bytes_per_quad(bool uvs, bool normals, bool carried_quadrics) {
     wi.uvs = uvs;
     wi.normals = normals;
     const WorkingSet w = in_core_working_set(wi);
-    const uint64_t simplify_bytes = w.store + w.quadrics + w.queues + w.scratch;
-    // The id map's slots (IdMap: 16 B for each of the 1.25 entries a quad it reserves, over the 1.125
-    // vertices a quad counted here), global id, cut mark. (std::unordered_map before session 10: 48 B.)
-    const uint64_t per_vertex_copy = 18 + 4 + 1;
+    // A block's run has two peaks (run_block): simplify() (the sub-store, its quadrics, queues and scratch,
+    // each vertex's global id and cut mark; the id map's slots are freed after the copy, before simplify()
+    // starts) and the survivors (the sub-store without queues, and without quadrics unless they are carried,
+    // beside the BlockOut). A finished block's BlockOut waits for its batch beside the others' runs, and it is
+    // smaller than either peak: the blocks of a batch together stay under concurrency times the larger peak.
+    // (Before session 12 the three were added up: 193 B a quad against 120 now, blocks 1.6x smaller.)
+    const uint64_t per_vertex = 4 + 1;  // global id, cut mark
+    const uint64_t copy = w.store + wi.vertices * (per_vertex + 18);  // + the IdMap's 16 B slots, 1.25 a quad
+    const uint64_t run = w.store + w.quadrics + w.queues + w.scratch + wi.vertices * per_vertex;
     const uint64_t out = 4 * (4 + 4 + 1) + (uvs ? 16 + 8 : 0) + (normals ? 16 + 12 : 0) + 16 +
                          (carried_quadrics ? sizeof(Quadric) : 0);  // survivors (and a carried quadric each)
-    return (simplify_bytes + wi.vertices * per_vertex_copy) / wi.quads + out + 8;  // + survivor face map
+    const uint64_t survivors = w.store + (carried_quadrics ? w.quadrics : 0) + wi.vertices * per_vertex +
+                               wi.quads * (out + 8);  // + the survivor face and vertex maps
+    return std::max({copy, run, survivors}) / wi.quads;
 }
 
 uint64_t block_fixed_bytes(const WorkingSetInput& in, bool file_backed) {

@@ -20,6 +20,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <memory>
 #include <utility>
 
 #include <tbb/blocked_range.h>
@@ -369,13 +370,10 @@ double bbox_diagonal(const PolygonSoup& m) {
     return m.num_corners() ? norm(hi - lo) : 0;
 }
 
-}  // namespace
-
-HausdorffResult hausdorff(const PolygonSoup& a, const PolygonSoup& b, const HausdorffSettings& settings) {
+// Both sides of the comparison, each mesh's BVH built.
+HausdorffResult compare(const PolygonSoup& a, const Bvh& ba, double diagonal_a, const PolygonSoup& b, const Bvh& bb,
+                        const HausdorffSettings& settings) {
     HausdorffResult r;
-    Bvh ba, bb;
-    tbb::parallel_invoke([&] { ba = build_bvh(triangulate(a)); }, [&] { bb = build_bvh(triangulate(b)); });
-
     // Face samples are taken on the BVH's triangle order: deterministic, and neighbouring samples
     // are near each other, which keeps the nearest-triangle hint good.
     const bool want_q = settings.quantile > 0 && settings.quantile < 1;
@@ -394,13 +392,37 @@ HausdorffResult hausdorff(const PolygonSoup& a, const PolygonSoup& b, const Haus
     r.b_to_a_where = bab.where;
     r.max = std::max(r.a_to_b_max, r.b_to_a_max);
     r.mean = 0.5 * (r.a_to_b_mean + r.b_to_a_mean);
-    r.diagonal = bbox_diagonal(a);
+    r.diagonal = diagonal_a;
     const double inv = r.diagonal > 0 ? 1 / r.diagonal : std::numeric_limits<double>::quiet_NaN();
     r.max_rel = r.max * inv;
     r.mean_rel = r.mean * inv;
     r.quantile = std::max(r.a_to_b_quantile, r.b_to_a_quantile);
     r.quantile_rel = r.quantile * inv;
     return r;
+}
+
+}  // namespace
+
+struct HausdorffReference::Prepared {
+    Bvh bvh;
+    double diagonal = 0;
+};
+
+HausdorffReference::HausdorffReference(const PolygonSoup& a) : a_(a), p_(std::make_unique<Prepared>()) {
+    p_->bvh = build_bvh(triangulate(a));
+    p_->diagonal = bbox_diagonal(a);
+}
+
+HausdorffReference::~HausdorffReference() = default;
+
+HausdorffResult HausdorffReference::measure(const PolygonSoup& b, const HausdorffSettings& settings) const {
+    return compare(a_, p_->bvh, p_->diagonal, b, build_bvh(triangulate(b)), settings);
+}
+
+HausdorffResult hausdorff(const PolygonSoup& a, const PolygonSoup& b, const HausdorffSettings& settings) {
+    Bvh ba, bb;
+    tbb::parallel_invoke([&] { ba = build_bvh(triangulate(a)); }, [&] { bb = build_bvh(triangulate(b)); });
+    return compare(a, ba, bbox_diagonal(a), b, bb, settings);
 }
 
 }  // namespace qlod

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 
 #include "soup.h"
 #include "vec.h"
@@ -47,5 +48,22 @@ struct HausdorffResult {
 // triangle of each mesh (triangle copy 36, BVH nodes ~21, build scratch 16, area prefix 8).
 // Speed: see bench/bench_hausdorff.cpp.
 HausdorffResult hausdorff(const PolygonSoup& a, const PolygonSoup& b, const HausdorffSettings& settings = {});
+
+// The first mesh of many comparisons, prepared once (its triangles and BVH): a chain's input against each
+// of its levels builds the input's BVH once instead of once per level. measure(b) equals hausdorff(a, b),
+// field for field. Keeps a reference to `a`, which must outlive it.
+class HausdorffReference {
+public:
+    explicit HausdorffReference(const PolygonSoup& a);
+    ~HausdorffReference();
+    HausdorffReference(const HausdorffReference&) = delete;
+    HausdorffReference& operator=(const HausdorffReference&) = delete;
+    HausdorffResult measure(const PolygonSoup& b, const HausdorffSettings& settings = {}) const;
+
+private:
+    struct Prepared;
+    const PolygonSoup& a_;
+    std::unique_ptr<Prepared> p_;
+};
 
 }  // namespace qlod

@@ -203,7 +203,7 @@ TEST_CASE("block_simplify: torus, blocks sized from the budget, several levels i
     CHECK(block_quads_for_budget(bs.budget, wi, bs) == 0);  // the 16 MiB fixed allowance does not fit
     // Its minimum: the store, the pass maps and the process, and two blocks of 64 quads (in anonymous memory
     // without scratch files), below the in-core working set (which counts the process too).
-    CHECK(block_minimum_budget(wi, bs) == block_fixed_bytes(wi, false) + 2 * 64 * 193);
+    CHECK(block_minimum_budget(wi, bs) == block_fixed_bytes(wi, false) + 2 * 64 * 120);
     CHECK(block_minimum_budget(wi, bs) < in_core_working_set(wi).total());
     bs.block_quads = 500;
     bs.passes_per_level = 2;  // the figures below (the default is 4)
@@ -244,22 +244,24 @@ TEST_CASE("block_simplify: scratch files, and a budget below the block minimum i
 }
 
 TEST_CASE("block_simplify: the block path's minimum budget", "[blocks]") {
-    // Per quad of a block (V = 1.125 F): store 4 * 9 + 1.125 * 17, quadrics 1.125 * 40, queues 4 + 0.5 + 1 + 1
-    // + 1.125 (keys, tree, state, poly-chord heap, valence), no operator scratch (in the process allowance),
-    // copy maps 1.125 * 23 (IdMap slots, global id, cut mark): 133.625, rounded down; survivors 52 (92 with a
-    // carried quadric); face map 8.
-    CHECK(block_bytes_per_quad(false, false) == 193);
-    CHECK(block_bytes_per_quad(false, false, true) == 233);
+    // Per quad of a block (V = 1.125 F), the larger of a block run's peaks (run_block). simplify(): store
+    // 4 * 9 + 1.125 * 17, quadrics 1.125 * 40, queues 4 + 0.5 + 1 + 1 + 1.125 (keys, tree, state, poly-chord
+    // heap, valence), no operator scratch (in the process allowance), global id and cut mark 1.125 * 5:
+    // 113.375. The survivors: store 55.125, ids and marks 5.625, survivors 52 (92 with a carried quadric,
+    // and the quadrics 45 stay) and their face and vertex maps 8: 120.75 (205.75). The copy (store, ids,
+    // marks, IdMap slots 1.125 * 18): 81. Rounded down.
+    CHECK(block_bytes_per_quad(false, false) == 120);
+    CHECK(block_bytes_per_quad(false, false, true) == 205);
     WorkingSetInput wi;
     wi.quads = 2600000;
     wi.vertices = 2600000;
     BlockSettings bs;
     bs.scratch_dir = "scratch";  // pass stores in files: the fixed part is the 16 MiB allowance
     CHECK(block_fixed_bytes(wi, true) == (uint64_t(16) << 20));
-    CHECK(block_minimum_budget(wi, bs) == (uint64_t(16) << 20) + 2 * 4096 * 193);
+    CHECK(block_minimum_budget(wi, bs) == (uint64_t(16) << 20) + 2 * 4096 * 120);
     CHECK(block_quads_for_budget(block_minimum_budget(wi, bs), wi, bs) == 4096);
     CHECK(block_quads_for_budget(block_minimum_budget(wi, bs) - 1, wi, bs) == 0);
-    CHECK(block_quads_for_budget((uint64_t(16) << 20) + 2 * 100000 * 193, wi, bs) == 100000);
+    CHECK(block_quads_for_budget((uint64_t(16) << 20) + 2 * 100000 * 120, wi, bs) == 100000);
     CHECK(block_minimum_budget(wi, bs) < in_core_working_set(wi).total() / 10);
 }
 

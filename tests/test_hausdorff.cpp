@@ -198,6 +198,36 @@ TEST_CASE("hausdorff is identical with one thread and with many", "[hausdorff]")
     CHECK(one.quantile > 0);
 }
 
+TEST_CASE("HausdorffReference: one prepared mesh against several equals hausdorff() for each", "[hausdorff]") {
+    const PolygonSoup a = uv_sphere(40, 60, 1.0);
+    const PolygonSoup b0 = uv_sphere(31, 47, 1.05), b1 = uv_sphere(12, 20, 0.9),
+                      b3 = make_soup({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}}, {{0, 1, 2}}), empty;
+    const PolygonSoup* others[] = {&b0, &b1, &a, &b3, &empty};
+    HausdorffSettings hs;
+    hs.face_samples = 20000;
+    hs.quantile = 0.99;
+    const HausdorffReference reference(a);
+    for (const PolygonSoup* pb : others) {
+        const PolygonSoup& b = *pb;
+        const HausdorffResult want = hausdorff(a, b, hs), got = reference.measure(b, hs);
+        CHECK(got.max == want.max);
+        CHECK(got.mean == want.mean);
+        CHECK(got.a_to_b_max == want.a_to_b_max);
+        CHECK(got.b_to_a_max == want.b_to_a_max);
+        CHECK(got.a_to_b_mean == want.a_to_b_mean);
+        CHECK(got.b_to_a_mean == want.b_to_a_mean);
+        CHECK(got.quantile == want.quantile);
+        CHECK(got.a_samples == want.a_samples);
+        CHECK(got.b_samples == want.b_samples);
+        CHECK(got.diagonal == want.diagonal);
+        CHECK(got.a_to_b_where.x == want.a_to_b_where.x);
+        CHECK(got.b_to_a_where.y == want.b_to_a_where.y);
+    }
+    // Not a constant: the sphere against its own copy is 0, against the larger sphere about 0.05.
+    CHECK(reference.measure(a, hs).max < 1e-6);
+    CHECK(reference.measure(b0, hs).max == Approx(0.05).margin(0.01));
+}
+
 TEST_CASE("a mesh without faces is infinitely far", "[hausdorff]") {
     PolygonSoup a = make_soup({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}}, {{0, 1, 2}}), empty;
     HausdorffSettings hs;

@@ -507,8 +507,9 @@ Status run_build(const BuildOptions& o, BuildSummary& summary) {
         HausdorffSettings hs;
         hs.face_samples = o.samples;
         Progress progress("measure", "levels");
+        const HausdorffReference reference(input);  // the input's BVH, built once for every level
         for (size_t i = 0; i < chain.levels.size(); ++i) {
-            hd[i] = hausdorff(input, chain.levels[i].mesh, hs);
+            hd[i] = reference.measure(chain.levels[i].mesh, hs);
             progress.update(double(i + 1) / double(chain.levels.size()), i + 1);
         }
     }

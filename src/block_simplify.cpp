@@ -363,6 +363,7 @@ void run_block(const QuadStore& g, const PassOrder& po, uint32_t lo, uint32_t hi
                 if (base.on_op) base.on_op(q, e);
             };
         if (Status st = simplify(s, cfg, nullptr, out.sr); !st) {
+
             out.status = st;
             return;
         }
@@ -583,7 +584,9 @@ uint64_t block_bytes_per_quad(bool uvs, bool normals, bool carried_quadrics) {
     // starts) and the survivors (the sub-store without queues, and without quadrics unless they are carried,
     // beside the BlockOut). A finished block's BlockOut waits for its batch beside the others' runs, and it is
     // smaller than either peak: the blocks of a batch together stay under concurrency times the larger peak.
-    // (Before session 12 the three were added up: 193 B a quad against 120 now, blocks 1.6x smaller.)
+    // (Before session 12 the three were added up: 193 B a quad against 120 now. Measured, RssAnon polled:
+    // two blocks of 489,335 quads on dragon_split1 peaked at 118 MB, 120 B a block quad, with the fixed mmap
+    // threshold of block_simplify; a block alone 100 B a quad in simplify(), 94 B with its survivors.)
     const uint64_t per_vertex = 4 + 1;  // global id, cut mark
     const uint64_t copy = w.store + wi.vertices * (per_vertex + 18);  // + the IdMap's 16 B slots, 1.25 a quad
     const uint64_t run = w.store + w.quadrics + w.queues + w.scratch + wi.vertices * per_vertex;
@@ -609,7 +612,8 @@ uint32_t block_quads_for_budget(uint64_t budget, const WorkingSetInput& in, cons
     if (budget <= fixed) return 0;
     const uint64_t per =
         block_bytes_per_quad(in.uvs, in.normals, settings.carry_quadrics) * std::max(1u, settings.concurrency);
-    const uint64_t q = (budget - fixed) / per;
+    const uint64_t avail = budget - fixed;
+    const uint64_t q = (avail - avail / kPageCacheShare) / per;
     if (q < settings.min_block_quads) return 0;
     return uint32_t(std::min<uint64_t>(q, 1u << 30));
 }
@@ -617,7 +621,9 @@ uint32_t block_quads_for_budget(uint64_t budget, const WorkingSetInput& in, cons
 uint64_t block_minimum_budget(const WorkingSetInput& in, const BlockSettings& settings) {
     const uint64_t blocks = uint64_t(std::max(1u, settings.concurrency)) * settings.min_block_quads *
                             block_bytes_per_quad(in.uvs, in.normals, settings.carry_quadrics);
-    const uint64_t need = block_fixed_bytes(in, !settings.scratch_dir.empty()) + blocks;
+    // The least room r with r - r / kPageCacheShare >= blocks (r = 8k + j, j < 8, leaves 7k + j).
+    const uint64_t room = kPageCacheShare * (blocks / (kPageCacheShare - 1)) + blocks % (kPageCacheShare - 1);
+    const uint64_t need = block_fixed_bytes(in, !settings.scratch_dir.empty()) + room;
     return std::min(need, in_core_working_set(in).total());
 }
 
@@ -634,6 +640,11 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
     // split under memcap 128M: 31 MB anonymous from the ingest, then 2 blocks of 304,250 quads, and the
     // cgroup's OOM killer at the first block pass, session 11).
     malloc_trim(0);
+    // And a fixed mmap threshold, so that the blocks' large vectors are mapped and unmapped when freed: with
+    // glibc's sliding threshold (raised to the size of every mapped block freed) they came from the heap,
+    // whose freed room stays resident: two blocks of 489,335 quads peaked at 150 MB anonymous against 118 MB
+    // with the threshold fixed, and the id map's slots, freed after the copy, were not given back at all.
+    mallopt(M_MMAP_THRESHOLD, 256 << 10);
     const QuadricFrame frame = compute_quadric_frame(store);
     const double diag = frame.scale;
     // The whole model's frame for every simplification of the run (blocks, global rounds, in core), and

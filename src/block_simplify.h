@@ -230,7 +230,13 @@ uint64_t block_bytes_per_quad(bool uvs, bool normals, bool carried_quadrics = fa
 // columns that live in scratch files when file_backed).
 uint64_t block_fixed_bytes(const WorkingSetInput& in, bool file_backed);
 
-// Block size for a budget (0 when even min_block_quads do not fit).
+// The share of the budget left over the fixed bytes that blocks leave to the page cache: 1 / kPageCacheShare
+// (the mapped pages a block copy reads and the survivors a batch writes count against a memory cgroup like
+// anonymous memory; at 128M two blocks took all of it and the 10.5M split was OOM-killed, session 12).
+constexpr uint64_t kPageCacheShare = 8;
+
+// Block size for a budget: (budget - fixed) * (1 - 1 / kPageCacheShare) over concurrency blocks (0 when
+// even min_block_quads do not fit).
 uint32_t block_quads_for_budget(uint64_t budget, const WorkingSetInput& in, const BlockSettings& settings);
 
 // The least budget the block path runs in for this input: its fixed bytes plus `concurrency` blocks of

@@ -203,7 +203,9 @@ TEST_CASE("block_simplify: torus, blocks sized from the budget, several levels i
     CHECK(block_quads_for_budget(bs.budget, wi, bs) == 0);  // the 16 MiB fixed allowance does not fit
     // Its minimum: the store, the pass maps and the process, and two blocks of 64 quads (in anonymous memory
     // without scratch files), below the in-core working set (which counts the process too).
-    CHECK(block_minimum_budget(wi, bs) == block_fixed_bytes(wi, false) + 2 * 64 * 120);
+    // Two blocks of 64 quads, and the page cache's eighth of the room beside them: 15,360 B in 17,554 B
+    // (17,554 - 17,554 / 8 = 15,360; one byte less leaves 15,359).
+    CHECK(block_minimum_budget(wi, bs) == block_fixed_bytes(wi, false) + 17554);
     CHECK(block_minimum_budget(wi, bs) < in_core_working_set(wi).total());
     bs.block_quads = 500;
     bs.passes_per_level = 2;  // the figures below (the default is 4)
@@ -258,10 +260,11 @@ TEST_CASE("block_simplify: the block path's minimum budget", "[blocks]") {
     BlockSettings bs;
     bs.scratch_dir = "scratch";  // pass stores in files: the fixed part is the 16 MiB allowance
     CHECK(block_fixed_bytes(wi, true) == (uint64_t(16) << 20));
-    CHECK(block_minimum_budget(wi, bs) == (uint64_t(16) << 20) + 2 * 4096 * 120);
+    CHECK(block_minimum_budget(wi, bs) == (uint64_t(16) << 20) + 1123474);  // 983,040 B of blocks + an eighth
     CHECK(block_quads_for_budget(block_minimum_budget(wi, bs), wi, bs) == 4096);
     CHECK(block_quads_for_budget(block_minimum_budget(wi, bs) - 1, wi, bs) == 0);
-    CHECK(block_quads_for_budget((uint64_t(16) << 20) + 2 * 100000 * 120, wi, bs) == 100000);
+    CHECK(block_quads_for_budget((uint64_t(16) << 20) + 2 * 100000 * 120 * 8 / 7, wi, bs) == 100000);
+    CHECK(block_quads_for_budget((uint64_t(16) << 20) + 2 * 100000 * 120, wi, bs) == 87500);
     CHECK(block_minimum_budget(wi, bs) < in_core_working_set(wi).total() / 10);
 }
 

@@ -242,7 +242,12 @@ int main(int argc, char** argv) {
         bs.global_frame = arg(argc, argv, "--global-frame", "1") != "0";
         bs.check = arg(argc, argv, "--check", "0") != "0";  // validate() every pass and block (diagnosis)
         bs.improve_seams = arg(argc, argv, "--improve-seams", bs.improve_seams ? "1" : "0") != "0";
-        bs.cost_threshold = arg(argc, argv, "--cost-threshold", bs.cost_threshold ? "1" : "0") != "0";
+        // --cost-threshold 1 forces it on whatever the block size, 0 off; absent: the default policy.
+        const std::string ct = arg(argc, argv, "--cost-threshold", "");
+        if (!ct.empty()) {
+            bs.cost_threshold = ct != "0";
+            if (bs.cost_threshold) bs.threshold_below_block_quads = 0xffffffffu;
+        }
         bs.threshold_floor = std::atof(arg(argc, argv, "--threshold-floor", std::to_string(bs.threshold_floor)).c_str());
         bs.threshold_sample = uint32_t(std::atoi(arg(argc, argv, "--threshold-sample", std::to_string(bs.threshold_sample)).c_str()));
         bs.threshold_min_sample =

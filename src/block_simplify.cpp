@@ -674,6 +674,8 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
                                                         std::to_string(wi.quads) + " quads");
     }
     const uint32_t conc = std::max(1u, bs.concurrency);
+    // The cost threshold for small blocks only (BlockSettings::threshold_below_block_quads).
+    const bool cost_threshold = bs.cost_threshold && block_size < bs.threshold_below_block_quads;
 
     size_t ti = 0;
     OpCounts ops;
@@ -915,7 +917,8 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
         auto share_of = [&](uint32_t b) {
             return uint32_t(std::max<double>(1, std::min<double>(block_quads_of(b), std::floor(rho * weight[b] + 1e-6))));
         };
-        bool threshold = bs.cost_threshold;  // off again below when the sampled blocks have nothing to remove
+        // (off again below when the sampled blocks have nothing to remove)
+        bool threshold = cost_threshold;
         auto job_of = [&](uint32_t b, double key_limit) {
             BlockJob job;
             job.share = share_of(b);
@@ -931,7 +934,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
         auto limit_of = [&](uint32_t b) {
             return b <= tie_block ? key_limit : double(std::nextafter(float(key_limit), -HUGE_VALF));
         };
-        if (bs.cost_threshold) {
+        if (cost_threshold) {
             // (at least threshold_min_sample blocks, or all, so that a pass of few blocks does not take its key
             // from one or two)
             const uint32_t stride = pass_target == target ? 1u : std::max(1u, std::min(bs.threshold_sample, nb / std::max(1u, bs.threshold_min_sample)));

@@ -669,6 +669,42 @@ TEST_CASE("block_simplify: cost threshold, invariants at every level and the sam
     }
 }
 
+// BlockSettings::threshold_below_block_quads: the cost threshold's trials run for blocks below the bound
+// and not at it; without them every pass stops its blocks at their shares (no key limit, nothing sampled)
+// and the block levels still land on their targets.
+TEST_CASE("block_simplify: the cost threshold only below threshold_below_block_quads", "[blocks]") {
+    for (int below = 0; below < 2; ++below) {
+        QuadStore s;
+        bumpy_torus(s);
+        SimplifySettings cfg;
+        cfg.target_ratio = 0.25;
+        cfg.levels = 2;
+        BlockSettings bs;
+        bs.budget = budget_for(s, s.live_faces / 20);
+        bs.block_quads = std::max(256u, s.live_faces / 8);
+        bs.check = true;
+        bs.threshold_below_block_quads = bs.block_quads + uint32_t(below);
+        BlockResult r;
+        INFO((below ? "blocks below the bound" : "blocks at the bound"));
+        const std::vector<Level> levels = run_checked(s, cfg, bs, r);
+        REQUIRE(levels.size() == 2);
+        REQUIRE(r.block_levels >= 1);
+        CHECK(levels[0].info.reached);
+        uint32_t sampled = 0, finite = 0;
+        for (const BlockPassInfo& p : r.passes) {
+            sampled += p.sampled_blocks;
+            finite += std::isfinite(p.key_limit) && p.key_limit != 0;
+        }
+        if (below) {
+            CHECK(sampled > 0);
+            CHECK(finite > 0);
+        } else {
+            CHECK(sampled == 0);
+            CHECK(finite == 0);
+        }
+    }
+}
+
 // BlockSettings::improve_seams: a Catmull-Clark split of a triangulated bumpy torus (valences 3, 4 and 6,
 // like the dragon split's) in blocks with a tiny budget: the sweep before a block level is handed over
 // finds rotations the blocks refused at their locked borders, the level stays valid (run_checked), and

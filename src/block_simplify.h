@@ -185,9 +185,10 @@ struct BlockSettings {
     // blocks twice: dragon_split1's blocks at 128M took 33.2 s wall with it, 14.9 s without). What it
     // corrects is the pressure of the locked borders, which falls as blocks grow. Measured on dragon_split1
     // (session 12, qlod_bench_ooc compare, 10^6 samples, the 99.9th percentile "q999" against in core's):
-    // at 32M (blocks of 61,166) over eight storage orders, medians, 1/16 q999 1.04x with it and 1.11x
-    // without (blocks of 69,905: 1.11 and 1.09x); in the file order, blocks of 150,000 without it 1/16
-    // 1.03x, 1/64 1.01x, and at 128M (304,250) without it 1.01x and 1.03x, with it 1.04x and 1.14x.
+    // at 32M (blocks of 61,166) over eight storage orders, medians, 1/16 q999 1.06x with it and 1.11x
+    // without (blocks of 69,905, six orders: 1.11 and 1.09x), for 56 s of blocks' CPU against 33 s; in the
+    // file order, blocks of 150,000 without it 1/16 1.03x, 1/64 1.01x, and at 128M (304,250) without it
+    // 1.01x and 1.03x, with it 1.04x and 1.14x (README, Block quality, session 12).
     uint32_t threshold_below_block_quads = 100000;
     // When a block pass hands a level over, one valence-improvement sweep (valence_improve.h
     // improve_valences_all, with SimplifySettings::improve) over the whole store first: each block improved

@@ -640,11 +640,6 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
     // split under memcap 128M: 31 MB anonymous from the ingest, then 2 blocks of 304,250 quads, and the
     // cgroup's OOM killer at the first block pass, session 11).
     malloc_trim(0);
-    // And a fixed mmap threshold, so that the blocks' large vectors are mapped and unmapped when freed: with
-    // glibc's sliding threshold (raised to the size of every mapped block freed) they came from the heap,
-    // whose freed room stays resident: two blocks of 489,335 quads peaked at 150 MB anonymous against 118 MB
-    // with the threshold fixed, and the id map's slots, freed after the copy, were not given back at all.
-    mallopt(M_MMAP_THRESHOLD, 256 << 10);
     const QuadricFrame frame = compute_quadric_frame(store);
     const double diag = frame.scale;
     // The whole model's frame for every simplification of the run (blocks, global rounds, in core), and
@@ -673,6 +668,12 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
                                                         format_size(block_minimum_budget(wi, bs)) + " for " +
                                                         std::to_string(wi.quads) + " quads");
     }
+    // Blocks will run: a fixed mmap threshold, so that their large vectors are mapped and unmapped when
+    // freed. With glibc's sliding threshold (raised to the size of every mapped block freed) they came from
+    // the heap, whose freed room stays resident: two blocks of 489,335 quads peaked at 150 MB anonymous
+    // against 118 MB with the threshold fixed, and the id map's slots, freed after the copy, were not given
+    // back at all. (Not on the mapped path, which runs no blocks: there it only costs page faults.)
+    if (!fits(store)) mallopt(M_MMAP_THRESHOLD, 256 << 10);
     const uint32_t conc = std::max(1u, bs.concurrency);
     // The cost threshold for small blocks only (BlockSettings::threshold_below_block_quads).
     const bool cost_threshold = bs.cost_threshold && block_size < bs.threshold_below_block_quads;

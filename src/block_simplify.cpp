@@ -363,7 +363,6 @@ void run_block(const QuadStore& g, const PassOrder& po, uint32_t lo, uint32_t hi
                 if (base.on_op) base.on_op(q, e);
             };
         if (Status st = simplify(s, cfg, nullptr, out.sr); !st) {
-
             out.status = st;
             return;
         }

@@ -13,7 +13,8 @@
 // triangle t gets round(N C_t+1 / A) - round(N C_t / A), C the area prefix), placed inside a triangle
 // by the R2 low-discrepancy sequence. 4. Each sample's exact distance to the other mesh by a
 // nearest-first BVH walk, seeded with the previous sample's triangle; TBB deterministic reductions
-// give max and mean.
+// give max and mean. HausdorffReference keeps the first mesh's triangles and BVH (steps 1 and 2) for many
+// comparisons: a chain's input against each of its levels.
 #include "hausdorff.h"
 
 #include <algorithm>

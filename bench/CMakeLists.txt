@@ -20,3 +20,6 @@ target_link_libraries(qlod_bench_ingest PRIVATE qlod qlod_warnings)
 # In-core versus block (out-of-core) simplification (issue 6): bench_ooc blocks / incore / compare.
 add_executable(qlod_bench_ooc bench_ooc.cpp)
 target_link_libraries(qlod_bench_ooc PRIVATE qlod qlod_warnings)
+# Draco chunk size of a streamed level: time, bytes and encoder memory (issue 6; cmd_build_ooc.cpp).
+add_executable(qlod_bench_chunks bench_chunks.cpp)
+target_link_libraries(qlod_bench_chunks PRIVATE qlod qlod_warnings meshoptimizer::meshoptimizer)

@@ -35,6 +35,7 @@
 #include "build_store.h"
 #include "gltf_level_mesh.h"
 #include "gltf_materials.h"
+#include "memory_budget.h"
 
 namespace qlod {
 
@@ -663,6 +664,12 @@ Status write_files(const std::vector<FileOut>& files) {
 }
 
 }  // namespace
+
+uint32_t chunk_quads_for_budget(uint64_t budget) {
+    const uint64_t share = budget > kProcessBytes ? (budget - kProcessBytes) / 2 : budget / 4;
+    return uint32_t(std::clamp<uint64_t>(share / (kStreamedChunksInFlight * kChunkEncodeBytesPerQuad), 1024,
+                                         kMaxChunkQuads));
+}
 
 std::vector<double> screen_coverage(const std::vector<double>& e, double pixel_error, double screen_pixels) {
     std::vector<double> v(e.size(), 0.0);

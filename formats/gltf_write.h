@@ -66,6 +66,20 @@ struct GltfWriteSettings {
 // which the output then copies from.
 constexpr unsigned kStreamedChunksInFlight = 2;
 
+// GltfWriteSettings::streamed_chunk_quads for a memory budget (`--memory`, the whole process's): the
+// kStreamedChunksInFlight chunks at kChunkEncodeBytesPerQuad fill half of the budget's data share (above
+// memory_budget.h kProcessBytes), between 1,024 and kMaxChunkQuads quads (8,192 at 32M, 57,344 at 128M,
+// 131,072 from 272M).
+// The encoder and its decode check peaked at 347 to 425 B a quad of each chunk in flight on dragon_split1
+// with two threads (chunks of 28,672 to 131,072 quads; `qlod_bench_chunks FILE 28672 57344 131072`, the
+// anonymous peak): the allowance is about 1.3x that. Larger chunks cost more a quad for hardly fewer bytes
+// (same bench: 1.02 us a quad and 10,467,771 B at 131,072 quads; 1.40 us and 10,184,514 B at 262,144; 1.89
+// us and 10,043,355 B at 524,288: Draco's point deduplication and corner tables leave the caches); small
+// ones cost bytes (15,103,417 B at 8,192, 12,588,585 at 28,672).
+constexpr uint64_t kChunkEncodeBytesPerQuad = 512;
+constexpr uint32_t kMaxChunkQuads = uint32_t(1) << 17;
+uint32_t chunk_quads_for_budget(uint64_t budget);
+
 struct GltfStreamedLevel {
     std::string file;
     std::string draco_file;  // where the encoded chunks go (a scratch file); empty: plain only

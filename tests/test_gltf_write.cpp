@@ -679,6 +679,26 @@ TEST_CASE("gltf write: plain output transcoded by draco_transcoder reads back", 
     }
 }
 
+TEST_CASE("gltf write: the Draco chunk of a budget is half its data share over two chunks of 512 B a quad",
+          "[gltf_write]") {
+    using qlod::chunk_quads_for_budget;
+    const uint64_t M = uint64_t(1) << 20;
+    // (B - 16M) / 2 / (2 x 512): 8 MiB / 1 KiB at 32M.
+    CHECK(chunk_quads_for_budget(32 * M) == 8192);
+    CHECK(chunk_quads_for_budget(128 * M) == 57344);
+    // The largest chunk from 272M: one byte less gives one quad less.
+    CHECK(chunk_quads_for_budget(272 * M) == 131072);
+    CHECK(chunk_quads_for_budget(272 * M - 1) == 131071);
+    CHECK(chunk_quads_for_budget(2048 * M) == 131072);
+    CHECK(chunk_quads_for_budget(uint64_t(1) << 40) == 131072);
+    // At least 1,024 quads, down to budgets below the process's own 16M.
+    CHECK(chunk_quads_for_budget(uint64_t(16.1 * double(M))) == 1024);
+    CHECK(chunk_quads_for_budget(18 * M) == 1024);
+    CHECK(chunk_quads_for_budget(18 * M + 2048) == 1025);
+    CHECK(chunk_quads_for_budget(1 * M) == 1024);
+    CHECK(chunk_quads_for_budget(0) == 1024);
+}
+
 TEST_CASE("gltf write: a streamed level in Draco chunks reads back as the plain one, welded into one surface",
           "[gltf_write]") {
     const std::string model = qlod::test::model("quad/blub_quadrangulated.obj");

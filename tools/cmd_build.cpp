@@ -181,7 +181,7 @@ Status write_chain_gltf(const BuildOptions& o, const std::vector<LodLevelOut>& o
                         uint64_t budget = 0) {
     GltfWriteSettings gs = o.gltf;
     gs.draco = !o.no_draco;
-    if (budget > 0) gs.streamed_chunk_quads = streamed_chunk_quads(budget);
+    if (budget > 0) gs.streamed_chunk_quads = chunk_quads_for_budget(budget);
     gs.material_source = o.input;
     Progress progress("write", "levels");
     gs.progress = [&](size_t done, size_t levels) { progress.update(double(done) / double(levels), done); };

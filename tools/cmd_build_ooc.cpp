@@ -46,11 +46,6 @@ uint64_t in_core_command_bytes(const WorkingSetInput& in) {
     return in_core_working_set(in).total() + in.quads * kEncodeBytesPerQuad;
 }
 
-uint32_t streamed_chunk_quads(uint64_t budget) {
-    const uint64_t share = budget > kProcessBytes ? (budget - kProcessBytes) / 2 : budget / 4;
-    return uint32_t(std::clamp<uint64_t>(share / (kStreamedChunksInFlight * kEncodeBytesPerQuad), 1024, 1u << 20));
-}
-
 uint64_t out_of_core_minimum(const WorkingSetInput& in) {
     return block_minimum_budget(in, block_settings(0, "scratch"));
 }

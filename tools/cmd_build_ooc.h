@@ -62,13 +62,9 @@ Status build_lod_chain_out_of_core(QuadStore& store, const SimplifySettings& set
 // soup, its stats, the glTF primitives and Draco), is snapshotted as a soup (as build_lod_chain does) and
 // Draco-encoded at the end; a larger one, the input included, is written at once into a scratch file as
 // plain glTF data (gltf_store_level.h) when want_streamed, and never held in memory; the glTF writer then
-// Draco-encodes it a chunk of streamed_chunk_quads(budget) quads at a time (gltf_write.h), one primitive
+// Draco-encodes it a chunk of chunk_quads_for_budget(budget) quads at a time (gltf_write.h), one primitive
 // per chunk. Hausdorff distances are not measured on this path (the input is not in memory) and the
 // levels are not smoothed: both are logged.
-
-// Quads per Draco chunk of a level written to the scratch directory (gltf_write.h streamed_chunk_quads):
-// kStreamedChunksInFlight chunks at the encoding allowance per quad fill half the budget's data share.
-uint32_t streamed_chunk_quads(uint64_t budget);
 
 // Vertex and face counts from a PLY header (ply_header.h, the readers' own parser), without reading the
 // body; uv: it has texture coordinates (per vertex or per corner). bad_input when the

@@ -67,16 +67,27 @@ struct FaceGeom {
     bool tri_ok[4];
 };
 
-// One evaluation's scratch: the group positions and the quads' geometry, by face.
+// One evaluation's scratch: the group positions and the quads' geometry, by face. With keep_faces, the
+// geometry stays from one evaluation to the next until it holds more faces than that: a scan reads a
+// store nothing writes, and the chords it evaluates one after the other are neighbours in storage order,
+// whose side quads are each other's chord quads (a face's geometry is a function of its corners: the
+// same bits whichever evaluation computes it). The collapses, which write the store, keep nothing.
 struct EvalScratch {
     std::vector<Vec3f> pos;
     IdMap slot;                  // face -> index in geom
     std::vector<FaceGeom> geom;
+    uint32_t keep_faces = 0;
     void clear() {
         slot.clear();
         geom.clear();
     }
+    void start() {
+        if (keep_faces == 0 || geom.size() > keep_faces) clear();
+    }
 };
+
+// Faces of geometry a scan range keeps across its evaluations (about 470 B each: 1.9 MiB a range).
+constexpr uint32_t kScanGeomFaces = 1024;
 
 // One range of faces of a scan with what its walks need of their own: the scan runs its ranges in
 // parallel. The marks of the range's quads are its own (mark_ bytes no other range writes); the quads
@@ -243,7 +254,7 @@ double Pass::merge_group(const uint32_t* verts, uint32_t n, EvalScratch& es, Vec
 }
 
 bool Pass::evaluate(const PolyChord& pc_, EvalScratch& es, float& key, double& eq) const {
-    es.clear();
+    es.start();
     std::vector<Vec3f>& pos_ = es.pos;
     const uint32_t ng = pc_.num_groups();
     PolychordTerms t;
@@ -337,6 +348,8 @@ bool Pass::prefilter(ScanRange& r, uint32_t h, uint32_t max_quads) {
 }
 
 void Pass::scan_range(ScanRange& r) {
+    r.es.keep_faces = kScanGeomFaces;
+    r.es.clear();  // the previous round's store
     prefetch(r.lo, std::min(r.hi, r.lo + kReadAhead));
     const uint32_t cap = max_chord();
     for (uint32_t f = r.lo; f < r.hi; ++f) {

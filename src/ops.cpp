@@ -29,30 +29,6 @@ const char* reject_name(Reject r) {
     return "?";
 }
 
-uint32_t& ScratchMap::operator[](uint32_t key) {
-    if (2 * (count_ + 1) > slots_.size()) grow();
-    const uint32_t mask = uint32_t(slots_.size() - 1);
-    for (uint32_t i = slot_of(key);; i = (i + 1) & mask) {
-        Slot& sl = slots_[i];
-        if (sl.gen != gen_) {
-            sl = {key, gen_, 0};
-            ++count_;
-            return sl.val;
-        }
-        if (sl.key == key) return sl.val;
-    }
-}
-
-uint32_t ScratchMap::operator[](uint32_t key) const {
-    if (count_ == 0) return 0;
-    const uint32_t mask = uint32_t(slots_.size() - 1);
-    for (uint32_t i = slot_of(key);; i = (i + 1) & mask) {
-        const Slot& sl = slots_[i];
-        if (sl.gen != gen_) return 0;
-        if (sl.key == key) return sl.val;
-    }
-}
-
 void ScratchMap::clear() {
     count_ = 0;
     if (++gen_ == 0) {  // wrap-around: no slot may carry the new generation

@@ -91,8 +91,30 @@ struct Touched {
 // to the largest operation seen.
 class ScratchMap {
 public:
-    uint32_t& operator[](uint32_t key);
-    uint32_t operator[](uint32_t key) const;  // 0 when absent
+    // Inline: the operators look keys up in their innermost loops (a call each was 6 % of the global
+    // poly-chord pass's samples on dragon_split2).
+    uint32_t& operator[](uint32_t key) {
+        if (2 * (count_ + 1) > slots_.size()) grow();
+        const uint32_t mask = uint32_t(slots_.size() - 1);
+        for (uint32_t i = slot_of(key);; i = (i + 1) & mask) {
+            Slot& sl = slots_[i];
+            if (sl.gen != gen_) {
+                sl = {key, gen_, 0};
+                ++count_;
+                return sl.val;
+            }
+            if (sl.key == key) return sl.val;
+        }
+    }
+    uint32_t operator[](uint32_t key) const {  // 0 when absent
+        if (count_ == 0) return 0;
+        const uint32_t mask = uint32_t(slots_.size() - 1);
+        for (uint32_t i = slot_of(key);; i = (i + 1) & mask) {
+            const Slot& sl = slots_[i];
+            if (sl.gen != gen_) return 0;
+            if (sl.key == key) return sl.val;
+        }
+    }
     void clear();                             // every key reads 0 again; O(1)
     size_t size() const { return count_; }
     size_t bytes() const { return slots_.capacity() * sizeof(Slot); }

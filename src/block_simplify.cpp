@@ -741,6 +741,9 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             gs.max_rounds = bs.global_polychord_rounds;
             gs.scratch_dir = dir;
             gs.max_chord_quads = block_size;  // 0 (no blocks: the store fits) leaves chords uncapped
+            // No block is in memory during the rounds: most of the budget is page cache; a quarter of it
+            // (above the process) is read ahead of the sweeps.
+            gs.prefetch_bytes = bs.budget > kProcessBytes ? (bs.budget - kProcessBytes) / 4 : 0;
             GlobalPolychordResult gr;
             if (Status s = global_polychord_pass(store, run_cfg, gs, gr); !s) return s;
             add_ops(ops, gr.ops);

@@ -11,6 +11,7 @@
 #include <sys/resource.h>
 
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include "doublet_collapse.h"
 #include "id_map.h"
@@ -159,6 +160,8 @@ private:
     QuadricFrame frame_;
     bool carried_ = false;  // store.v_quadric holds the quadrics (in frame_): used and updated, not re-summed
     double gate_ = 0, move_limit_ = 0;
+    uint32_t lead_ = kReadAhead;  // faces a scan reads ahead of its cursor (GlobalPolychordSettings::prefetch_bytes)
+    uint32_t step_ = 1024;        // faces the collapses read ahead from each next candidate
     Column<uint8_t> mark_;
     Column<Candidate> cand_;
     PolyChord pc_;
@@ -350,10 +353,18 @@ bool Pass::prefilter(ScanRange& r, uint32_t h, uint32_t max_quads) {
 void Pass::scan_range(ScanRange& r) {
     r.es.keep_faces = kScanGeomFaces;
     r.es.clear();  // the previous round's store
-    prefetch(r.lo, std::min(r.hi, r.lo + kReadAhead));
+    // Read ahead lead_ faces past the cursor, into the next ranges too: the chords walk from a face to
+    // quads up to a chord's length away on the surface, thousands of faces ahead in a Morton order.
+    const uint32_t nf = s_.num_faces();
+    uint32_t ahead = std::min<uint64_t>(nf, uint64_t(r.lo) + lead_);
+    prefetch(r.lo, ahead);
     const uint32_t cap = max_chord();
     for (uint32_t f = r.lo; f < r.hi; ++f) {
-        if ((f - r.lo) % kReadAhead == 0) prefetch(f + kReadAhead, std::min(r.hi, f + 2 * kReadAhead));
+        if ((f - r.lo) % kReadAhead == 0 && ahead < nf) {
+            const uint32_t to = uint32_t(std::min<uint64_t>(nf, uint64_t(f) + lead_));
+            if (to > ahead) prefetch(ahead, to);
+            ahead = std::max(ahead, to);
+        }
         if (s_.face_dead(f)) continue;
         for (uint32_t d = 0; d < 2; ++d) {
             if (mark_[f] & (kSeen0 << d)) continue;
@@ -426,6 +437,16 @@ Status Pass::run() {
     gate_ = cfg_.error_gate > 0 ? cfg_.error_gate * edge : 0;
     move_limit_ = cfg_.move_gate > 0 ? cfg_.move_gate * edge : 0;
 
+    if (gs_.prefetch_bytes > 0) {
+        // What a face's pages hold: its half-edges' columns, its share of the vertices', its mark.
+        const double v_per_f = double(s_.num_vertices()) / double(std::max(1u, nf));
+        const double face_bytes = 4.0 * (4 + 4 + (s_.he_flags.empty() ? 0 : 1)) + 1 +
+                                  v_per_f * (sizeof(Vec3f) + 4 + 1 + (carried_ ? sizeof(Quadric) : 0));
+        const double threads = std::max(1, tbb::this_task_arena::max_concurrency());
+        const double faces = double(gs_.prefetch_bytes) / face_bytes / threads;
+        lead_ = uint32_t(std::clamp(faces, double(kReadAhead), double(1u << 22)));
+        step_ = uint32_t(std::clamp(faces / 16, 1024.0, 262144.0));
+    }
     if (Status st = make_column(mark_, gs_.scratch_dir, "chord_marks", nf, uint8_t(0)); !st) return st;
     // The marks are read and written along the chords: one page per fault, not the readahead window (the
     // store's columns are advised so by block_simplify; under memcap 32M on the dragon split the default
@@ -478,8 +499,8 @@ Status Pass::run() {
         uint64_t collapsed = 0;
         // The collapses sweep the store once per bucket, in storage order within it: the faces around the
         // next candidates are read ahead, kStep faces from each one not yet covered.
-        constexpr size_t kAhead = 64;     // candidates
-        constexpr uint32_t kStep = 1024;  // faces: 16 KiB of he_vert
+        constexpr size_t kAhead = 16;     // candidates
+        const uint32_t kStep = step_;     // faces: 16 KiB of he_vert and up
         size_t ahead = 0;
         uint32_t pf0 = 0, pf1 = 0;        // the faces read ahead last
         for (size_t i = 0; i < cand_.size() && budget() > 0; ++i) {

@@ -42,7 +42,9 @@
 // with marks of its own and keeps those whose first quad in storage order it holds, so the candidates
 // are the sequential scan's, in its order; the collapses are sequential.
 // Memory: the marks (1 B per quad) and the candidates (8 B per eligible chord), in scratch files when
-// a scratch dir is given; the operators' scratch is sized to one chord, per scan range. The pass is a
+// a scratch dir is given; the operators' scratch is sized to one chord, per scan range, and each range
+// keeps the geometry of up to about 1,024 faces (under 0.5 MiB) from one evaluation to the next (the
+// store is read-only during a scan: the same bits as computing it afresh). The pass is a
 // pure function of the store and the settings (byte-identical output for any thread count and range
 // size).
 #pragma once
@@ -69,6 +71,11 @@ struct GlobalPolychordSettings {
                                    // its block size, so that one chord's pages are no more than a block's
     std::string scratch_dir;    // empty: marks and candidates in anonymous memory; else file-backed here
     uint32_t scan_range_faces = 1u << 15;  // the scan's ranges (run in parallel; any size, same result)
+    // Page cache the sweeps may read ahead into (MADV_WILLNEED), shared by the threads: a scan keeps that
+    // share of the store's pages read ahead of its cursor (at least 8,192 faces), the collapses read a
+    // 64th of it (1,024 to 65,536 faces) from each of the next candidates. 0: 8,192 and 1,024 faces.
+    // Only which pages are read early depends on it, never the result.
+    uint64_t prefetch_bytes = 0;
 };
 
 struct GlobalPolychordResult {

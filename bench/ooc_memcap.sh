@@ -3,8 +3,9 @@
 # The out-of-core build proven from outside (issue 6): `qlod build IN -o OUT.glb --memory CAP` under
 # ../shared/tools/memcap CAP (page cache and mapped pages count), then the same input in core (no
 # --memory), both under /usr/bin/time -v: wall and CPU time, peak memory, major faults, and the ratio of the
-# wall and CPU times. Like for like: the in-core run is given --no-smooth and --hausdorff-samples 1000, as
-# the out-of-core path neither smooths nor measures Hausdorff. The input is /tmp/qlod-bench/dragon_split2.ply
+# wall and CPU times. Like for like: the in-core run is given --no-smooth and --no-hausdorff, as the
+# out-of-core path neither smooths nor measures Hausdorff (before session 13 it measured 1,000 samples a
+# side plus every vertex: --hausdorff-samples 1000). The input is /tmp/qlod-bench/dragon_split2.ply
 # (10.5M quads; made by bench/make_inputs.sh --second when missing). Run it niced on a shared machine:
 #   nice -n 10 bench/ooc_memcap.sh [BUILD_DIR]       (BUILD_DIR default: build-blocks beside this script)
 # Environment: CAP (default 128M), MODE (all, ooc or incore), QLOD_BENCH_DIR (default /tmp/qlod-bench),
@@ -47,7 +48,7 @@ if [ "$mode" != incore ]; then
   ls "$out" | grep -c qlod-scratch | sed 's/^/scratch directories left: /'
 fi
 if [ "$mode" != ooc ]; then
-  /usr/bin/time -v "$qlod" build "$in" -o "$out/incore.glb" --no-smooth --hausdorff-samples 1000 --json \
+  /usr/bin/time -v "$qlod" build "$in" -o "$out/incore.glb" --no-smooth --no-hausdorff --json \
     > "$out/incore.json" 2> "$out/incore.log" || { tail -5 "$out/incore.log" >&2; exit 1; }
   summary "$out/incore.log" "in core"
 fi

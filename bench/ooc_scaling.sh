@@ -6,8 +6,9 @@
 #   input quads wall_s cpu_s wall_us_per_quad cpu_us_per_quad peak major_faults store/cap path ingest_s
 #   ingest_MB/s cat_MB/s ingest/cat
 # The same budget for every size (default 128M). Path: "in core" when the whole in-core command fits
-# (read, simplify in memory; like the out-of-core path no smoothing, and a light Hausdorff of 1000 samples:
-# --no-smooth --hausdorff-samples 1000 on every run); else the input streams into scratch files, and
+# (read, simplify in memory; like the out-of-core path no smoothing and no Hausdorff measure: --no-smooth
+# --no-hausdorff on every run; before session 13 --hausdorff-samples 1000, which on the in-core rows measured
+# 1,000 samples a side plus every vertex); else the input streams into scratch files, and
 # "mapped" when its working set fits (simplify() in core on the mapped store from the start), "blocks"
 # when block passes run first.
 # store/cap is the in-core store's bytes (--json out_of_core.in_core_store_bytes) over the cap. Ingest
@@ -73,7 +74,7 @@ for n in $names; do
   if [ "${REUSE:-0}" = 1 ] && [ -s "$log" ] && [ -s "$json" ]; then
     :  # the row from an earlier run of the same command (its log and --json kept in $out)
   elif rm -rf "$out"/qlod-scratch-* && ! /usr/bin/time -v "$memcap" "$mem" "$qlod" build "$f" -o "$out/$n.glb" --memory "$mem" --scratch "$out" \
-      --no-smooth --hausdorff-samples 1000 --json > "$json" 2> "$log"; then
+      --no-smooth --no-hausdorff --json > "$json" 2> "$log"; then
     echo "$n: failed, see $log" >&2; tail -3 "$log" >&2; continue
   fi
   rm -f "$out/$n.glb"

@@ -72,9 +72,12 @@ struct GlobalPolychordSettings {
     std::string scratch_dir;    // empty: marks and candidates in anonymous memory; else file-backed here
     uint32_t scan_range_faces = 1u << 15;  // the scan's ranges (run in parallel; any size, same result)
     // Page cache the sweeps may read ahead into (MADV_WILLNEED), shared by the threads: a scan keeps that
-    // share of the store's pages read ahead of its cursor (at least 8,192 faces), the collapses read a
-    // 64th of it (1,024 to 65,536 faces) from each of the next candidates. 0: 8,192 and 1,024 faces.
-    // Only which pages are read early depends on it, never the result.
+    // share of the store's pages read ahead of its cursor (at least 8,192 faces, into the next ranges),
+    // the collapses read a 16th of it (1,024 to 262,144 faces) from each of the next 16 candidates.
+    // 0: 8,192 faces ahead and 1,024 from each of the next 16 candidates. Only which pages are
+    // read early depends on it, never the result. block_simplify gives a quarter of its budget above the
+    // process: under memcap 128M dragon_split2's level 1 took 302k major faults instead of 570k (its
+    // first pass's scans 27k instead of 110k) and 85.3 s instead of 97.6.
     uint64_t prefetch_bytes = 0;
 };
 

@@ -24,6 +24,7 @@
 
 #include "build_store.h"
 #include "fixtures.h"
+#include "gltf_test_util.h"
 #include "mesh_io.h"
 #include "run_cli.h"
 
@@ -73,6 +74,53 @@ TEST_CASE("build --json prints one summary object whose levels match the files",
     CHECK(j["file_bytes"].get<uint64_t>() == std::filesystem::file_size(dir.file("t.glb")));
     CHECK(sum < j["file_bytes"].get<uint64_t>());
     CHECK(j["final_quads"] == j["levels"][3]["quads"]);
+}
+
+TEST_CASE("build --no-hausdorff measures nothing: null distances, the estimate in the extras, same levels", "[cli]") {
+    qlod::test::TempDir dir("cli-no-hausdorff");
+    const std::string in = write_torus(dir);
+    auto m = run_qlod({"build", in, "-o", dir.file("m.glb"), "--levels", "3", "--json", "--hausdorff-samples", "2000"});
+    auto r = run_qlod({"build", in, "-o", dir.file("t.glb"), "--levels", "3", "--json", "--no-hausdorff", "--report",
+                       dir.file("r.json")});
+    INFO(r.err);
+    REQUIRE(m.code == 0);
+    REQUIRE(r.code == 0);
+    CHECK(r.err.find("Hausdorff distances not measured (--no-hausdorff") != std::string::npos);
+    const nlohmann::json measured = nlohmann::json::parse(m.out), j = nlohmann::json::parse(r.out);
+    REQUIRE(j["levels"].size() == 4);
+    std::ifstream rf(dir.file("r.json"));
+    const nlohmann::json report = nlohmann::json::parse(rf);
+    CHECK(report["hausdorff"] == "not measured: --no-hausdorff");
+    const nlohmann::json g = qlod::test::gltf_json(dir.file("t.glb"));
+    for (size_t i = 0; i < 4; ++i) {
+        INFO("level " << i);
+        const nlohmann::json& l = j["levels"][i];
+        CHECK(l["hausdorff"].is_null());
+        CHECK(l["hausdorff_rel"].is_null());
+        CHECK(report["levels"][i]["hausdorff"].is_null());
+        // The same simplification: the measure only reads the levels.
+        CHECK(l["quads"] == measured["levels"][i]["quads"]);
+        CHECK(l["bytes"] == measured["levels"][i]["bytes"]);
+        const nlohmann::json& x = g["nodes"][i]["extras"]["qlod"];
+        if (i == 0) {
+            CHECK_FALSE(x.contains("error_source"));
+            CHECK(x["error_rel"] == 0.0);
+        } else {
+            CHECK(x["error_source"].get<std::string>().find("--no-hausdorff") != std::string::npos);
+            CHECK(x["error_rel"].get<double>() == l["error_estimate"].get<double>());
+            CHECK(x["error_rel"].get<double>() >= 0);
+            CHECK(x["error_abs"].get<double>() >= x["error_rel"].get<double>());  // the torus' diagonal is > 1
+        }
+    }
+    // It excludes what needs the distances.
+    for (const auto& [other, value] : {std::pair<std::string, std::string>{"--html", dir.file("u.html")},
+                                       {"--hausdorff-samples", "1000"}}) {
+        INFO(other);
+        auto u = run_qlod({"build", in, "-o", dir.file("u.glb"), "--no-hausdorff", other, value});
+        CHECK(u.code == 2);
+        CHECK(u.err.find("excludes") != std::string::npos);
+        CHECK_FALSE(std::filesystem::exists(dir.file("u.glb")));
+    }
 }
 
 TEST_CASE("build --strict makes an unreachable level an error and writes nothing", "[cli]") {

@@ -127,15 +127,19 @@ TEST_CASE("global_polychord_pass: nothing below the target, nothing locked", "[b
 // The scan's ranges (GlobalPolychordSettings::scan_range_faces) run in parallel with marks of their own;
 // a chord belongs to the range of its first quad. Ranges of 37 faces cut every chord of these fixtures
 // (rings of 64 and 32 quads; the chord that crosses itself), and any range size and thread count must
-// give the one-range pass's candidates, collapses and columns exactly.
+// give the one-range pass's candidates, collapses and columns exactly; so must the read-ahead
+// (prefetch_bytes: its windows, a few faces to more than the store). The one-range pass keeps quad geometry
+// across nearly all of its evaluations, ranges of one face across almost none.
 TEST_CASE("global_polychord_pass: scan ranges and threads do not change the result", "[blocks][global_polychord]") {
-    auto run = [](void (*make)(QuadStore&), uint32_t range, bool one_thread, QuadStore& s, GlobalPolychordResult& r) {
+    auto run = [](void (*make)(QuadStore&), uint32_t range, bool one_thread, QuadStore& s, GlobalPolychordResult& r,
+                  uint64_t prefetch = 0) {
         make(s);
         const Topology before = topology(s);
         SimplifySettings cfg;
         GlobalPolychordSettings gs;
         gs.target = s.live_faces / 4;
         gs.scan_range_faces = range;
+        gs.prefetch_bytes = prefetch;
         if (one_thread) {
             tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
             REQUIRE(global_polychord_pass(s, cfg, gs, r));
@@ -153,11 +157,13 @@ TEST_CASE("global_polychord_pass: scan ranges and threads do not change the resu
         run(make, 1u << 30, true, one, r1);
         CHECK(r1.ops.polychord > 0);
         for (uint32_t range : {37u, 5u, 1u}) {
-            for (bool single : {true, false}) {
+            for (int variant = 0; variant < 4; ++variant) {
+                const bool single = variant == 0;
+                const uint64_t prefetch = variant < 2 ? 0 : variant == 2 ? 4096 : uint64_t(1) << 40;
                 QuadStore s;
                 GlobalPolychordResult r;
-                run(make, range, single, s, r);
-                INFO("range " << range << (single ? ", one thread" : ", all threads"));
+                run(make, range, single, s, r, prefetch);
+                INFO("range " << range << (single ? ", one thread" : ", all threads") << ", prefetch " << prefetch);
                 CHECK(r.candidates == r1.candidates);
                 CHECK(r.ops.polychord == r1.ops.polychord);
                 CHECK(r.ops.polychord_quads == r1.ops.polychord_quads);

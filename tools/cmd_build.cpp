@@ -7,6 +7,9 @@
 // diagonal, stats = the level's `qlod stats` JSON), a .obj/.ply the last level's quads; each level to
 // DIR/lodK.obj (lod0 is the cleaned input), and the report: per level the `qlod stats` fields plus the
 // Hausdorff distance to the input, seconds, operations applied and rejections by reason (this level's counts).
+// --no-hausdorff skips the measure (a bake that needs no figures; on dragon_res2_s1 it was about half the
+// in-core command's time): Hausdorff null in --json and --report, and the extras' error is the simplifier's
+// estimate marked by error_source, as on the out-of-core path.
 #include <algorithm>
 #include <chrono>
 #include <cerrno>
@@ -65,6 +68,7 @@ struct BuildOptions {
     double tier_base = SimplifySettings{}.error_tier_base;
     double gate = SimplifySettings{}.error_gate;
     uint64_t samples = 200000;
+    bool no_hausdorff = false;  // --no-hausdorff: no measure; the error estimate stands in (as out of core)
     GltfWriteSettings gltf;  // .glb / .gltf output: --qp --qn --qt --no-draco --keep-quads --split
     bool no_draco = false;
     bool no_smooth = false;  // skip the a-posteriori smoothing of levels 1.. (smooth.h)
@@ -502,8 +506,13 @@ Status run_build(const BuildOptions& o, BuildSummary& summary) {
             if (Status s = write_mesh(o.obj_dir + "/lod" + std::to_string(l.info.index) + ".obj", l.mesh); !s) return s;
     }
     // The measured error of every level (the glTF extras and the report).
+    static const char* const kNotMeasured = "estimate: the largest RMS quadric distance of the collapses (Hausdorff "
+                                            "not measured: --no-hausdorff)";
+    if (o.no_hausdorff)
+        spdlog::info("{}: Hausdorff distances not measured (--no-hausdorff: null in --json and --report; the glTF "
+                     "extras carry the simplifier's error estimate)", o.input);
     std::vector<HausdorffResult> hd(chain.levels.size());
-    if (gltf_out || !o.report.empty() || o.json || !o.html.empty()) {
+    if (!o.no_hausdorff && (gltf_out || !o.report.empty() || o.json || !o.html.empty())) {
         HausdorffSettings hs;
         hs.face_samples = o.samples;
         Progress progress("measure", "levels");
@@ -520,10 +529,16 @@ Status run_build(const BuildOptions& o, BuildSummary& summary) {
     GltfWriteResult written;
     if (gltf_out) {
         std::vector<LodLevelOut> out(chain.levels.size());
+        const double diagonal = stats.empty() ? 0.0 : stats[0].bbox_diagonal;  // the input's
         for (size_t i = 0; i < chain.levels.size(); ++i) {
             out[i].soup = &chain.levels[i].mesh;
             out[i].error_abs = hd[i].max;
             out[i].error_rel = hd[i].max_rel;
+            if (o.no_hausdorff) {  // the simplifier's estimate, marked so (as out of core)
+                out[i].error_rel = i == 0 ? 0.0 : chain.levels[i].info.error;
+                out[i].error_abs = out[i].error_rel * diagonal;
+                out[i].error_source = i == 0 ? nullptr : kNotMeasured;
+            }
             out[i].stats = stats_to_json(stats[i]);
         }
         if (Status s = write_chain_gltf(o, out, written); !s) return s;
@@ -569,6 +584,10 @@ Status run_build(const BuildOptions& o, BuildSummary& summary) {
                                 {"reason", i == 0 ? "input" : stop_reason_name(li.reason)},
                                 {"hausdorff", hd[i].max},  {"hausdorff_rel", hd[i].max_rel},
                                 {"seconds", li.seconds}};
+            if (o.no_hausdorff) {
+                l["hausdorff"] = l["hausdorff_rel"] = nullptr;
+                l["error_estimate"] = li.error;
+            }
             if (i < written.level_bytes.size()) l["bytes"] = written.level_bytes[i];
             levels.push_back(l);
         }
@@ -603,9 +622,13 @@ Status run_build(const BuildOptions& o, BuildSummary& summary) {
         r["final_quads"] = chain.result.final_quads;
         r["queue_bytes"] = chain.result.peak_queue_bytes;
         nlohmann::json levels = nlohmann::json::array();
-        for (size_t i = 0; i < chain.levels.size(); ++i)
-            levels.push_back(level_json(chain.levels[i], i > 1 ? &chain.levels[i - 1] : nullptr, stats[i], hd[i]));
+        for (size_t i = 0; i < chain.levels.size(); ++i) {
+            nlohmann::json l = level_json(chain.levels[i], i > 1 ? &chain.levels[i - 1] : nullptr, stats[i], hd[i]);
+            if (o.no_hausdorff) l["hausdorff"] = nullptr;
+            levels.push_back(l);
+        }
         r["levels"] = levels;
+        if (o.no_hausdorff) r["hausdorff"] = "not measured: --no-hausdorff";
         if (Status s = write_text(o.report, r.dump(2) + "\n"); !s) return s;
     }
     return Status::ok();
@@ -673,11 +696,18 @@ void add_build_command(CLI::App& app, Runner& run) {
     cmd->add_option("--block-quads", o->block_quads, "Tests: out-of-core blocks of this many quads (the budget's "
                                                      "minimum is not enforced)")
         ->group("");
-    cmd->add_option("--hausdorff-samples", o->samples, "Face samples per direction for the report's Hausdorff")
-        ->capture_default_str();
+    CLI::Option* samples = cmd->add_option("--hausdorff-samples", o->samples,
+                                           "Face samples per direction for the report's Hausdorff")
+                               ->capture_default_str();
+    CLI::Option* no_hd = cmd->add_flag("--no-hausdorff", o->no_hausdorff,
+                                       "Do not measure the levels against the input (a bake that needs no figures: "
+                                       "null Hausdorff in --json and --report; the glTF extras carry the "
+                                       "simplifier's error estimate, as out of core)");
+    no_hd->excludes(samples);
     o->features = add_feature_options(cmd);
     cmd->add_option("--html", o->html, "Also write the visual report (as `qlod view` makes): per level table, "
-                                       "Fig. 7 histograms, an interactive viewer of the chain");
+                                       "Fig. 7 histograms, an interactive viewer of the chain")
+        ->excludes(no_hd);
     cmd->add_option("--viewer-max-quads", o->viewer_max_quads,
                     "With --html: leave levels with more quads out of the page's 3D viewer (about 70 bytes of page "
                     "per quad); their table rows and charts stay; 0: no limit")

@@ -87,7 +87,9 @@ struct EvalScratch {
     }
 };
 
-// Faces of geometry a scan range keeps across its evaluations (about 470 B each: 1.9 MiB a range).
+// Faces of geometry a scan range keeps across its evaluations (about 470 B each: under 0.5 MiB a range;
+// dragon_split2's first block pass at --memory 512M: rounds of 13.5 s with 1,024 faces, 13.8 with 4,096,
+// 14.2 with 16,384; 15.1 s before, with no geometry kept and ScratchMap's lookups out of line).
 constexpr uint32_t kScanGeomFaces = 1024;
 
 // One range of faces of a scan with what its walks need of their own: the scan runs its ranges in
@@ -498,9 +500,8 @@ Status Pass::run() {
         // 3. Independent collapses in that order.
         uint64_t collapsed = 0;
         // The collapses sweep the store once per bucket, in storage order within it: the faces around the
-        // next candidates are read ahead, kStep faces from each one not yet covered.
+        // next kAhead candidates are read ahead, step_ faces from each one not yet covered.
         constexpr size_t kAhead = 16;     // candidates
-        const uint32_t kStep = step_;     // faces: 16 KiB of he_vert and up
         size_t ahead = 0;
         uint32_t pf0 = 0, pf1 = 0;        // the faces read ahead last
         for (size_t i = 0; i < cand_.size() && budget() > 0; ++i) {
@@ -508,7 +509,7 @@ Status Pass::run() {
                 const uint32_t fa = he_face(cand_[ahead].he);
                 if (fa >= pf0 && fa + 64 <= pf1) continue;
                 pf0 = fa >= 64 ? fa - 64 : 0;
-                pf1 = fa + kStep;
+                pf1 = fa + step_;
                 prefetch(pf0, pf1);
             }
             // Dirty mapped pages count against a memory cgroup until written back (block_simplify.cpp).

@@ -7,9 +7,9 @@
 // diagonal, stats = the level's `qlod stats` JSON), a .obj/.ply the last level's quads; each level to
 // DIR/lodK.obj (lod0 is the cleaned input), and the report: per level the `qlod stats` fields plus the
 // Hausdorff distance to the input, seconds, operations applied and rejections by reason (this level's counts).
-// --no-hausdorff skips the measure (a bake that needs no figures; on dragon_res2_s1 it was about half the
-// in-core command's time): Hausdorff null in --json and --report, and the extras' error is the simplifier's
-// estimate marked by error_source, as on the out-of-core path.
+// --no-hausdorff skips the measure (a bake that needs no figures; on dragon_res2_s1 the measure at 1,000
+// samples was about a third of the in-core command's time): Hausdorff null in --json and --report, and the
+// extras' error is the simplifier's estimate marked by error_source, as on the out-of-core path.
 #include <algorithm>
 #include <chrono>
 #include <cerrno>

@@ -155,6 +155,18 @@ nlohmann::json level_json(const LodLevel& level, const LodLevel* prev, const Mes
 }
 
 // Atomic (atomic_file.h): a full disk leaves no partial report and keeps an old one.
+// Where Hausdorff is not measured (out of core, --no-hausdorff) a level's glTF extras carry the
+// simplifier's estimate (relative to the diagonal), marked by error_source; the input level has none.
+const char* const kEstimateOutOfCore =
+    "estimate: the largest RMS quadric distance of the collapses (Hausdorff not measured out of core)";
+const char* const kEstimateNoHausdorff =
+    "estimate: the largest RMS quadric distance of the collapses (Hausdorff not measured: --no-hausdorff)";
+void set_estimated_error(LodLevelOut& out, size_t index, double estimate, double diagonal, const char* source) {
+    out.error_rel = index == 0 ? 0.0 : estimate;
+    out.error_abs = out.error_rel * diagonal;
+    out.error_source = index == 0 ? nullptr : source;
+}
+
 Status write_text(const std::string& path, const std::string& text) {
     AtomicFile f;
     if (Status s = f.open(path); !s) return s;
@@ -258,17 +270,13 @@ Status run_build_streamed(const BuildOptions& o, const SimplifySettings& setting
         if (chain.levels[i].in_memory && (gltf_out || !o.report.empty()))
             stats[i] = stats_to_json(compute_stats(chain.levels[i].mesh));
     GltfWriteResult written;
-    static const char* const kEstimate = "estimate: the largest RMS quadric distance of the collapses (Hausdorff not "
-                                         "measured out of core)";
     if (gltf_out) {
         std::vector<LodLevelOut> out(chain.levels.size());
         for (size_t i = 0; i < chain.levels.size(); ++i) {
             const StreamedLevel& l = chain.levels[i];
             if (l.in_memory) out[i].soup = &l.mesh;
             else out[i].streamed = &l.file;
-            out[i].error_rel = i == 0 ? 0.0 : l.info.error;
-            out[i].error_abs = out[i].error_rel * chain.diagonal;
-            out[i].error_source = i == 0 ? nullptr : kEstimate;
+            set_estimated_error(out[i], i, l.info.error, chain.diagonal, kEstimateOutOfCore);
             out[i].stats = stats[i];
         }
         if (Status s = write_chain_gltf(o, out, written, budget); !s) return s;
@@ -506,8 +514,6 @@ Status run_build(const BuildOptions& o, BuildSummary& summary) {
             if (Status s = write_mesh(o.obj_dir + "/lod" + std::to_string(l.info.index) + ".obj", l.mesh); !s) return s;
     }
     // The measured error of every level (the glTF extras and the report).
-    static const char* const kNotMeasured = "estimate: the largest RMS quadric distance of the collapses (Hausdorff "
-                                            "not measured: --no-hausdorff)";
     if (o.no_hausdorff)
         spdlog::info("{}: Hausdorff distances not measured (--no-hausdorff: null in --json and --report; the glTF "
                      "extras carry the simplifier's error estimate)", o.input);
@@ -534,11 +540,8 @@ Status run_build(const BuildOptions& o, BuildSummary& summary) {
             out[i].soup = &chain.levels[i].mesh;
             out[i].error_abs = hd[i].max;
             out[i].error_rel = hd[i].max_rel;
-            if (o.no_hausdorff) {  // the simplifier's estimate, marked so (as out of core)
-                out[i].error_rel = i == 0 ? 0.0 : chain.levels[i].info.error;
-                out[i].error_abs = out[i].error_rel * diagonal;
-                out[i].error_source = i == 0 ? nullptr : kNotMeasured;
-            }
+            if (o.no_hausdorff)  // the simplifier's estimate, marked so (as out of core)
+                set_estimated_error(out[i], i, chain.levels[i].info.error, diagonal, kEstimateNoHausdorff);
             out[i].stats = stats_to_json(stats[i]);
         }
         if (Status s = write_chain_gltf(o, out, written); !s) return s;

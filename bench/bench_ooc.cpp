@@ -10,8 +10,11 @@
 //                                               blocks); every level written to OUT_lodK.ply from the store;
 //                                               --global-polychords 0: without the global poly-chord rounds
 //                                               (global_polychord.h) before each block pass;
-//                                               --carry-quadrics 0: quadrics re-derived from the current
-//                                               surface by every pass; --global-frame 0 (with it): each
+//                                               --carry-quadrics 0|1|2: the input's quadrics not carried
+//                                               (every pass derives them from the current surface), carried
+//                                               through the levels the global rounds begin alone (the
+//                                               default), or through every pass (BlockSettings::Carry);
+//                                               --global-frame 0 (with it): each
 //                                               block in its own frame (block_simplify.h BlockSettings);
 //                                               --cost-threshold 0|1, --threshold-floor F, --threshold-sample K,
 //                                               --threshold-min-sample M:
@@ -236,7 +239,11 @@ int main(int argc, char** argv) {
         is.memory_budget = size_t(bs.budget > 2 * kProcessBytes ? (bs.budget - kProcessBytes) / 2 : bs.budget / 4);
         bs.block_quads = uint32_t(std::atoi(arg(argc, argv, "--block-quads", "0").c_str()));
         bs.global_polychords = arg(argc, argv, "--global-polychords", "1") != "0";
-        bs.carry_quadrics = arg(argc, argv, "--carry-quadrics", "0") != "0";
+        {  // 0: off, 1: the levels the rounds begin alone (the default), 2: always
+            using C = BlockSettings::Carry;
+            const std::string c = arg(argc, argv, "--carry-quadrics", std::to_string(int(bs.carry_quadrics)));
+            bs.carry_quadrics = c == "0" ? C::off : c == "2" ? C::always : C::rounds_levels;
+        }
         bs.area_shares = arg(argc, argv, "--area-shares", "1") != "0";
         bs.passes_per_level = uint32_t(std::atoi(arg(argc, argv, "--passes-per-level", std::to_string(bs.passes_per_level)).c_str()));
         bs.global_frame = arg(argc, argv, "--global-frame", "1") != "0";

@@ -610,7 +610,7 @@ uint32_t block_quads_for_budget(uint64_t budget, const WorkingSetInput& in, cons
     const uint64_t fixed = block_fixed_bytes(in, !settings.scratch_dir.empty());
     if (budget <= fixed) return 0;
     const uint64_t per =
-        block_bytes_per_quad(in.uvs, in.normals, settings.carry_quadrics) * std::max(1u, settings.concurrency);
+        block_bytes_per_quad(in.uvs, in.normals, settings.quadrics_may_reach_blocks()) * std::max(1u, settings.concurrency);
     const uint64_t avail = budget - fixed;
     const uint64_t q = (avail - avail / kPageCacheShare) / per;
     if (q < settings.min_block_quads) return 0;
@@ -619,7 +619,7 @@ uint32_t block_quads_for_budget(uint64_t budget, const WorkingSetInput& in, cons
 
 uint64_t block_minimum_budget(const WorkingSetInput& in, const BlockSettings& settings) {
     const uint64_t blocks = uint64_t(std::max(1u, settings.concurrency)) * settings.min_block_quads *
-                            block_bytes_per_quad(in.uvs, in.normals, settings.carry_quadrics);
+                            block_bytes_per_quad(in.uvs, in.normals, settings.quadrics_may_reach_blocks());
     // The least room r with r - r / kPageCacheShare >= blocks (r = 8k + j, j < 8, leaves 7k + j).
     const uint64_t room = kPageCacheShare * (blocks / (kPageCacheShare - 1)) + blocks % (kPageCacheShare - 1);
     const uint64_t need = block_fixed_bytes(in, !settings.scratch_dir.empty()) + room;
@@ -644,10 +644,10 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
     // The whole model's frame for every simplification of the run (blocks, global rounds, in core), and
     // the input's quadrics carried across the passes (see BlockSettings::carry_quadrics).
     SimplifySettings run_cfg = settings;
-    run_cfg.given_frame = bs.global_frame || bs.carry_quadrics;
+    bool carry = bs.carry_quadrics != BlockSettings::Carry::off;  // may be dropped (BlockSettings::carry_quadrics)
+    run_cfg.given_frame = bs.global_frame || carry;
     run_cfg.frame = frame;
-    run_cfg.given_quadrics = bs.carry_quadrics;
-    const bool carry = bs.carry_quadrics;
+    run_cfg.given_quadrics = carry;
     if (carry) compute_vertex_quadrics(store, frame, settings.quadric);
 
     // The whole process's footprint (in_core_working_set counts the process itself too) against the budget:
@@ -675,13 +675,14 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
     if (!fits(store)) mallopt(M_MMAP_THRESHOLD, 256 << 10);
     const uint32_t conc = std::max(1u, bs.concurrency);
     // The cost threshold for small blocks only (BlockSettings::threshold_below_block_quads).
-    const bool cost_threshold = bs.cost_threshold && block_size < bs.threshold_below_block_quads;
+    bool cost_threshold = bs.cost_threshold && block_size < bs.threshold_below_block_quads;
 
     size_t ti = 0;
     OpCounts ops;
     RejectCounts rejects;
     double error = 0;
     uint32_t pass = 0, level_passes = 0, level_start_quads = store.live_faces;
+    bool level_rounds_alone = false;  // a pass of this level ran the global rounds alone (no blocks)
     bool rounds_on = bs.global_polychords;  // the global poly-chord rounds, until they stop paying (below)
     bool ordered = bs.presorted;            // the store is in a locality order (after the first Morton sort)
     std::vector<uint32_t> prev_ends;
@@ -710,6 +711,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             if (sink) sink(store, info);
             ++ti;
             level_passes = 0;
+            level_rounds_alone = false;
             level_start_quads = n;
             continue;
         }
@@ -731,6 +733,25 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             std::filesystem::create_directories(dir, ec);
             if (ec) return Status::io(dir + ": cannot create the scratch directory: " + ec.message());
         }
+        // In a level that no pass of the rounds alone began, the carried quadrics go for good as soon as a
+        // pass must run blocks (BlockSettings::Carry::rounds_levels): its blocks, the later rounds and the
+        // in-core phase derive theirs, and the blocks grow by the quadrics' bytes. This pass cannot be the
+        // rounds' alone when the store is not in a locality order yet or when it is the level's last.
+        auto drop_carried = [&] {
+            if (!carry || bs.carry_quadrics != BlockSettings::Carry::rounds_levels || level_rounds_alone) return;
+            carry = false;
+            run_cfg.given_quadrics = false;
+            store.v_quadric = Column<Quadric>();
+            if (bs.block_quads != 0) return;
+            BlockSettings without = bs;
+            without.carry_quadrics = BlockSettings::Carry::off;
+            const uint32_t q = block_quads_for_budget(bs.budget, level_input(store, settings.target_ratio), without);
+            if (q > block_size) {
+                block_size = q;
+                cost_threshold = bs.cost_threshold && block_size < bs.threshold_below_block_quads;
+            }
+        };
+        if (!ordered || level_passes >= bs.passes_per_level) drop_carried();
         // The global poly-chord rounds (global_polychord.h) over the whole store, before its blocks.
         BlockPassInfo pi;
         advise_random(store);  // the chord walks fault pages one by one too (no 8 MiB readahead per fault)
@@ -797,11 +818,14 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             pi.quads_after = store.live_faces;
             pi.seconds = seconds_since(pt);
             result.passes.push_back(pi);
+            level_rounds_alone = true;
             spdlog::info("block pass {}: {} -> {} quads (target {}) by the global poly-chords alone, no blocks (compacted), {:.2f} s",
                          pass, n, store.live_faces, pass_target, pi.seconds);
             remove_dir(dir);
             continue;
         }
+        // Blocks run. In a level that no pass of the rounds alone began, the carried quadrics go (above).
+        drop_carried();
         const uint32_t nb_quads = store.live_faces;  // what the blocks share
         Column<uint32_t> order, rank;
         PassOrder po;
@@ -1104,6 +1128,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             }
             ++ti;
             level_passes = 0;
+            level_rounds_alone = false;
             level_start_quads = store.live_faces;
             level_t0 = Clock::now();
         }

@@ -153,8 +153,23 @@ struct BlockSettings {
     // the next store, and the global rounds and the in-core phase go on with them. Without it every pass
     // re-derived the quadrics from the current, already simplified surface, so the error of the earlier
     // passes was forgotten.
-    bool carry_quadrics = false;
-    // Blocks, rounds and the in-core phase measure in the whole model's frame (implied by carry_quadrics);
+    // Where: off (every pass derives them from the current surface), always (every pass, blocks included),
+    // or rounds_levels (the default): through the levels whose first passes the global rounds made alone
+    // (their blocks included), and dropped for good at the first pass that runs blocks in any other level,
+    // whose blocks, later rounds and in-core phase then derive theirs from the current surface. Why
+    // (session 14, bench/ooc_orders.sh, 10^6 samples, README "Block quality"): on dragon_split2 at 128M
+    // the rounds make the 1/4 level's first three passes alone, and with fresh quadrics they took chords
+    // that cost nothing on the current surface but add up on the input's (7.84M quads by chords against
+    // in core's 6.71M, which then spends 1.06M quad collapses on valence): 1/4 13.5 points of % ideal below
+    // in core; carried, the rounds stop where in core does and the level's blocks make its quad collapses:
+    // -0.68 points (always) / -2.53 (dropped at pass 4's blocks, whose fresh quadrics took chords again).
+    // Carried in the blocks of a level that blocks begin (dragon_split1 at 32M, eight orders) the 1/16
+    // level lost 4.1 points (always), as in session 10 (-5.07): the locked borders push a block past
+    // collapses whose accumulated error sends it to the costlier tiers, where valence does not count.
+    enum class Carry : uint8_t { off, rounds_levels, always };
+    Carry carry_quadrics = Carry::rounds_levels;
+    bool quadrics_may_reach_blocks() const { return carry_quadrics != Carry::off; }
+    // Blocks, rounds and the in-core phase measure in the whole model's frame (implied by carried quadrics);
     // without it a block used its own bounding box.
     bool global_frame = true;
     // Each block's share of the pass target follows its surface area (else its quad count): a block

@@ -204,8 +204,15 @@ TEST_CASE("block_simplify: torus, blocks sized from the budget, several levels i
     // Its minimum: the store, the pass maps and the process, and two blocks of 64 quads (in anonymous memory
     // without scratch files), below the in-core working set (which counts the process too).
     // Two blocks of 64 quads, and the page cache's eighth of the room beside them: 15,360 B in 17,554 B
-    // (17,554 - 17,554 / 8 = 15,360; one byte less leaves 15,359).
-    CHECK(block_minimum_budget(wi, bs) == block_fixed_bytes(wi, false) + 17554);
+    // (17,554 - 17,554 / 8 = 15,360; one byte less leaves 15,359); with the default carried quadrics,
+    // which a level's blocks may keep (BlockSettings::Carry::rounds_levels), 205 B a quad: 26,240 B in
+    // 29,988 B.
+    CHECK(block_minimum_budget(wi, bs) == block_fixed_bytes(wi, false) + 29988);
+    {
+        BlockSettings off = bs;
+        off.carry_quadrics = BlockSettings::Carry::off;
+        CHECK(block_minimum_budget(wi, off) == block_fixed_bytes(wi, false) + 17554);
+    }
     CHECK(block_minimum_budget(wi, bs) < in_core_working_set(wi).total());
     bs.block_quads = 500;
     bs.passes_per_level = 2;  // the figures below (the default is 4)
@@ -258,6 +265,7 @@ TEST_CASE("block_simplify: the block path's minimum budget", "[blocks]") {
     wi.quads = 2600000;
     wi.vertices = 2600000;
     BlockSettings bs;
+    bs.carry_quadrics = BlockSettings::Carry::off;  // 120 B a block quad (the default may carry: below)
     bs.scratch_dir = "scratch";  // pass stores in files: the fixed part is the 16 MiB allowance
     CHECK(block_fixed_bytes(wi, true) == (uint64_t(16) << 20));
     CHECK(block_minimum_budget(wi, bs) == (uint64_t(16) << 20) + 1123474);  // 983,040 B of blocks + an eighth
@@ -266,6 +274,13 @@ TEST_CASE("block_simplify: the block path's minimum budget", "[blocks]") {
     CHECK(block_quads_for_budget((uint64_t(16) << 20) + 2 * 100000 * 120 * 8 / 7, wi, bs) == 100000);
     CHECK(block_quads_for_budget((uint64_t(16) << 20) + 2 * 100000 * 120, wi, bs) == 87500);
     CHECK(block_minimum_budget(wi, bs) < in_core_working_set(wi).total() / 10);
+    // The default (Carry::rounds_levels) sizes blocks as if they carry the quadrics (205 B a quad): two
+    // blocks of 4096 are 1,679,360 B in 1,919,268 B; always, the same.
+    for (BlockSettings::Carry c : {BlockSettings::Carry::rounds_levels, BlockSettings::Carry::always}) {
+        bs.carry_quadrics = c;
+        CHECK(block_minimum_budget(wi, bs) == (uint64_t(16) << 20) + 1919268);
+        CHECK(block_quads_for_budget((uint64_t(16) << 20) + 2 * 100000 * 205 * 8 / 7, wi, bs) == 100000);
+    }
 }
 
 TEST_CASE("block_simplify: a poly-chord reaching a locked block border is refused as a whole", "[blocks]") {
@@ -484,7 +499,7 @@ TEST_CASE("simplify: a given quadric frame and given vertex quadrics", "[blocks]
     for (size_t i = 0; i < 2; ++i) CHECK(same_soup(plain[i], computed[i]));
 }
 
-// BlockSettings::carry_quadrics: the input's quadrics go through the block passes (blocks, the global
+// BlockSettings::carry_quadrics always: the input's quadrics go through the block passes (blocks, the global
 // rounds, the assembled next store) into the in-core phase. A quadric summed afresh from the current
 // surface vanishes at its own vertex (every plane of its fan passes through it); a carried one still holds
 // the input's planes, so on a bumpy torus its residual at the merged vertex is far from 0. Invariants at
@@ -504,7 +519,7 @@ TEST_CASE("block_simplify: carried quadrics, invariants and the same bytes for o
             bs.budget = budget_for(s, 300);
             bs.block_quads = 400;
             bs.check = true;
-            bs.carry_quadrics = true;
+            bs.carry_quadrics = BlockSettings::Carry::always;
             double carried[3] = {0, 0, 0}, fresh[3] = {0, 0, 0};
             uint32_t k = 0;
             auto sink = [&](const QuadStore& q, const LevelInfo& info) {
@@ -543,6 +558,84 @@ TEST_CASE("block_simplify: carried quadrics, invariants and the same bytes for o
     for (size_t i = 0; i < runs[0].size(); ++i) {
         INFO("level " << i + 1);
         CHECK(same_soup(runs[0][i].mesh, runs[1][i].mesh));
+    }
+}
+
+// BlockSettings::Carry::rounds_levels (the default): the carried quadrics serve the levels whose first
+// passes the global rounds make alone, blocks included, and go for good at the first pass with blocks of
+// any other level. The grid bent into a bumpy height field, in its row order as the locality order
+// (presorted): level 1's first pass is the rounds' alone, so level 1 is the one that `always` carries
+// them gives, byte for byte, quadrics and all. The bumpy torus: its first pass runs blocks, so no level
+// has quadrics (dropped), where `always` hands every block level over with them. Invariants after every
+// pass (bs.check) and at every level.
+TEST_CASE("block_simplify: carried quadrics through the levels the rounds begin alone", "[blocks][quadric]") {
+    using C = BlockSettings::Carry;
+    struct Run {
+        BlockResult r;
+        std::vector<Level> levels;
+        std::vector<bool> quadrics;  // per level: the store handed over had one quadric per vertex
+    };
+    auto run = [](QuadStore& s, C carry, uint32_t block_quads, uint64_t budget, Run& out) {
+        SimplifySettings cfg;
+        cfg.target_ratio = 0.25;
+        cfg.levels = 3;
+        BlockSettings bs;
+        bs.budget = budget;
+        bs.block_quads = block_quads;
+        bs.passes_per_level = 2;
+        bs.presorted = true;
+        bs.check = true;
+        bs.carry_quadrics = carry;
+        auto sink = [&](const QuadStore& q, const LevelInfo& info) {
+            REQUIRE(validate(q));
+            out.quadrics.push_back(q.num_vertices() > 0 && q.v_quadric.size() == q.num_vertices());
+            Level l;
+            l.info = info;
+            store_to_soup(q, l.mesh);
+            out.levels.push_back(std::move(l));
+        };
+        Status st = block_simplify(s, cfg, bs, sink, out.r);
+        INFO(st.message());
+        REQUIRE(st);
+        REQUIRE(out.levels.size() == 3);
+        for (const Level& l : out.levels) CHECK(l.info.reached);
+    };
+    auto bumpy_grid = [](QuadStore& s) {
+        make_grid(s, 64, 64);
+        for (uint32_t v = 0; v < s.num_vertices(); ++v) {
+            Vec3f& p = s.v_pos[v];
+            p.z = 0.3f * std::sin(0.3f * p.x) * std::cos(0.25f * p.y);
+        }
+    };
+    {
+        Run levels1, always;
+        QuadStore a, b;
+        bumpy_grid(a);
+        bumpy_grid(b);
+        run(a, C::rounds_levels, 300, budget_for(a, 700), levels1);
+        run(b, C::always, 300, budget_for(b, 700), always);
+        REQUIRE(levels1.r.passes.size() >= 2);
+        CHECK(levels1.r.passes[0].blocks == 0);  // the rounds alone
+        CHECK(levels1.r.passes[0].global_chords > 0);
+        CHECK(levels1.r.passes[1].blocks > 0);   // the same level's blocks, with the quadrics
+        CHECK(levels1.r.block_levels >= 1);
+        CHECK(levels1.quadrics[0]);
+        CHECK(always.quadrics[0]);
+        CHECK(same_soup(levels1.levels[0].mesh, always.levels[0].mesh));
+    }
+    {
+        Run levels1, always;
+        QuadStore a, b;
+        bumpy_torus(a);
+        bumpy_torus(b);
+        run(a, C::rounds_levels, 400, budget_for(a, 300), levels1);
+        run(b, C::always, 400, budget_for(b, 300), always);
+        REQUIRE_FALSE(levels1.r.passes.empty());
+        CHECK(levels1.r.passes[0].blocks > 0);  // level 1 begins with blocks: dropped there
+        REQUIRE(levels1.r.block_levels >= 1);
+        REQUIRE(always.r.block_levels >= 1);
+        for (uint32_t i = 0; i < levels1.r.block_levels; ++i) CHECK_FALSE(levels1.quadrics[i]);
+        for (uint32_t i = 0; i < always.r.block_levels; ++i) CHECK(always.quadrics[i]);
     }
 }
 

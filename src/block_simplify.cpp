@@ -742,6 +742,8 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             carry = false;
             run_cfg.given_quadrics = false;
             store.v_quadric = Column<Quadric>();
+            spdlog::info("block pass {}: the carried quadrics dropped (a level that blocks begin): blocks, rounds and "
+                         "the in-core phase derive theirs from the current surface", pass);
             if (bs.block_quads != 0) return;
             BlockSettings without = bs;
             without.carry_quadrics = BlockSettings::Carry::off;

@@ -9,7 +9,8 @@
 //                                               (blocks of Q quads when given: a small model forced into
 //                                               blocks); every level written to OUT_lodK.ply from the store;
 //                                               --global-polychords 0: without the global poly-chord rounds
-//                                               (global_polychord.h) before each block pass;
+//                                               (global_polychord.h) before each block pass; --error-steps N
+//                                               (their GlobalPolychordSettings::error_steps, 16);
 //                                               --carry-quadrics 0|1|2: the input's quadrics not carried
 //                                               (every pass derives them from the current surface), carried
 //                                               through the levels the global rounds begin alone (the
@@ -239,6 +240,7 @@ int main(int argc, char** argv) {
         is.memory_budget = size_t(bs.budget > 2 * kProcessBytes ? (bs.budget - kProcessBytes) / 2 : bs.budget / 4);
         bs.block_quads = uint32_t(std::atoi(arg(argc, argv, "--block-quads", "0").c_str()));
         bs.global_polychords = arg(argc, argv, "--global-polychords", "1") != "0";
+        bs.global_polychord_error_steps = uint32_t(std::atoi(arg(argc, argv, "--error-steps", std::to_string(bs.global_polychord_error_steps)).c_str()));
         {  // 0: off, 1: the levels the rounds begin alone (the default), 2: always
             using C = BlockSettings::Carry;
             const std::string c = arg(argc, argv, "--carry-quadrics", std::to_string(int(bs.carry_quadrics)));

@@ -762,6 +762,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             gs.target = pass_target;
             gs.level_target = target;
             gs.max_rounds = bs.global_polychord_rounds;
+            gs.error_steps = bs.global_polychord_error_steps;
             gs.scratch_dir = dir;
             gs.max_chord_quads = block_size;  // 0 (no blocks: the store fits) leaves chords uncapped
             // No block is in memory during the rounds: most of the budget is page cache; a quarter of it

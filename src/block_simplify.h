@@ -147,6 +147,13 @@ struct BlockSettings {
     // (global_polychord.h): the chords the blocks cut at their locked borders.
     bool global_polychords = true;
     uint32_t global_polychord_rounds = 4;
+    // GlobalPolychordSettings::error_steps. With the carried quadrics E_q spreads over the steps (dragon_split2
+    // pass 1: 74 sort buckets, 8 with fresh quadrics), and each bucket is a sweep of the collapses over
+    // the store: under memcap 512M (`qlod_bench_ooc blocks dragon_split2.ply O --memory 512M --levels 1`)
+    // level 1 took 141.6 s and 239,397 major faults with 16 steps, 106.8 s and 200,309 with 4, and 54.5 s
+    // and 11,193 without carried quadrics (whose store alone nearly fits there); 16 stays (4 is unmeasured
+    // for quality).
+    uint32_t global_polychord_error_steps = 16;
     // The input's vertex quadrics (quadric.h, in the whole model's frame) are computed once and carried
     // across the passes in store.v_quadric (a scratch file with the store's other columns, 40 B per
     // vertex): blocks copy them with their vertices, merges sum them as in core, the survivors take them to
@@ -163,9 +170,14 @@ struct BlockSettings {
     // in core's 6.71M, which then spends 1.06M quad collapses on valence): 1/4 13.5 points of % ideal below
     // in core; carried, the rounds stop where in core does and the level's blocks make its quad collapses:
     // -0.68 points (always) / -2.53 (dropped at pass 4's blocks, whose fresh quadrics took chords again).
-    // Carried in the blocks of a level that blocks begin (dragon_split1 at 32M, eight orders) the 1/16
-    // level lost 4.1 points (always), as in session 10 (-5.07): the locked borders push a block past
-    // collapses whose accumulated error sends it to the costlier tiers, where valence does not count.
+    // rounds_levels, file order: -0.68 / +0.51 / +6.77 / +2.57 points at 1/4 .. 1/256, q999 1.03 / 0.81 /
+    // 0.92 / 0.81x, mean distance 0.97 / 0.90 / 0.85 / 0.78x. Carried in the blocks of a level that blocks
+    // begin (dragon_split1 at 32M, eight orders, medians) the 1/16 level lost 4.1 points (always), as in
+    // session 10 (-5.07): the locked borders push a block past collapses whose accumulated error sends it
+    // to the costlier tiers, where valence does not count; with rounds_levels (there only pass 1's rounds
+    // see them) +0.77 / +0.71 / +5.92 / +2.03 points, q999 1.00 / 1.05 / 0.92 / 0.66x, as off (session 12:
+    // +0.76 / +0.67 / +5.89 / +2.04, 1.00 / 1.06 / 0.90 / 0.70x). Blocks are sized for the quadrics (205 B a
+    // quad instead of 120) until they are dropped, then re-sized.
     enum class Carry : uint8_t { off, rounds_levels, always };
     Carry carry_quadrics = Carry::rounds_levels;
     bool quadrics_may_reach_blocks() const { return carry_quadrics != Carry::off; }

@@ -157,9 +157,9 @@ struct BlockSettings {
     // The input's vertex quadrics (quadric.h, in the whole model's frame) are computed once and carried
     // across the passes in store.v_quadric (a scratch file with the store's other columns, 40 B per
     // vertex): blocks copy them with their vertices, merges sum them as in core, the survivors take them to
-    // the next store, and the global rounds and the in-core phase go on with them. Without it every pass
-    // re-derived the quadrics from the current, already simplified surface, so the error of the earlier
-    // passes was forgotten.
+    // the next store, and the global rounds and the in-core phase go on with them. Where they are not
+    // carried, a pass derives the quadrics from the current, already simplified surface, so the error of
+    // the earlier passes is forgotten.
     // Where: off (every pass derives them from the current surface), always (every pass, blocks included),
     // or rounds_levels (the default): through the levels whose first passes the global rounds made alone
     // (their blocks included), and dropped for good at the first pass that runs blocks in any other level,

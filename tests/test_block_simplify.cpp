@@ -607,13 +607,17 @@ TEST_CASE("block_simplify: carried quadrics through the levels the rounds begin 
             p.z = 0.3f * std::sin(0.3f * p.x) * std::cos(0.25f * p.y);
         }
     };
+    // The same model through the default and through `always`.
+    auto both = [&](auto make, uint32_t block_quads, uint32_t budget_quads, Run& levels1, Run& always) {
+        QuadStore a, b;
+        make(a);
+        make(b);
+        run(a, C::rounds_levels, block_quads, budget_for(a, budget_quads), levels1);
+        run(b, C::always, block_quads, budget_for(b, budget_quads), always);
+    };
     {
         Run levels1, always;
-        QuadStore a, b;
-        bumpy_grid(a);
-        bumpy_grid(b);
-        run(a, C::rounds_levels, 300, budget_for(a, 700), levels1);
-        run(b, C::always, 300, budget_for(b, 700), always);
+        both(bumpy_grid, 300, 700, levels1, always);
         REQUIRE(levels1.r.passes.size() >= 2);
         CHECK(levels1.r.passes[0].blocks == 0);  // the rounds alone
         CHECK(levels1.r.passes[0].global_chords > 0);
@@ -625,11 +629,7 @@ TEST_CASE("block_simplify: carried quadrics through the levels the rounds begin 
     }
     {
         Run levels1, always;
-        QuadStore a, b;
-        bumpy_torus(a);
-        bumpy_torus(b);
-        run(a, C::rounds_levels, 400, budget_for(a, 300), levels1);
-        run(b, C::always, 400, budget_for(b, 300), always);
+        both(bumpy_torus, 400, 300, levels1, always);
         REQUIRE_FALSE(levels1.r.passes.empty());
         CHECK(levels1.r.passes[0].blocks > 0);  // level 1 begins with blocks: dropped there
         REQUIRE(levels1.r.block_levels >= 1);

@@ -154,7 +154,6 @@ nlohmann::json level_json(const LodLevel& level, const LodLevel* prev, const Mes
     return j;
 }
 
-// Atomic (atomic_file.h): a full disk leaves no partial report and keeps an old one.
 // Where Hausdorff is not measured (out of core, --no-hausdorff) a level's glTF extras carry the
 // simplifier's estimate (relative to the diagonal), marked by error_source; the input level has none.
 const char* const kEstimateOutOfCore =
@@ -167,6 +166,7 @@ void set_estimated_error(LodLevelOut& out, size_t index, double estimate, double
     out.error_source = index == 0 ? nullptr : source;
 }
 
+// Atomic (atomic_file.h): a full disk leaves no partial report and keeps an old one.
 Status write_text(const std::string& path, const std::string& text) {
     AtomicFile f;
     if (Status s = f.open(path); !s) return s;

@@ -154,6 +154,9 @@ struct BlockSettings {
     // and 11,193 without carried quadrics (whose store alone nearly fits there); 16 stays (4 is unmeasured
     // for quality).
     uint32_t global_polychord_error_steps = 16;
+    // The rounds' collapses in stripes that fit half the budget above the process
+    // (GlobalPolychordSettings::sweep_bytes); false: every bucket a sweep of the whole store.
+    bool global_polychord_stripes = true;
     // The input's vertex quadrics (quadric.h, in the whole model's frame) are computed once and carried
     // across the passes in store.v_quadric (a scratch file with the store's other columns, 40 B per
     // vertex): blocks copy them with their vertices, merges sum them as in core, the survivors take them to

@@ -42,6 +42,7 @@ constexpr uint8_t kTouched = 4;  // changed by a collapse of this round
 struct Candidate {
     uint32_t bucket;  // quantised E (E + 4, times buckets_per_unit: never negative)
     uint32_t he;      // representative: 4 f + d of the first quad of the chord in storage order
+    uint32_t quads;   // the chord's distinct quads when scanned (what its collapse would remove at most)
     bool operator<(const Candidate& o) const { return bucket < o.bucket || (bucket == o.bucket && he < o.he); }
 };
 
@@ -147,6 +148,8 @@ private:
     // The scan of the faces [r.lo, r.hi): r.out gets their candidates in storage order.
     void scan_range(ScanRange& r);
     void mark_touched(const Touched& t);
+    // Collapses cand_[i0, i1) in that order (step 3 of a round), counting into collapsed.
+    Status collapse_range(size_t i0, size_t i1, uint64_t& collapsed, uint64_t& since_sync);
     Status sync();
     // Reads ahead the store (QuadStore::prefetch) and the marks of faces [f0, f1): the store is advised
     // MADV_RANDOM (no readahead on a fault, block_simplify.cpp) because the chord walks jump, and under
@@ -164,6 +167,7 @@ private:
     double gate_ = 0, move_limit_ = 0;
     uint32_t lead_ = kReadAhead;  // faces a scan reads ahead of its cursor (GlobalPolychordSettings::prefetch_bytes)
     uint32_t step_ = 1024;        // faces the collapses read ahead from each next candidate
+    uint32_t stripe_faces_ = kInvalid;  // faces of a stripe of the collapses (GlobalPolychordSettings::sweep_bytes)
     Column<uint8_t> mark_;
     Column<Candidate> cand_;
     PolyChord pc_;
@@ -384,7 +388,7 @@ void Pass::scan_range(ScanRange& r) {
             float key;
             double eq;
             if (!evaluate(r.pc, r.es, key, eq)) continue;
-            r.out.push_back({bucket(key, eq), 4 * f + d});
+            r.out.push_back({bucket(key, eq), 4 * f + d, r.pc.num_distinct_quads()});
         }
     }
 }
@@ -414,6 +418,78 @@ Status Pass::sync() {
     return Status::ok();
 }
 
+Status Pass::collapse_range(size_t i0, size_t i1, uint64_t& collapsed, uint64_t& since_sync) {
+    // The collapses sweep the store (or a stripe) once per bucket, in storage order within it: the faces
+    // around the next kAhead candidates are read ahead, step_ faces from each one not yet covered.
+    constexpr size_t kAhead = 16;     // candidates
+    size_t ahead = i0;
+    uint32_t pf0 = 0, pf1 = 0;        // the faces read ahead last
+    for (size_t i = i0; i < i1 && budget() > 0; ++i) {
+        for (; ahead < i1 && ahead < i + kAhead; ++ahead) {
+            const uint32_t fa = he_face(cand_[ahead].he);
+            if (fa >= pf0 && fa + 64 <= pf1) continue;
+            pf0 = fa >= 64 ? fa - 64 : 0;
+            pf1 = fa + step_;
+            if (stripe_faces_ < s_.num_faces())  // not past the stripe, whose buckets come first
+                pf1 = uint32_t(std::min<uint64_t>(pf1, (uint64_t(fa / stripe_faces_) + 1) * stripe_faces_ + 64));
+            prefetch(pf0, pf1);
+        }
+        // Dirty mapped pages count against a memory cgroup until written back (block_simplify.cpp).
+        if (since_sync >= (1u << 16)) {
+            if (Status st = sync(); !st) return st;
+            since_sync = 0;
+        }
+        const uint32_t h = cand_[i].he, f0 = he_face(h);
+        if (s_.face_dead(f0) || (mark_[f0] & kTouched)) {
+            ++r_.conflicts;
+            continue;
+        }
+        sc_.recycle();
+        if (!trace_polychord(s_, h, pc_, sc_, max_chord()) || pc_.num_distinct_quads() > max_chord()) {
+            ++r_.refused;
+            continue;
+        }
+        r_.trace_steps += pc_.quads.size();
+        bool clean = true;
+        for (uint32_t q : pc_.quads) clean = clean && !(mark_[q] & kTouched);
+        if (!clean) {
+            ++r_.conflicts;
+            continue;
+        }
+        float key;
+        double eq;
+        since_sync += 8;  // the trial application of a check writes the chord's pages too
+        if (!evaluate(pc_, eval_, key, eq) || check_polychord_collapse(s_, pc_, sc_, eval_.pos.data()) != Reject::none) {
+            ++r_.refused;
+            continue;
+        }
+        const uint32_t before = s_.live_faces;
+        if (carried_) {  // merged quadrics go to each group's survivor (its first vertex), as in core
+            for (uint32_t g = 0; g < pc_.num_groups(); ++g) {
+                const uint32_t* gv = pc_.group(g);
+                QuadricD sum;
+                for (uint32_t k = 0; k < pc_.group_size(g); ++k) add(sum, s_.v_quadric[gv[k]]);
+                s_.v_quadric[gv[0]] = to_float(sum);
+            }
+        }
+        touched_.clear();
+        apply_polychord_collapse(s_, pc_, eval_.pos.data(), touched_, sc_);
+        ++r_.ops.polychord;
+        r_.ops.polychord_quads += before - s_.live_faces;
+        r_.longest = std::max(r_.longest, before - s_.live_faces);
+        r_.max_eq = std::max(r_.max_eq, eq);
+        sc_.recycle();
+        touched2_.clear();
+        r_.ops.doublet += collapse_doublets(s_, touched_.vertices.data(), uint32_t(touched_.vertices.size()),
+                                            touched2_, sc_, doublet_rejects_);
+        mark_touched(touched_);
+        mark_touched(touched2_);
+        ++collapsed;
+        since_sync += before - s_.live_faces;
+    }
+    return Status::ok();
+}
+
 Status Pass::run() {
     const Clock::time_point t0 = Clock::now();
     r_ = GlobalPolychordResult{};
@@ -439,11 +515,13 @@ Status Pass::run() {
     gate_ = cfg_.error_gate > 0 ? cfg_.error_gate * edge : 0;
     move_limit_ = cfg_.move_gate > 0 ? cfg_.move_gate * edge : 0;
 
+    // What a face's pages hold: its half-edges' columns, its share of the vertices', its mark.
+    const double v_per_f = double(s_.num_vertices()) / double(std::max(1u, nf));
+    const double face_bytes = 4.0 * (4 + 4 + (s_.he_flags.empty() ? 0 : 1)) + 1 +
+                              v_per_f * (sizeof(Vec3f) + 4 + 1 + (carried_ ? sizeof(Quadric) : 0));
+    if (gs_.sweep_bytes > 0)
+        stripe_faces_ = uint32_t(std::clamp(double(gs_.sweep_bytes) / face_bytes, double(std::max(1u, gs_.min_stripe_faces)), double(kInvalid)));
     if (gs_.prefetch_bytes > 0) {
-        // What a face's pages hold: its half-edges' columns, its share of the vertices', its mark.
-        const double v_per_f = double(s_.num_vertices()) / double(std::max(1u, nf));
-        const double face_bytes = 4.0 * (4 + 4 + (s_.he_flags.empty() ? 0 : 1)) + 1 +
-                                  v_per_f * (sizeof(Vec3f) + 4 + 1 + (carried_ ? sizeof(Quadric) : 0));
         const double threads = std::max(1, tbb::this_task_arena::max_concurrency());
         const double faces = double(gs_.prefetch_bytes) / face_bytes / threads;
         lead_ = uint32_t(std::clamp(faces, double(kReadAhead), double(1u << 22)));
@@ -496,74 +574,37 @@ Status Pass::run() {
         if (cand_.empty()) break;
         // 2. Quantised E, ties in storage order.
         std::sort(cand_.begin(), cand_.end());
-        for (size_t i = 0; i < cand_.size(); ++i) r_.buckets += i == 0 || cand_[i].bucket != cand_[i - 1].bucket;
-        // 3. Independent collapses in that order.
+        uint64_t round_buckets = 0;
+        for (size_t i = 0; i < cand_.size(); ++i) round_buckets += i == 0 || cand_[i].bucket != cand_[i - 1].bucket;
+        r_.buckets += round_buckets;
+        // 3. Independent collapses in that order, a chunk of whole buckets at a time, each chunk stripe by
+        // stripe (stripe_faces_ above).
         uint64_t collapsed = 0;
-        // The collapses sweep the store once per bucket, in storage order within it: the faces around the
-        // next kAhead candidates are read ahead, step_ faces from each one not yet covered.
-        constexpr size_t kAhead = 16;     // candidates
-        size_t ahead = 0;
-        uint32_t pf0 = 0, pf1 = 0;        // the faces read ahead last
-        for (size_t i = 0; i < cand_.size() && budget() > 0; ++i) {
-            for (; ahead < cand_.size() && ahead < i + kAhead; ++ahead) {
-                const uint32_t fa = he_face(cand_[ahead].he);
-                if (fa >= pf0 && fa + 64 <= pf1) continue;
-                pf0 = fa >= 64 ? fa - 64 : 0;
-                pf1 = fa + step_;
-                prefetch(pf0, pf1);
-            }
-            // Dirty mapped pages count against a memory cgroup until written back (block_simplify.cpp).
-            if (since_sync >= (1u << 16)) {
-                if (Status st = sync(); !st) return st;
-                since_sync = 0;
-            }
-            const uint32_t h = cand_[i].he, f0 = he_face(h);
-            if (s_.face_dead(f0) || (mark_[f0] & kTouched)) {
-                ++r_.conflicts;
-                continue;
-            }
-            sc_.recycle();
-            if (!trace_polychord(s_, h, pc_, sc_, max_chord()) || pc_.num_distinct_quads() > max_chord()) {
-                ++r_.refused;
-                continue;
-            }
-            r_.trace_steps += pc_.quads.size();
-            bool clean = true;
-            for (uint32_t q : pc_.quads) clean = clean && !(mark_[q] & kTouched);
-            if (!clean) {
-                ++r_.conflicts;
-                continue;
-            }
-            float key;
-            double eq;
-            since_sync += 8;  // the trial application of a check writes the chord's pages too
-            if (!evaluate(pc_, eval_, key, eq) || check_polychord_collapse(s_, pc_, sc_, eval_.pos.data()) != Reject::none) {
-                ++r_.refused;
-                continue;
-            }
-            const uint32_t before = s_.live_faces;
-            if (carried_) {  // merged quadrics go to each group's survivor (its first vertex), as in core
-                for (uint32_t g = 0; g < pc_.num_groups(); ++g) {
-                    const uint32_t* gv = pc_.group(g);
-                    QuadricD sum;
-                    for (uint32_t k = 0; k < pc_.group_size(g); ++k) add(sum, s_.v_quadric[gv[k]]);
-                    s_.v_quadric[gv[0]] = to_float(sum);
+        double ratio = 1;  // quads the last chunk removed per chord quad of its candidates (the first: all)
+        for (size_t i = 0; i < cand_.size() && budget() > 0;) {
+            size_t j = cand_.size();
+            double quads = 0;
+            if (stripe_faces_ < nf) {
+                const double room = 0.5 * double(budget()) / ratio;
+                for (j = i; j < cand_.size();) {
+                    size_t k = j;
+                    double add = 0;
+                    for (; k < cand_.size() && cand_[k].bucket == cand_[j].bucket; ++k) add += cand_[k].quads;
+                    if (j > i && quads + add > room) break;
+                    quads += add;
+                    j = k;
                 }
+                const uint32_t sf = stripe_faces_;
+                std::sort(cand_.begin() + i, cand_.begin() + j, [sf](const Candidate& a, const Candidate& b) {
+                    const uint32_t sa = he_face(a.he) / sf, sb = he_face(b.he) / sf;
+                    return sa < sb || (sa == sb && a < b);
+                });
             }
-            touched_.clear();
-            apply_polychord_collapse(s_, pc_, eval_.pos.data(), touched_, sc_);
-            ++r_.ops.polychord;
-            r_.ops.polychord_quads += before - s_.live_faces;
-            r_.longest = std::max(r_.longest, before - s_.live_faces);
-            r_.max_eq = std::max(r_.max_eq, eq);
-            sc_.recycle();
-            touched2_.clear();
-            r_.ops.doublet += collapse_doublets(s_, touched_.vertices.data(), uint32_t(touched_.vertices.size()),
-                                                touched2_, sc_, doublet_rejects_);
-            mark_touched(touched_);
-            mark_touched(touched2_);
-            ++collapsed;
-            since_sync += before - s_.live_faces;
+            r_.chunks += stripe_faces_ < nf ? 1 : round_buckets;  // (one stripe: a sweep a bucket)
+            const uint32_t before = s_.live_faces;
+            if (Status st = collapse_range(i, j, collapsed, since_sync); !st) return st;
+            if (quads > 0) ratio = std::clamp(double(before - s_.live_faces) / quads, 1.0 / 64, 1.0);
+            i = j;
         }
         for (uint32_t f = 0; f < nf; ++f) mark_[f] = 0;
         if (Status st = sync(); !st) return st;

@@ -31,6 +31,22 @@
 //     independent, as meshoptimizer's are), re-evaluated and checked (check_polychord_collapse, with its
 //     trial application: the same legality as in core), applied, and its doublets removed (the cascade
 //     of simplify()). Skipped chords come back in the next round's scan.
+//     Each bucket is a sweep over the store. With carried quadrics E_q spreads over the error steps (on
+//     dragon_split2, pass 1: 74 buckets, 8 with fresh quadrics), and once the store's pages are more than
+//     the page cache can keep (sweep_bytes), every sweep reads the store back. So the collapses go in
+//     chunks of whole buckets, each chunk stripe by stripe (ranges of faces in storage order of about
+//     sweep_bytes of pages) and in the sorted order within a stripe: a chunk's buckets sweep a stripe
+//     while it is in the page cache. Across stripes the order is the stripes': where the chords of two
+//     stripes cross, the earlier stripe's candidate wins even from a later bucket. The first chunk holds
+//     the buckets whose chords (their quads when scanned) add up to half the pass's budget; each next
+//     chunk as many as, at the quads the last chunk removed per chord quad, half the budget left, so
+//     that the budget runs out within a small chunk and the last buckets are not taken by the first
+//     stripes alone (at least one bucket a chunk: the budget's end falls within a bucket in storage order,
+//     as without stripes). Under memcap 512M, dragon_split2 level 1 (`qlod_bench_ooc blocks ... --memory
+//     512M --levels 1`): pass 1's collapses 126,057 major faults in 74 sweeps without stripes, 72,471 in 22
+//     with; level 1 144.5 s and 240,548 faults, 137.5 s and 182,750 with. At 128M (about 17 stripes), the four
+//     levels of its file order: % ideal +0.00 / +0.02 / +0.17 / +1.30 points, q999 0.99 / 0.98 / 0.98 / 0.97x
+//     of those without (bench/ooc_orders.sh, ORDERS=1).
 // Eligibility is the in-core driver's for the first tier (simplify.h): the valence charge and priority
 // thresholds, the valence cap, max_error, and E_q and the folded move within the error and move gates of
 // the level's target; with no quad heap to compare against, only tier-0 chords are taken. Quadrics: with
@@ -41,7 +57,7 @@
 // The scan runs in parallel over ranges of faces (TBB): each range walks the chords from its own faces
 // with marks of its own and keeps those whose first quad in storage order it holds, so the candidates
 // are the sequential scan's, in its order; the collapses are sequential.
-// Memory: the marks (1 B per quad) and the candidates (8 B per eligible chord), in scratch files when
+// Memory: the marks (1 B per quad) and the candidates (12 B per eligible chord), in scratch files when
 // a scratch dir is given; the operators' scratch is sized to one chord, per scan range, and each range
 // keeps the geometry of up to about 1,024 faces (under 0.5 MiB) from one evaluation to the next (the
 // store is read-only during a scan: the same bits as computing it afresh). The pass is a
@@ -79,6 +95,16 @@ struct GlobalPolychordSettings {
     // process: under memcap 128M dragon_split2's level 1 took 302k major faults instead of 570k (its
     // first pass's scans 27k instead of 110k) and 85.3 s instead of 97.6.
     uint64_t prefetch_bytes = 0;
+    // Page cache the collapses may keep for their sweeps (0: the whole store). When the store's pages are
+    // more than this, the collapses of a round go in chunks of whole buckets, each chunk stripe by stripe
+    // (ranges of faces in storage order whose pages are about this many bytes) and, within a stripe, in the
+    // sorted order; see the method above.
+    uint64_t sweep_bytes = 0;
+    // Stripes are never smaller (when the store is, one stripe): the chords crossing from one stripe into
+    // the next meet a candidate of a later stripe before its bucket, and on small models that moved the
+    // levels (spot through six blocks: 1/16 -4.3 and 1/64 -14.6 points of % ideal with stripes of a few
+    // hundred faces, chords up to 164 quads).
+    uint32_t min_stripe_faces = 1u << 16;
 };
 
 struct GlobalPolychordResult {
@@ -86,7 +112,8 @@ struct GlobalPolychordResult {
     uint64_t chords_traced = 0;  // over all rounds: exact traces (after the pre-filter walk)
     uint64_t walk_steps = 0;     // quads visited by the pre-filter walks
     uint64_t candidates = 0;     // eligible chords found by the scans
-    uint64_t buckets = 0;        // distinct sort buckets among them, over all rounds (sweeps of the store)
+    uint64_t buckets = 0;        // distinct sort buckets among them, over all rounds
+    uint64_t chunks = 0;         // chunks of buckets collapsed, over all rounds (sweeps of the store)
     uint64_t trace_steps = 0;    // quads of the exact traces (scans and collapses)
     uint32_t longest = 0;        // quads of the longest chord collapsed
     uint64_t conflicts = 0;      // candidates skipped because an earlier collapse of the round touched them

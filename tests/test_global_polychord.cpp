@@ -177,3 +177,61 @@ TEST_CASE("global_polychord_pass: scan ranges and threads do not change the resu
         }
     }
 }
+
+// Stripes (GlobalPolychordSettings::sweep_bytes): when the store's pages are more than the sweeps may keep,
+// a round's collapses go in chunks of whole buckets, each chunk stripe by stripe. A bumpy torus (E_q spread
+// over the error steps: many buckets) with stripes of about 75 faces: the invariants hold, the chunks are
+// more than the rounds, the result is still a pure function of the store and the settings (any thread count
+// and scan range give the same columns), and it reaches the target as the unstriped pass does. Room for the
+// whole store is one stripe: the unstriped pass exactly.
+TEST_CASE("global_polychord_pass: the collapses in stripes", "[blocks][global_polychord]") {
+    auto run = [](uint64_t sweep, uint32_t range, bool one_thread, QuadStore& s, GlobalPolychordResult& r) {
+        make_torus(s, 80, 40);
+        for (uint32_t v = 0; v < s.num_vertices(); ++v)
+            s.v_pos[v].z += 0.05f * float((v * 2654435761u) % 1000) / 1000.0f;
+        const Topology before = topology(s);
+        SimplifySettings cfg;
+        GlobalPolychordSettings gs;
+        gs.target = s.live_faces / 4;
+        gs.sweep_bytes = sweep;
+        gs.min_stripe_faces = 1;
+        gs.scan_range_faces = range;
+        if (one_thread) {
+            tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
+            REQUIRE(global_polychord_pass(s, cfg, gs, r));
+        } else {
+            REQUIRE(global_polychord_pass(s, cfg, gs, r));
+        }
+        check_invariants(s, before);
+    };
+    auto same = [](const QuadStore& a, const QuadStore& b) {
+        REQUIRE(a.he_vert.size() == b.he_vert.size());
+        REQUIRE(a.v_pos.size() == b.v_pos.size());
+        CHECK(std::memcmp(a.he_vert.data(), b.he_vert.data(), a.he_vert.size() * sizeof(uint32_t)) == 0);
+        CHECK(std::memcmp(a.he_twin.data(), b.he_twin.data(), a.he_twin.size() * sizeof(uint32_t)) == 0);
+        CHECK(std::memcmp(a.v_pos.data(), b.v_pos.data(), a.v_pos.size() * sizeof(Vec3f)) == 0);
+    };
+    QuadStore plain, whole, striped;
+    GlobalPolychordResult rp, rw, rs;
+    run(0, 1u << 15, false, plain, rp);
+    run(uint64_t(1) << 40, 1u << 15, false, whole, rw);
+    run(4096, 1u << 15, true, striped, rs);
+    INFO("unstriped: " << rp.ops.polychord << " chords, " << rp.buckets << " buckets, " << rp.chunks << " sweeps, "
+         << rp.rounds << " rounds, " << plain.live_faces << " quads; striped: " << rs.ops.polychord << " chords, "
+         << rs.chunks << " sweeps, " << rs.rounds << " rounds, " << striped.live_faces << " quads");
+    CHECK(rp.buckets > 2 * rp.rounds);  // the fixture spreads E over the steps
+    CHECK(rw.chunks == rp.chunks);
+    same(plain, whole);
+    CHECK(rs.chunks > rs.rounds);
+    CHECK(rs.chunks < rp.chunks);
+    CHECK(striped.live_faces == plain.live_faces);
+    for (uint32_t range : {37u, 1u << 15}) {
+        QuadStore s;
+        GlobalPolychordResult r;
+        run(4096, range, false, s, r);
+        INFO("range " << range);
+        CHECK(r.ops.polychord == rs.ops.polychord);
+        CHECK(r.conflicts == rs.conflicts);
+        same(s, striped);
+    }
+}

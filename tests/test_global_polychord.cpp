@@ -43,6 +43,19 @@ void check_invariants(const QuadStore& s, const Topology& before) {
     CHECK(t.components == before.components);
 }
 
+// The pass on s with the default SimplifySettings, on one thread or all, then the invariants.
+void run_pass(QuadStore& s, const GlobalPolychordSettings& gs, bool one_thread, GlobalPolychordResult& r) {
+    const Topology before = topology(s);
+    SimplifySettings cfg;
+    if (one_thread) {
+        tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
+        REQUIRE(global_polychord_pass(s, cfg, gs, r));
+    } else {
+        REQUIRE(global_polychord_pass(s, cfg, gs, r));
+    }
+    check_invariants(s, before);
+}
+
 }  // namespace
 
 TEST_CASE("global_polychord_pass: a flat grid loses whole chords down to the target", "[blocks][global_polychord]") {
@@ -134,19 +147,11 @@ TEST_CASE("global_polychord_pass: scan ranges and threads do not change the resu
     auto run = [](void (*make)(QuadStore&), uint32_t range, bool one_thread, QuadStore& s, GlobalPolychordResult& r,
                   uint64_t prefetch = 0) {
         make(s);
-        const Topology before = topology(s);
-        SimplifySettings cfg;
         GlobalPolychordSettings gs;
         gs.target = s.live_faces / 4;
         gs.scan_range_faces = range;
         gs.prefetch_bytes = prefetch;
-        if (one_thread) {
-            tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
-            REQUIRE(global_polychord_pass(s, cfg, gs, r));
-        } else {
-            REQUIRE(global_polychord_pass(s, cfg, gs, r));
-        }
-        check_invariants(s, before);
+        run_pass(s, gs, one_thread, r);
     };
     void (*torus)(QuadStore&) = [](QuadStore& s) { make_torus(s, 64, 32); };
     void (*crossing)(QuadStore&) = [](QuadStore& s) { make_self_intersecting_torus(s); };
@@ -189,20 +194,12 @@ TEST_CASE("global_polychord_pass: the collapses in stripes", "[blocks][global_po
         make_torus(s, 80, 40);
         for (uint32_t v = 0; v < s.num_vertices(); ++v)
             s.v_pos[v].z += 0.05f * float((v * 2654435761u) % 1000) / 1000.0f;
-        const Topology before = topology(s);
-        SimplifySettings cfg;
         GlobalPolychordSettings gs;
         gs.target = s.live_faces / 4;
         gs.sweep_bytes = sweep;
         gs.min_stripe_faces = 1;
         gs.scan_range_faces = range;
-        if (one_thread) {
-            tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
-            REQUIRE(global_polychord_pass(s, cfg, gs, r));
-        } else {
-            REQUIRE(global_polychord_pass(s, cfg, gs, r));
-        }
-        check_invariants(s, before);
+        run_pass(s, gs, one_thread, r);
     };
     auto same = [](const QuadStore& a, const QuadStore& b) {
         REQUIRE(a.he_vert.size() == b.he_vert.size());

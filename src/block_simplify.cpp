@@ -643,12 +643,17 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
     const double diag = frame.scale;
     // The whole model's frame for every simplification of the run (blocks, global rounds, in core), and
     // the input's quadrics carried across the passes (see BlockSettings::carry_quadrics).
+    // run_cfg.given_quadrics says whether they are carried still (drop_carried below). Carry::rounds_levels on
+    // a store not in a locality order yet drops them in pass 1 before any use: then they are not computed
+    // at all, and the blocks are sized without them from the start (`sized`).
     SimplifySettings run_cfg = settings;
-    bool carry = bs.carry_quadrics != BlockSettings::Carry::off;  // may be dropped (BlockSettings::carry_quadrics)
-    run_cfg.given_frame = bs.global_frame || carry;
+    BlockSettings sized = bs;
+    if (bs.carry_quadrics == BlockSettings::Carry::rounds_levels && !bs.presorted)
+        sized.carry_quadrics = BlockSettings::Carry::off;
+    run_cfg.given_frame = bs.global_frame || bs.carry_quadrics != BlockSettings::Carry::off;
     run_cfg.frame = frame;
-    run_cfg.given_quadrics = carry;
-    if (carry) compute_vertex_quadrics(store, frame, settings.quadric);
+    run_cfg.given_quadrics = sized.carry_quadrics != BlockSettings::Carry::off;
+    if (run_cfg.given_quadrics) compute_vertex_quadrics(store, frame, settings.quadric);
 
     // The whole process's footprint (in_core_working_set counts the process itself too) against the budget:
     // the in-core phase runs on the mapped store, so its working set must fit or every page fault evicts a
@@ -660,11 +665,11 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
     uint32_t block_size = bs.block_quads;
     if (!fits(store) && block_size == 0) {
         const WorkingSetInput wi = level_input(store, settings.target_ratio);
-        block_size = block_quads_for_budget(bs.budget, wi, bs);
+        block_size = block_quads_for_budget(bs.budget, wi, sized);
         if (block_size == 0)
             return Status::error(ErrorKind::budget, "--memory " + format_size(bs.budget) +
                                                         " is below the minimum working set of the block path, " +
-                                                        format_size(block_minimum_budget(wi, bs)) + " for " +
+                                                        format_size(block_minimum_budget(wi, sized)) + " for " +
                                                         std::to_string(wi.quads) + " quads");
     }
     // Blocks will run: a fixed mmap threshold, so that their large vectors are mapped and unmapped when
@@ -738,8 +743,9 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
         // in-core phase derive theirs, and the blocks grow by the quadrics' bytes. This pass cannot be the
         // rounds' alone when the store is not in a locality order yet or when it is the level's last.
         auto drop_carried = [&] {
-            if (!carry || bs.carry_quadrics != BlockSettings::Carry::rounds_levels || level_rounds_alone) return;
-            carry = false;
+            if (!run_cfg.given_quadrics || bs.carry_quadrics != BlockSettings::Carry::rounds_levels ||
+                level_rounds_alone)
+                return;
             run_cfg.given_quadrics = false;
             store.v_quadric = Column<Quadric>();
             spdlog::info("block pass {}: the carried quadrics dropped (a level that blocks begin): blocks, rounds and "
@@ -936,7 +942,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
         Column<uint32_t> gmap;
         if (Status s = scratch_column(gmap, dir, "gmap", store.num_vertices(), kInvalid); !s) return s;
         advise_random(gmap);
-        Assembler as{store, next, gmap, carry, {}};
+        Assembler as{store, next, gmap, run_cfg.given_quadrics, {}};
         pi.pass = pass;
         pi.target = pass_target;
         pi.blocks = nb;
@@ -1065,7 +1071,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
                 for (Status st : {next.he_vert.sync(), next.he_twin.sync(), next.v_pos.sync(), next.v_flags.sync(),
                                   next.v_out.sync(), gmap.sync()})
                     if (!st) return st;
-                if (carry)
+                if (run_cfg.given_quadrics)
                     if (Status st = next.v_quadric.sync(); !st) return st;
             }
         }

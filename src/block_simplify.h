@@ -180,7 +180,8 @@ struct BlockSettings {
     // to the costlier tiers, where valence does not count; with rounds_levels (there only pass 1's rounds
     // see them) +0.77 / +0.71 / +5.92 / +2.03 points, q999 1.00 / 1.05 / 0.92 / 0.66x, as off (session 12:
     // +0.76 / +0.67 / +5.89 / +2.04, 1.00 / 1.06 / 0.90 / 0.70x). Blocks are sized for the quadrics (205 B a
-    // quad instead of 120) until they are dropped, then re-sized.
+    // quad instead of 120) until they are dropped, then re-sized; on a store that is not presorted,
+    // rounds_levels would drop them in pass 1 before any use, so they are neither computed nor sized for.
     enum class Carry : uint8_t { off, rounds_levels, always };
     Carry carry_quadrics = Carry::rounds_levels;
     bool quadrics_may_reach_blocks() const { return carry_quadrics != Carry::off; }

@@ -469,7 +469,7 @@ Status Pass::collapse_range(size_t i0, size_t i1, uint64_t& collapsed, uint64_t&
                 const uint32_t* gv = pc_.group(g);
                 QuadricD sum;
                 for (uint32_t k = 0; k < pc_.group_size(g); ++k) add(sum, s_.v_quadric[gv[k]]);
-                s_.v_quadric[gv[0]] = to_float(sum);
+                s_.v_quadric[gv[0]] = to_float(sum, frame_.to_local(eval_.pos[g]));
             }
         }
         touched_.clear();

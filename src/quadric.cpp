@@ -28,28 +28,52 @@ QuadricFrame compute_quadric_frame(const QuadStore& store) {
     return fr;
 }
 
-QuadricD to_double(const Quadric& q) {
-    return {q.a00, q.a01, q.a02, q.a11, q.a12, q.a22, q.b0, q.b1, q.b2, q.c};
+namespace {
+
+// A o for symmetric A.
+Vec3d times(const QuadricD& q, Vec3d o) {
+    return {q.a00 * o.x + q.a01 * o.y + q.a02 * o.z, q.a01 * o.x + q.a11 * o.y + q.a12 * o.z,
+            q.a02 * o.x + q.a12 * o.y + q.a22 * o.z};
 }
 
-Quadric to_float(const QuadricD& q) {
-    return {float(q.a00), float(q.a01), float(q.a02), float(q.a11), float(q.a12), float(q.a22),
-            float(q.b0),  float(q.b1),  float(q.b2),  float(q.c)};
+}  // namespace
+
+QuadricD to_double(const Quadric& q) {
+    // About the origin: b = b' - A o, c = c' - 2 b'.o + o^T A o (in double: the cancellation is harmless).
+    QuadricD d{q.a00, q.a01, q.a02, q.a11, q.a12, q.a22, q.b0, q.b1, q.b2, q.c};
+    const Vec3d o{q.ox, q.oy, q.oz};
+    if (o.x == 0 && o.y == 0 && o.z == 0) return d;
+    const Vec3d ao = times(d, o), b{q.b0, q.b1, q.b2};
+    d.b0 = b.x - ao.x;
+    d.b1 = b.y - ao.y;
+    d.b2 = b.z - ao.z;
+    d.c = q.c - 2 * dot(b, o) + dot(o, ao);
+    return d;
 }
+
+Quadric to_float(const QuadricD& q, Vec3d anchor) {
+    // About o (the anchor as stored): b' = b + A o, c' = Q(o).
+    const Vec3f of = to_f(anchor);
+    const Vec3d o = to_d(of);
+    const Vec3d ao = times(q, o);
+    const double c = dot(o, ao) + 2 * (q.b0 * o.x + q.b1 * o.y + q.b2 * o.z) + q.c;
+    return {float(q.a00), float(q.a01), float(q.a02), float(q.a11), float(q.a12), float(q.a22),
+            float(q.b0 + ao.x), float(q.b1 + ao.y), float(q.b2 + ao.z), float(std::max(0.0, c)), of.x, of.y, of.z};
+}
+
+Vec3d anchor(const Quadric& q) { return {q.ox, q.oy, q.oz}; }
 
 void add(QuadricD& s, const QuadricD& q) {
     s.a00 += q.a00; s.a01 += q.a01; s.a02 += q.a02; s.a11 += q.a11; s.a12 += q.a12; s.a22 += q.a22;
     s.b0 += q.b0; s.b1 += q.b1; s.b2 += q.b2; s.c += q.c;
 }
 
-void add(QuadricD& s, const Quadric& q) {
-    s.a00 += q.a00; s.a01 += q.a01; s.a02 += q.a02; s.a11 += q.a11; s.a12 += q.a12; s.a22 += q.a22;
-    s.b0 += q.b0; s.b1 += q.b1; s.b2 += q.b2; s.c += q.c;
-}
+void add(QuadricD& s, const Quadric& q) { add(s, to_double(q)); }
 
 void add(Quadric& s, const Quadric& q) {
-    s.a00 += q.a00; s.a01 += q.a01; s.a02 += q.a02; s.a11 += q.a11; s.a12 += q.a12; s.a22 += q.a22;
-    s.b0 += q.b0; s.b1 += q.b1; s.b2 += q.b2; s.c += q.c;
+    QuadricD sum = to_double(s);
+    add(sum, to_double(q));
+    s = to_float(sum, anchor(s));
 }
 
 QuadricD plane_quadric(Vec3d n, double d, double w) {
@@ -73,10 +97,9 @@ double weight(const QuadricD& q) { return q.a00 + q.a11 + q.a22; }
 namespace {
 
 void add_to(Quadric& dst, const QuadricD& q) {
-    dst.a00 += float(q.a00); dst.a01 += float(q.a01); dst.a02 += float(q.a02);
-    dst.a11 += float(q.a11); dst.a12 += float(q.a12); dst.a22 += float(q.a22);
-    dst.b0 += float(q.b0); dst.b1 += float(q.b1); dst.b2 += float(q.b2);
-    dst.c += float(q.c);
+    QuadricD sum = to_double(dst);
+    add(sum, q);
+    dst = to_float(sum, anchor(dst));
 }
 
 }  // namespace
@@ -84,8 +107,10 @@ void add_to(Quadric& dst, const QuadricD& q) {
 void compute_vertex_quadrics(QuadStore& store, const QuadricFrame& frame, const QuadricSettings& settings) {
     const uint32_t nv = store.num_vertices();
     store.v_quadric.resize(nv);
-    const Quadric zero{0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
-    for (uint32_t v = 0; v < nv; ++v) store.v_quadric[v] = zero;
+    for (uint32_t v = 0; v < nv; ++v) {  // anchored at their vertices (local frame)
+        const Vec3f o = to_f(frame.to_local(store.v_pos[v]));
+        store.v_quadric[v] = Quadric{0, 0, 0, 0, 0, 0, 0, 0, 0, 0, o.x, o.y, o.z};
+    }
 
     const uint32_t nf = store.num_faces();
     for (uint32_t f = 0; f < nf; ++f) {

@@ -49,8 +49,11 @@ struct QuadricD {
     double c = 0;
 };
 
+// The stored quadric about the origin of the local frame, and back about `anchor` (local frame; stored as
+// floats, and the coefficients are taken about the stored anchor): see Quadric (store.h).
 QuadricD to_double(const Quadric& q);
-Quadric to_float(const QuadricD& q);
+Quadric to_float(const QuadricD& q, Vec3d anchor);
+Vec3d anchor(const Quadric& q);
 void add(QuadricD& acc, const QuadricD& q);
 void add(QuadricD& acc, const Quadric& q);
 void add(Quadric& acc, const Quadric& q);

@@ -745,7 +745,7 @@ bool Driver::try_polychord() {
             const uint32_t* gv = pc_.group(g);
             QuadricD sum;
             for (uint32_t i = 0; i < pc_.group_size(g); ++i) add(sum, s_.v_quadric[gv[i]]);
-            s_.v_quadric[gv[0]] = to_float(sum);
+            s_.v_quadric[gv[0]] = to_float(sum, frame_.to_local(group_pos_[g]));
         }
         const uint32_t before = live();
         touched_.clear();

@@ -52,7 +52,7 @@ TEST_CASE("quadrics of a plane and of a fold, exact", "[quadric]") {
     const double k = 1.0 / 6.0;  // local units per world unit: 1 / sqrt(6)^2 for areas
     // v1 (1,0,0) lies in quads 0 and 1 (both on z = 0), two centroid triangles each, triangle area 1/4
     // world = k/4 local: weight 4 * k / 4 = k. Plane z_local = -0.5 / sqrt(6): n = (0,0,1), d = 0.5/sqrt(6).
-    const Quadric& q1 = s.v_quadric[1];
+    const QuadricD q1 = to_double(s.v_quadric[1]);  // about the frame's origin (stored about its vertex)
     const double d = 0.5 / std::sqrt(6.0);
     CHECK(q1.a22 == Approx(k));
     CHECK(q1.a00 == Approx(0).margin(1e-7));
@@ -60,9 +60,9 @@ TEST_CASE("quadrics of a plane and of a fold, exact", "[quadric]") {
     CHECK(q1.a02 == Approx(0).margin(1e-7));
     CHECK(std::fabs(q1.b2) == Approx(k * d));
     CHECK(q1.c == Approx(k * d * d));
-    CHECK(weight(to_double(q1)) == Approx(k));
+    CHECK(weight(q1) == Approx(k));
     // v0 is on both planes: k/2 from quad 0 (z plane) and k/2 from quad 2 (x plane, x_local = -1/sqrt(6)).
-    const Quadric& q0 = s.v_quadric[0];
+    const QuadricD q0 = to_double(s.v_quadric[0]);
     CHECK(q0.a22 == Approx(k / 2));
     CHECK(q0.a00 == Approx(k / 2));
     CHECK(q0.a01 == Approx(0).margin(1e-7));
@@ -180,4 +180,43 @@ TEST_CASE("crease planes: exact on a right-angle fold, a boundary plane on a thi
     compute_vertex_quadrics(sheet, fs, qs);
     CHECK(evaluate(to_double(sheet.v_quadric[0]), fs.to_local(inwards)) == Approx(1.0 / 16));
     CHECK(evaluate(to_double(sheet.v_quadric[0]), fs.to_local(sheet.v_pos[0])) == Approx(0).margin(1e-7));
+}
+
+// The stored quadrics are anchored at their vertices (Quadric, store.h): a fine grid in one corner of its
+// bounding box (a far quad sets the box: the grid's local coordinates are about -0.5) keeps every vertex's own
+// quadric at its own position, exactly 0, at 0 to within 1e-7 of the diagonal. Stored about the frame's
+// origin (before session 15) its c was up to a quarter of its weight and the float sum cancelled to about
+// 1e-4 (dragon_split1: q90 6.4e-5, q99 1.2e-4, mean edge 6.3e-4), which then acted as an error floor.
+TEST_CASE("quadrics keep their precision far from the frame's origin", "[quadric]") {
+    std::vector<Vec3f> pos;
+    std::vector<std::array<uint32_t, 4>> quads;
+    const uint32_t n = 100;
+    for (uint32_t j = 0; j <= n; ++j)
+        for (uint32_t i = 0; i <= n; ++i)
+            pos.push_back({float(i) / n, float(j) / n, 0.01f * std::sin(float(i) * 0.7f) * std::cos(float(j) * 0.3f)});
+    for (uint32_t j = 0; j < n; ++j)
+        for (uint32_t i = 0; i < n; ++i)
+            quads.push_back({j * (n + 1) + i, j * (n + 1) + i + 1, (j + 1) * (n + 1) + i + 1, (j + 1) * (n + 1) + i});
+    const uint32_t far = uint32_t(pos.size());
+    for (Vec3f p : {Vec3f{60, 60, 60}, Vec3f{61, 60, 60}, Vec3f{61, 61, 60}, Vec3f{60, 61, 60}}) pos.push_back(p);
+    quads.push_back({far, far + 1, far + 2, far + 3});
+    QuadStore s;
+    make_store(s, pos, quads);
+    const QuadricFrame fr = compute_quadric_frame(s);
+    compute_vertex_quadrics(s, fr);
+    double worst = 0;
+    for (uint32_t v = 0; v < far; ++v) {
+        const QuadricD q = to_double(s.v_quadric[v]);
+        REQUIRE(weight(q) > 0);
+        worst = std::max(worst, std::sqrt(std::max(0.0, evaluate(q, fr.to_local(s.v_pos[v]))) / weight(q)));
+    }
+    INFO("worst own-position residual " << worst << " of the diagonal; grid spacing " << 0.01 * fr.inv_scale);
+    CHECK(worst < 1e-7);  // (the anchor is stored as floats: its rounding, about 2e-8, is the floor)
+    // A merged pair's sum, stored about the merged vertex and read back, evaluates as the double sum does.
+    QuadricD sum = to_double(s.v_quadric[0]);
+    add(sum, to_double(s.v_quadric[1]));
+    const Vec3d mid = (fr.to_local(s.v_pos[0]) + fr.to_local(s.v_pos[1])) * 0.5;
+    const Quadric stored = to_float(sum, mid);
+    const double e = evaluate(sum, mid), f = evaluate(to_double(stored), mid);
+    CHECK(f == Approx(e).epsilon(1e-4));
 }

@@ -59,10 +59,11 @@ void relax_ring(QuadStore& s, uint32_t m, const TurnRelax& relax, OpScratch& sc)
         });
         if (k == 0) continue;
         Vec3d p;
-        if (!minimize(to_double(s.v_quadric[v]), relax.frame->to_local(to_f(c * (1.0 / k))), 0, *relax.quadric, p))
-            continue;
-        if (sc.trial.active) trial_save_star(s, v, sc);
+        const QuadricD q = vertex_quadric(s, *relax.frame, v);
+        if (!minimize(q, relax.frame->to_local(to_f(c * (1.0 / k))), 0, *relax.quadric, p)) continue;
+        if (sc.trial.active) trial_save_star(s, v, sc);  // saves the quadric too
         s.v_pos[v] = relax.frame->to_world(p);
+        set_vertex_quadric(s, *relax.frame, v, q);  // about its new place
     }
 }
 

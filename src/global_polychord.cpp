@@ -164,6 +164,7 @@ private:
     PriorityWeights w_;
     QuadricFrame frame_;
     bool carried_ = false;  // store.v_quadric holds the quadrics (in frame_): used and updated, not re-summed
+    std::vector<QuadricD> group_q_;  // a collapse's summed group quadrics (carried_)
     double gate_ = 0, move_limit_ = 0;
     uint32_t lead_ = kReadAhead;  // faces a scan reads ahead of its cursor (GlobalPolychordSettings::prefetch_bytes)
     uint32_t step_ = 1024;        // faces the collapses read ahead from each next candidate
@@ -203,7 +204,7 @@ const FaceGeom& Pass::geom(uint32_t f, EvalScratch& es) const {
 
 void Pass::add_vertex_quadric(uint32_t v, EvalScratch& es, QuadricD& q) const {
     if (carried_) {  // the caller's quadrics (cfg.given_quadrics: the input's, carried across passes)
-        add(q, s_.v_quadric[v]);
+        add(q, vertex_quadric(s_, frame_, v));
         return;
     }
     s_.for_each_outgoing(v, [&](uint32_t h) {
@@ -464,16 +465,13 @@ Status Pass::collapse_range(size_t i0, size_t i1, uint64_t& collapsed, uint64_t&
             continue;
         }
         const uint32_t before = s_.live_faces;
-        if (carried_) {  // merged quadrics go to each group's survivor (its first vertex), as in core
-            for (uint32_t g = 0; g < pc_.num_groups(); ++g) {
-                const uint32_t* gv = pc_.group(g);
-                QuadricD sum;
-                for (uint32_t k = 0; k < pc_.group_size(g); ++k) add(sum, s_.v_quadric[gv[k]]);
-                s_.v_quadric[gv[0]] = to_float(sum, frame_.to_local(eval_.pos[g]));
-            }
-        }
+        // Merged quadrics go to each group's survivor (its first vertex), as in core: summed about the
+        // members' positions before, written about the survivor's after.
+        if (carried_) sum_group_quadrics(s_, frame_, pc_, group_q_);
         touched_.clear();
         apply_polychord_collapse(s_, pc_, eval_.pos.data(), touched_, sc_);
+        if (carried_)
+            for (uint32_t g = 0; g < pc_.num_groups(); ++g) set_vertex_quadric(s_, frame_, pc_.group(g)[0], group_q_[g]);
         ++r_.ops.polychord;
         r_.ops.polychord_quads += before - s_.live_faces;
         r_.longest = std::max(r_.longest, before - s_.live_faces);

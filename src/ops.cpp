@@ -391,6 +391,7 @@ void trial_begin(const QuadStore& s, OpScratch& sc) {
     t.uv_area_before.clear();
     t.verts.clear();
     t.v_pos.clear();
+    t.v_quadric.clear();
     t.v_out.clear();
     t.v_flags.clear();
     t.uv_size = s.uv.size();
@@ -427,6 +428,7 @@ void trial_save_star(const QuadStore& s, uint32_t v, OpScratch& sc) {
         saved = 1;
         t.verts.push_back(v);
         t.v_pos.push_back(s.v_pos[v]);
+        if (!s.v_quadric.empty()) t.v_quadric.push_back(v < s.v_quadric.size() ? s.v_quadric[v] : Quadric{});
         t.v_out.push_back(s.v_out[v]);
         t.v_flags.push_back(s.v_flags[v]);
     }
@@ -476,6 +478,7 @@ Reject trial_end(QuadStore& s, OpScratch& sc, bool keep_if_good) {
     for (size_t i = 0; i < t.verts.size(); ++i) {
         const uint32_t v = t.verts[i];
         s.v_pos[v] = t.v_pos[i];
+        if (i < t.v_quadric.size() && v < s.v_quadric.size()) s.v_quadric[v] = t.v_quadric[i];
         s.v_out[v] = t.v_out[i];
         s.v_flags[v] = t.v_flags[i];
     }

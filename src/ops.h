@@ -156,6 +156,8 @@ struct OpScratch {
         std::vector<float> uv_area_before;    // per saved quad: signed UV area before (0: none or no UVs)
         std::vector<uint32_t> verts;          // saved vertices
         std::vector<Vec3f> v_pos;
+        std::vector<Quadric> v_quadric;       // per saved vertex when the store has quadrics (a move
+                                              // re-writes its vertex's quadric: feature_turn_collapse.cpp)
         std::vector<uint32_t> v_out;
         std::vector<uint8_t> v_flags;
         size_t uv_size = 0, nrm_size = 0;

@@ -405,4 +405,11 @@ void apply_polychord_collapse(QuadStore& s, const PolyChord& chord, const Vec3f*
     }
 }
 
+void sum_group_quadrics(const QuadStore& store, const QuadricFrame& frame, const PolyChord& chord,
+                        std::vector<QuadricD>& out) {
+    out.assign(chord.num_groups(), QuadricD{});
+    for (uint32_t g = 0; g < chord.num_groups(); ++g)
+        for (uint32_t i = 0; i < chord.group_size(g); ++i) add(out[g], vertex_quadric(store, frame, chord.group(g)[i]));
+}
+
 }  // namespace qlod

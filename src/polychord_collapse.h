@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "ops.h"
+#include "quadric.h"
 
 namespace qlod {
 
@@ -50,8 +51,13 @@ Reject check_polychord_collapse(QuadStore& store, const PolyChord& chord, OpScra
 // removed quads); v_out and kVBoundary of the survivors are fixed; vertex flags are or-ed into the
 // survivor, half-edge flags along merged edges are or-ed; per-corner UVs / normals as
 // blend_corner_attributes (ops.h) says, at the group's place. v_quadric is not touched (the caller sums the members' quadrics into the
-// survivor). Touched gets the survivors and the quads around them.
+// survivor: sum_group_quadrics before, set_vertex_quadric after). Touched gets the survivors and the quads around them.
 void apply_polychord_collapse(QuadStore& store, const PolyChord& chord, const Vec3f* group_positions,
                               Touched& touched, OpScratch& scratch);
+
+// out[g]: the sum of group g's members' quadrics (about the local frame's origin), read before the collapse
+// moves them; after it, set_vertex_quadric(store, frame, chord.group(g)[0], out[g]) gives the survivors theirs.
+void sum_group_quadrics(const QuadStore& store, const QuadricFrame& frame, const PolyChord& chord,
+                        std::vector<QuadricD>& out);
 
 }  // namespace qlod

@@ -38,11 +38,9 @@ Vec3d times(const QuadricD& q, Vec3d o) {
 
 }  // namespace
 
-QuadricD to_double(const Quadric& q) {
+QuadricD to_double(const Quadric& q, Vec3d o) {
     // About the origin: b = b' - A o, c = c' - 2 b'.o + o^T A o (in double: the cancellation is harmless).
     QuadricD d{q.a00, q.a01, q.a02, q.a11, q.a12, q.a22, q.b0, q.b1, q.b2, q.c};
-    const Vec3d o{q.ox, q.oy, q.oz};
-    if (o.x == 0 && o.y == 0 && o.z == 0) return d;
     const Vec3d ao = times(d, o), b{q.b0, q.b1, q.b2};
     d.b0 = b.x - ao.x;
     d.b1 = b.y - ao.y;
@@ -51,30 +49,27 @@ QuadricD to_double(const Quadric& q) {
     return d;
 }
 
-Quadric to_float(const QuadricD& q, Vec3d anchor) {
-    // About o (the anchor as stored): b' = b + A o, c' = Q(o).
-    const Vec3f of = to_f(anchor);
-    const Vec3d o = to_d(of);
+Quadric to_float(const QuadricD& q, Vec3d o) {
+    // About o: b' = b + A o, c' = Q(o) (at least 0: a sum of squares).
     const Vec3d ao = times(q, o);
     const double c = dot(o, ao) + 2 * (q.b0 * o.x + q.b1 * o.y + q.b2 * o.z) + q.c;
     return {float(q.a00), float(q.a01), float(q.a02), float(q.a11), float(q.a12), float(q.a22),
-            float(q.b0 + ao.x), float(q.b1 + ao.y), float(q.b2 + ao.z), float(std::max(0.0, c)), of.x, of.y, of.z};
+            float(q.b0 + ao.x), float(q.b1 + ao.y), float(q.b2 + ao.z), float(std::max(0.0, c))};
 }
 
-Vec3d anchor(const Quadric& q) { return {q.ox, q.oy, q.oz}; }
+QuadricD vertex_quadric(const QuadStore& s, const QuadricFrame& frame, uint32_t v) {
+    return to_double(s.v_quadric[v], frame.to_local(s.v_pos[v]));
+}
+
+void set_vertex_quadric(QuadStore& s, const QuadricFrame& frame, uint32_t v, const QuadricD& q) {
+    s.v_quadric[v] = to_float(q, frame.to_local(s.v_pos[v]));
+}
 
 void add(QuadricD& s, const QuadricD& q) {
     s.a00 += q.a00; s.a01 += q.a01; s.a02 += q.a02; s.a11 += q.a11; s.a12 += q.a12; s.a22 += q.a22;
     s.b0 += q.b0; s.b1 += q.b1; s.b2 += q.b2; s.c += q.c;
 }
 
-void add(QuadricD& s, const Quadric& q) { add(s, to_double(q)); }
-
-void add(Quadric& s, const Quadric& q) {
-    QuadricD sum = to_double(s);
-    add(sum, to_double(q));
-    s = to_float(sum, anchor(s));
-}
 
 QuadricD plane_quadric(Vec3d n, double d, double w) {
     QuadricD q;
@@ -96,10 +91,11 @@ double weight(const QuadricD& q) { return q.a00 + q.a11 + q.a22; }
 
 namespace {
 
-void add_to(Quadric& dst, const QuadricD& q) {
-    QuadricD sum = to_double(dst);
-    add(sum, q);
-    dst = to_float(sum, anchor(dst));
+// Adds plane quadric q (about the origin) to a stored quadric about o: q about o, then in float.
+void add_to(Quadric& dst, const QuadricD& q, Vec3d o) {
+    const Quadric t = to_float(q, o);
+    dst.a00 += t.a00; dst.a01 += t.a01; dst.a02 += t.a02; dst.a11 += t.a11; dst.a12 += t.a12; dst.a22 += t.a22;
+    dst.b0 += t.b0; dst.b1 += t.b1; dst.b2 += t.b2; dst.c += t.c;
 }
 
 }  // namespace
@@ -107,10 +103,7 @@ void add_to(Quadric& dst, const QuadricD& q) {
 void compute_vertex_quadrics(QuadStore& store, const QuadricFrame& frame, const QuadricSettings& settings) {
     const uint32_t nv = store.num_vertices();
     store.v_quadric.resize(nv);
-    for (uint32_t v = 0; v < nv; ++v) {  // anchored at their vertices (local frame)
-        const Vec3f o = to_f(frame.to_local(store.v_pos[v]));
-        store.v_quadric[v] = Quadric{0, 0, 0, 0, 0, 0, 0, 0, 0, 0, o.x, o.y, o.z};
-    }
+    for (uint32_t v = 0; v < nv; ++v) store.v_quadric[v] = Quadric{0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
 
     const uint32_t nf = store.num_faces();
     for (uint32_t f = 0; f < nf; ++f) {
@@ -131,8 +124,8 @@ void compute_vertex_quadrics(QuadStore& store, const QuadricFrame& frame, const 
             if (len <= 0) continue;
             const Vec3d n = n2 * (1.0 / len);
             const QuadricD q = plane_quadric(n, -dot(n, p[k]), 0.5 * len);
-            add_to(store.v_quadric[vi[k]], q);
-            add_to(store.v_quadric[vi[k1]], q);
+            add_to(store.v_quadric[vi[k]], q, p[k]);
+            add_to(store.v_quadric[vi[k1]], q, p[k1]);
         }
         if (settings.boundary_weight <= 0) continue;
         for (uint32_t k = 0; k < 4; ++k) {
@@ -142,8 +135,8 @@ void compute_vertex_quadrics(QuadStore& store, const QuadricFrame& frame, const 
             const Vec3d n = normalized(cross(e, face_n));
             if (dot(n, n) == 0) continue;
             const QuadricD q = plane_quadric(n, -dot(n, p[k]), settings.boundary_weight * dot(e, e));
-            add_to(store.v_quadric[vi[k]], q);
-            add_to(store.v_quadric[vi[k1]], q);
+            add_to(store.v_quadric[vi[k]], q, p[k]);
+            add_to(store.v_quadric[vi[k1]], q, p[k1]);
         }
     }
     if (settings.crease_weight <= 0) return;
@@ -152,8 +145,9 @@ void compute_vertex_quadrics(QuadStore& store, const QuadricFrame& frame, const 
     for (uint32_t h = 0; h < nh; ++h) {
         const uint32_t t = store.he_twin[h];
         if (t == kInvalid || t < h || !crease_plane(store, frame, settings, h, q)) continue;
-        add_to(store.v_quadric[store.he_vert[h]], q);
-        add_to(store.v_quadric[store.head(h)], q);
+        const uint32_t a = store.he_vert[h], b = store.head(h);
+        add_to(store.v_quadric[a], q, frame.to_local(store.v_pos[a]));
+        add_to(store.v_quadric[b], q, frame.to_local(store.v_pos[b]));
     }
 }
 
@@ -227,8 +221,8 @@ MergeResult evaluate_merge(const QuadStore& store, const QuadricFrame& frame, co
     auto pos = [&](uint32_t i) { return i < kKeep ? local[i] : frame.to_local(store.v_pos[verts[i]]); };
     Vec3d c{0, 0, 0};
     for (uint32_t i = 0; i < n; ++i) {
-        if (have_q) add(q, store.v_quadric[verts[i]]);
         const Vec3d p = frame.to_local(store.v_pos[verts[i]]);
+        if (have_q) add(q, to_double(store.v_quadric[verts[i]], p));
         if (i < kKeep) local[i] = p;
         c += p;
     }

@@ -49,14 +49,15 @@ struct QuadricD {
     double c = 0;
 };
 
-// The stored quadric about the origin of the local frame, and back about `anchor` (local frame; stored as
-// floats, and the coefficients are taken about the stored anchor): see Quadric (store.h).
-QuadricD to_double(const Quadric& q);
+// A stored quadric (about `anchor`, local frame: its vertex's position) about the origin of the local
+// frame, and back: see Quadric (store.h).
+QuadricD to_double(const Quadric& q, Vec3d anchor);
 Quadric to_float(const QuadricD& q, Vec3d anchor);
-Vec3d anchor(const Quadric& q);
+// Vertex v's quadric about the local frame's origin, and a quadric written as v's about its position now
+// (call it after moving v, with the quadric read before the move).
+QuadricD vertex_quadric(const QuadStore& s, const QuadricFrame& frame, uint32_t v);
+void set_vertex_quadric(QuadStore& s, const QuadricFrame& frame, uint32_t v, const QuadricD& q);
 void add(QuadricD& acc, const QuadricD& q);
-void add(QuadricD& acc, const Quadric& q);
-void add(Quadric& acc, const Quadric& q);
 // weight * (n.p + d)^2 with n a unit normal.
 QuadricD plane_quadric(Vec3d n, double d, double weight);
 double evaluate(const QuadricD& q, Vec3d p);

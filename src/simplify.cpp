@@ -205,6 +205,7 @@ private:
     Touched touched_, touched2_;
     PolyChord pc_;
     std::vector<Vec3f> group_pos_;
+    std::vector<QuadricD> group_q_;  // a poly-chord collapse's summed group quadrics
     struct TurnCandidate {
         double eq;
         uint32_t w;
@@ -420,9 +421,11 @@ void Driver::apply_quad(uint32_t f, uint32_t diag, const QuadEval& e) {
     last_ = q;
     const double moved = cfg_.on_op ? std::max(norm(to_d(s_.v_pos[q.a]) - to_d(e.target)),
                                                norm(to_d(s_.v_pos[q.c]) - to_d(e.target))) * frame_.inv_scale : 0.0;
-    add(s_.v_quadric[q.a], s_.v_quadric[q.c]);
+    QuadricD sum = vertex_quadric(s_, frame_, q.a);
+    add(sum, vertex_quadric(s_, frame_, q.c));
     touched_.clear();
     apply_quad_collapse(s_, f, diag, e.target, touched_, scratch_);
+    set_vertex_quadric(s_, frame_, q.a, sum);
     const uint64_t doublets0 = ops_.doublet;
     ++ops_.quad;
     error_ = std::max(error_, e.eq);
@@ -446,7 +449,7 @@ bool Driver::try_feature_turn() {
         const FeatureTurn t = find_feature_turn(s_, v);
         if (t.b_quad == kInvalid) continue;
         QuadricD q;
-        for (uint32_t m : {t.u, t.w, t.x}) add(q, s_.v_quadric[m]);
+        for (uint32_t m : {t.u, t.w, t.x}) add(q, vertex_quadric(s_, frame_, m));
         const double wq = std::max(weight(q), 1e-300);
         const bool corner_u = (s_.v_flags[t.u] & kVCorner) != 0, corner_x = (s_.v_flags[t.x] & kVCorner) != 0;
         for (uint32_t m : {t.u, t.w, t.x}) {
@@ -472,11 +475,13 @@ bool Driver::try_feature_turn() {
             continue;
         }
         const FeatureTurn t = find_feature_turn(s_, c.w);
-        const uint32_t dying = quad_collapse_corners(s_, t.b_quad, t.diag).c;
+        const QuadCorners qc = quad_collapse_corners(s_, t.b_quad, t.diag);  // a survives, c and w go
+        QuadricD sum = vertex_quadric(s_, frame_, qc.a);
+        add(sum, vertex_quadric(s_, frame_, qc.c));
+        add(sum, vertex_quadric(s_, frame_, c.w));
         touched_.clear();
         const uint32_t m = apply_feature_turn(s_, c.w, c.target, touched_, scratch_, relax);
-        add(s_.v_quadric[m], s_.v_quadric[dying]);
-        add(s_.v_quadric[m], s_.v_quadric[c.w]);
+        set_vertex_quadric(s_, frame_, m, sum);
         ++ops_.feature_turns;
         error_ = std::max(error_, c.eq);
         check_ = after_op(OpKind::feature_turn);
@@ -740,16 +745,13 @@ bool Driver::try_polychord() {
                 if (t != kInvalid) rescue_.push_back((t & ~3u) | (t & 1));
             }
         }
-        // Merged quadrics go to each group's survivor (its first vertex).
-        for (uint32_t g = 0; g < pc_.num_groups(); ++g) {
-            const uint32_t* gv = pc_.group(g);
-            QuadricD sum;
-            for (uint32_t i = 0; i < pc_.group_size(g); ++i) add(sum, s_.v_quadric[gv[i]]);
-            s_.v_quadric[gv[0]] = to_float(sum, frame_.to_local(group_pos_[g]));
-        }
+        // Merged quadrics go to each group's survivor (its first vertex): summed about the members'
+        // positions before, written about the survivor's after (feature rules may move it off group_pos_).
+        sum_group_quadrics(s_, frame_, pc_, group_q_);
         const uint32_t before = live();
         touched_.clear();
         apply_polychord_collapse(s_, pc_, group_pos_.data(), touched_, scratch_);
+        for (uint32_t g = 0; g < pc_.num_groups(); ++g) set_vertex_quadric(s_, frame_, pc_.group(g)[0], group_q_[g]);
         ++ops_.polychord;
         ops_.polychord_quads += before - live();
         error_ = std::max(error_, eq);

@@ -38,17 +38,18 @@ enum HalfEdgeFlag : uint8_t {
     kHMaterial = 4,  // material boundary
 };
 
-// Plane quadric of Garland and Heckbert, stored about an anchor o (quadric.h's local frame):
-// error(p) = (p - o)^T A (p - o) + 2 b^T (p - o) + c, A symmetric. The anchor is a point near where the
-// quadric is evaluated (its vertex when it was written), so the float coefficients stay small there:
-// about the frame's origin, as before session 15, a plane's c is up to w / 4 and error(p) cancelled to a
-// noise of about 1e-4 of the diagonal (dragon_split1: a vertex's own quadric at its own position, exactly
-// 0, gave q90 6.4e-5 and q99 1.2e-4 against a mean edge of 6.3e-4; see quadric.h).
+// Plane quadric of Garland and Heckbert, stored about its vertex's position o (v_pos in quadric.h's local
+// frame): error(p) = (p - o)^T A (p - o) + 2 b^T (p - o) + c, A symmetric. About the vertex the float
+// coefficients stay small where the quadric is evaluated; about the frame's origin (before session 16) a
+// plane's c is up to w / 4 and error(p) cancelled to a noise of about 1e-4 of the diagonal (dragon_split1:
+// a vertex's own quadric at its own position, exactly 0, gave q90 6.4e-5 and q99 1.2e-4 against a mean
+// edge of 6.3e-4; about the vertex 4.5e-9 / 8.5e-9). So whatever moves a vertex re-writes its quadric about
+// the new position (quadric.h: vertex_quadric, set_vertex_quadric); merges sum their members' quadrics
+// and write the sum about the merged position.
 struct Quadric {
     float a00, a01, a02, a11, a12, a22;
     float b0, b1, b2;
     float c;
-    float ox, oy, oz;  // the anchor
 };
 
 // Where the columns live: anonymous memory (dir empty) or mapped files in dir.

@@ -203,17 +203,17 @@ TEST_CASE("block_simplify: torus, blocks sized from the budget, several levels i
     CHECK(block_quads_for_budget(bs.budget, wi, bs) == 0);  // the 16 MiB fixed allowance does not fit
     // Its minimum: the store, the pass maps and the process, and two blocks of 64 quads (in anonymous memory
     // without scratch files), below the in-core working set (which counts the process too).
-    // Two blocks of 64 quads, and the page cache's eighth of the room beside them: 16,128 B in 18,431 B
-    // (18,431 - 18,431 / 8 = 16,128; one byte less leaves 16,127); with the default carried quadrics,
-    // which a level's blocks may keep (BlockSettings::Carry::rounds_levels), 231 B a quad: 29,568 B in
-    // 33,791 B.
-    CHECK(block_minimum_budget(wi, bs) == block_fixed_bytes(wi, false) + 33791);
+    // Two blocks of 64 quads, and the page cache's eighth of the room beside them: 15,360 B in 17,554 B
+    // (17,554 - 17,554 / 8 = 15,360; one byte less leaves 15,359); with the default carried quadrics,
+    // which a level's blocks may keep (BlockSettings::Carry::rounds_levels), 205 B a quad: 26,240 B in
+    // 29,988 B.
+    CHECK(block_minimum_budget(wi, bs) == block_fixed_bytes(wi, false) + 29988);
     {
         BlockSettings off = bs;
         off.carry_quadrics = BlockSettings::Carry::off;
-        CHECK(block_minimum_budget(wi, off) == block_fixed_bytes(wi, false) + 18431);
-        CHECK(block_quads_for_budget(block_fixed_bytes(wi, false) + 18431, wi, off) == 64);
-        CHECK(block_quads_for_budget(block_fixed_bytes(wi, false) + 18430, wi, off) == 0);
+        CHECK(block_minimum_budget(wi, off) == block_fixed_bytes(wi, false) + 17554);
+        CHECK(block_quads_for_budget(block_fixed_bytes(wi, false) + 17554, wi, off) == 64);
+        CHECK(block_quads_for_budget(block_fixed_bytes(wi, false) + 17553, wi, off) == 0);
     }
     CHECK(block_minimum_budget(wi, bs) < in_core_working_set(wi).total());
     bs.block_quads = 500;
@@ -256,36 +256,34 @@ TEST_CASE("block_simplify: scratch files, and a budget below the block minimum i
 
 TEST_CASE("block_simplify: the block path's minimum budget", "[blocks]") {
     // Per quad of a block (V = 1.125 F), the larger of a block run's peaks (run_block). simplify(): store
-    // 4 * 9 + 1.125 * 17, quadrics 1.125 * 52, queues 4 + 0.5 + 1 + 1 + 1.125 (keys, tree, state, poly-chord
+    // 4 * 9 + 1.125 * 17, quadrics 1.125 * 40, queues 4 + 0.5 + 1 + 1 + 1.125 (keys, tree, state, poly-chord
     // heap, valence), no operator scratch (in the process allowance), global id and cut mark 1.125 * 5:
-    // 126.875. The survivors: store 55.125, ids and marks 5.625, survivors 52 (104 with a carried quadric,
-    // and the quadrics 58.5 stay) and their face and vertex maps 8: 120.75 (231.25). The copy (store, ids,
+    // 113.375. The survivors: store 55.125, ids and marks 5.625, survivors 52 (92 with a carried quadric,
+    // and the quadrics 45 stay) and their face and vertex maps 8: 120.75 (205.75). The copy (store, ids,
     // marks, IdMap slots 1.125 * 18): 81. Rounded down.
-    CHECK(block_bytes_per_quad(false, false) == 126);
-    CHECK(block_bytes_per_quad(false, false, true) == 231);
+    CHECK(block_bytes_per_quad(false, false) == 120);
+    CHECK(block_bytes_per_quad(false, false, true) == 205);
     WorkingSetInput wi;
     wi.quads = 2600000;
     wi.vertices = 2600000;
     BlockSettings bs;
-    bs.carry_quadrics = BlockSettings::Carry::off;  // 126 B a block quad (the default may carry: below)
+    bs.carry_quadrics = BlockSettings::Carry::off;  // 120 B a block quad (the default may carry: below)
     bs.scratch_dir = "scratch";  // pass stores in files: the fixed part is the 16 MiB allowance
     CHECK(block_fixed_bytes(wi, true) == (uint64_t(16) << 20));
-    // 1,032,192 B of blocks (7 * 147,456) and an eighth: 1,179,647 B (8 * 147,455 + 7; 1,179,648 is a byte more
-    // than needed: 1,179,647 - 147,455 = 1,032,192).
-    CHECK(block_minimum_budget(wi, bs) == (uint64_t(16) << 20) + 1179647);
+    CHECK(block_minimum_budget(wi, bs) == (uint64_t(16) << 20) + 1123474);  // 983,040 B of blocks + an eighth
     CHECK(block_quads_for_budget(block_minimum_budget(wi, bs), wi, bs) == 4096);
     CHECK(block_quads_for_budget(block_minimum_budget(wi, bs) - 1, wi, bs) == 0);
-    CHECK(block_quads_for_budget((uint64_t(16) << 20) + 2 * 100000 * 126 * 8 / 7, wi, bs) == 100000);
-    CHECK(block_quads_for_budget((uint64_t(16) << 20) + 2 * 100000 * 126, wi, bs) == 87500);
+    CHECK(block_quads_for_budget((uint64_t(16) << 20) + 2 * 100000 * 120 * 8 / 7, wi, bs) == 100000);
+    CHECK(block_quads_for_budget((uint64_t(16) << 20) + 2 * 100000 * 120, wi, bs) == 87500);
     CHECK(block_minimum_budget(wi, bs) < in_core_working_set(wi).total() / 10);
-    // The default (Carry::rounds_levels) sizes blocks as if they carry the quadrics (231 B a quad): two
-    // blocks of 4096 are 1,892,352 B (7 * 270,336) in 2,162,687 B; always, the same.
+    // The default (Carry::rounds_levels) sizes blocks as if they carry the quadrics (205 B a quad): two
+    // blocks of 4096 are 1,679,360 B in 1,919,268 B; always, the same.
     for (BlockSettings::Carry c : {BlockSettings::Carry::rounds_levels, BlockSettings::Carry::always}) {
         bs.carry_quadrics = c;
-        CHECK(block_minimum_budget(wi, bs) == (uint64_t(16) << 20) + 2162687);
+        CHECK(block_minimum_budget(wi, bs) == (uint64_t(16) << 20) + 1919268);
         CHECK(block_quads_for_budget(block_minimum_budget(wi, bs), wi, bs) == 4096);
         CHECK(block_quads_for_budget(block_minimum_budget(wi, bs) - 1, wi, bs) == 0);
-        CHECK(block_quads_for_budget((uint64_t(16) << 20) + 2 * 100000 * 231 * 8 / 7, wi, bs) == 100000);
+        CHECK(block_quads_for_budget((uint64_t(16) << 20) + 2 * 100000 * 205 * 8 / 7, wi, bs) == 100000);
     }
 }
 
@@ -420,14 +418,10 @@ TEST_CASE("block_simplify: quality against the in-core run on spot and blub in s
         // measured with the cost threshold (on since session 9): +1.91 / +3.24 / +2.08 points, 1.50 / 1.19 /
         // 1.10x (without it, session 8: +0.00 / -2.70 / -9.80, 1.50 / 1.07 / 0.97x)
         {"quad/spot_quadrangulated.obj", {-1.1, 0.2, -0.9}, {1.8, 1.43, 1.32}},
-        // measured with the quadrics about their anchors (session 16): -0.22 / -0.22 / +2.65 points, 1.85 /
-        // 12.71 / 2.52x. Level 2's 12.7x is one fin: the in-core phase (from 1256 quads, the quadrics
-        // summed afresh from the block levels' quads) takes three quad collapses at the fin's tip within both
-        // gates (E_q 0.0032-0.0058 against the gate 0.0067: a thin fin's two sides are nearly one plane), and
-        // the input's tip is 0.405 from the level (in core: 0.032 elsewhere); the mean distance is 1.8x.
-        // With the float quadrics (about the frame's origin, ~1e-4 of noise) the same run made -0.22 /
-        // -8.52 / -7.53 points, 1.24 / 1.99 / 0.90x. Real budgets give blocks of at least 4096 quads.
-        {"quad/blub_quadrangulated.obj", {-3.2, -3.2, -0.3}, {2.22, 15.3, 3.02}},
+        // measured: -0.22 / -8.52 / -7.53 points, 1.24 / 1.99 / 0.90x (without it -0.11 / -1.79 / +0.00,
+        // 1.24 / 0.97 / 1.32x: in blocks this small the global rounds make most of the levels, and the
+        // key limit then ranks the few collapses left; real budgets give blocks of at least 4096 quads)
+        {"quad/blub_quadrangulated.obj", {-3.2, -11.5, -10.5}, {1.49, 2.39, 1.08}},
     };
     for (const Bound& b : bounds) {
         std::vector<BlockGap> gaps;
@@ -466,7 +460,7 @@ std::vector<PolygonSoup> chain_of(QuadStore& s, const SimplifySettings& cfg) {
 double quadric_residual(const QuadStore& s, const QuadricFrame& frame) {
     double sum = 0;
     for (uint32_t v = 0; v < s.num_vertices(); ++v)
-        if (!s.vertex_dead(v)) sum += evaluate(to_double(s.v_quadric[v]), frame.to_local(s.v_pos[v]));
+        if (!s.vertex_dead(v)) sum += evaluate(vertex_quadric(s, frame, v), frame.to_local(s.v_pos[v]));
     return sum;
 }
 

@@ -2,6 +2,7 @@
 // Feature-turn collapse (feature_turn_collapse.h, issue 5): fixtures drawn in code with exact results, and
 // the cases that must be refused.
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -133,10 +134,14 @@ TEST_CASE("feature turn: with the relaxation, free neighbours slide within their
     // edge: two planes, it may only slide along the edge).
     const uint32_t cy = vertex_at(s, 0.5f, 0, 0.5f), cx = vertex_at(s, 0, 0.5f, 0.5f), q = vertex_at(s, 0, 0, 0.5f);
     const Vec3f place = s.v_pos[w];
+    const std::vector<Quadric> quadrics(s.v_quadric.begin(), s.v_quadric.end());
+    const QuadricD qcy = vertex_quadric(s, frame, cy);
     OpScratch sc;
     REQUIRE(check_feature_turn(s, w, place, sc, &relax) == Reject::none);
     CHECK(s.v_pos[cy].x == 0.5f);  // put back by the check
     CHECK(s.v_pos[cy].z == 0.5f);
+    // The quadrics too (stored about their vertices, so the relaxation re-wrote the moved ones): bit for bit.
+    for (uint32_t v = 0; v < s.num_vertices(); ++v) CHECK(std::memcmp(&quadrics[v], &s.v_quadric[v], sizeof(Quadric)) == 0);
     Touched touched;
     const uint32_t m = apply_feature_turn(s, w, place, touched, sc, &relax);
     REQUIRE(validate(s));
@@ -152,6 +157,10 @@ TEST_CASE("feature turn: with the relaxation, free neighbours slide within their
     CHECK(s.v_pos[q].x == Approx(0).margin(1e-3));
     CHECK(s.v_pos[q].y == Approx(0).margin(1e-3));
     CHECK(s.v_pos[vertex_at(s, 1, 0, 1)].z == 1);  // feature vertices stay
+    // A moved vertex keeps its quadric, now stored about its new place: it evaluates as before.
+    const QuadricD moved = vertex_quadric(s, frame, cy);
+    for (Vec3f p : {Vec3f{0.5f, 0, 0.5f}, Vec3f{1, 1, 1}, Vec3f{0.2f, 0.3f, 0.9f}, s.v_pos[cy]})
+        CHECK(evaluate(moved, frame.to_local(p)) == Approx(evaluate(qcy, frame.to_local(p))).margin(1e-7));
 }
 
 TEST_CASE("feature turn: stuck cases are refused", "[feature_turn]") {

@@ -47,7 +47,7 @@ TEST_CASE("in-core working set from the column layouts", "[budget]") {
     in.ratio = 0.5;
     const WorkingSet w = in_core_working_set(in);
     CHECK(w.store == 4000 * 9 + 1000 * 17);   // he_vert + he_twin + he_flags; v_pos + v_out + v_flags
-    CHECK(w.quadrics == 1000 * 52);  // 13 floats: the quadric about its anchor (store.h)
+    CHECK(w.quadrics == 1000 * 40);
     CHECK(w.queues == 1000 * 4 + 500 + 1000 + 1000 + 1000);  // keys, tree, state, poly-chord heap, valence
     CHECK(w.scratch == 0);
     CHECK(w.snapshots == 2 * (1000 * 12 + 1000 * 4 + 4000 * 4));  // level 0 plus r / (1 - r) = 1 of it

@@ -52,7 +52,7 @@ TEST_CASE("quadrics of a plane and of a fold, exact", "[quadric]") {
     const double k = 1.0 / 6.0;  // local units per world unit: 1 / sqrt(6)^2 for areas
     // v1 (1,0,0) lies in quads 0 and 1 (both on z = 0), two centroid triangles each, triangle area 1/4
     // world = k/4 local: weight 4 * k / 4 = k. Plane z_local = -0.5 / sqrt(6): n = (0,0,1), d = 0.5/sqrt(6).
-    const QuadricD q1 = to_double(s.v_quadric[1]);  // about the frame's origin (stored about its vertex)
+    const QuadricD q1 = vertex_quadric(s, fr, 1);  // about the frame's origin (stored about its vertex)
     const double d = 0.5 / std::sqrt(6.0);
     CHECK(q1.a22 == Approx(k));
     CHECK(q1.a00 == Approx(0).margin(1e-7));
@@ -62,14 +62,14 @@ TEST_CASE("quadrics of a plane and of a fold, exact", "[quadric]") {
     CHECK(q1.c == Approx(k * d * d));
     CHECK(weight(q1) == Approx(k));
     // v0 is on both planes: k/2 from quad 0 (z plane) and k/2 from quad 2 (x plane, x_local = -1/sqrt(6)).
-    const QuadricD q0 = to_double(s.v_quadric[0]);
+    const QuadricD q0 = vertex_quadric(s, fr, 0);
     CHECK(q0.a22 == Approx(k / 2));
     CHECK(q0.a00 == Approx(k / 2));
     CHECK(q0.a01 == Approx(0).margin(1e-7));
     CHECK(q0.c == Approx(k / 2 * d * d + k / 2 * (1.0 / 6.0)));
     // Every vertex's quadric vanishes at the vertex itself.
     for (uint32_t v = 0; v < 8; ++v)
-        CHECK(evaluate(to_double(s.v_quadric[v]), fr.to_local(s.v_pos[v])) == Approx(0).margin(1e-7));
+        CHECK(evaluate(vertex_quadric(s, fr, v), fr.to_local(s.v_pos[v])) == Approx(0).margin(1e-7));
 }
 
 TEST_CASE("merge placement: crease minimiser, midpoint, mean squared distance", "[quadric]") {
@@ -134,7 +134,7 @@ TEST_CASE("boundary planes keep an open edge in place", "[quadric]") {
     QuadricFrame fr = compute_quadric_frame(s);
     compute_vertex_quadrics(s, fr);  // boundary_weight 1
     // v2 (2,0,0) is a corner of the open sheet: its quadric now has weight along x and y too.
-    QuadricD q = to_double(s.v_quadric[2]);
+    QuadricD q = vertex_quadric(s, fr, 2);
     CHECK(q.a00 > 0);
     CHECK(q.a11 > 0);
     CHECK(evaluate(q, fr.to_local(s.v_pos[2])) == Approx(0).margin(1e-7));
@@ -158,7 +158,7 @@ TEST_CASE("crease planes: exact on a right-angle fold, a boundary plane on a thi
         CHECK(q.a22 == Approx(1.0 / 12 + 1.0 / 24));
         CHECK(q.a02 == Approx(1.0 / 24));
         CHECK(q.a11 == Approx(0).margin(1e-7));
-        CHECK(evaluate(to_double(q), fr.to_local(s.v_pos[v])) == Approx(0).margin(1e-7));
+        CHECK(evaluate(vertex_quadric(s, fr, v), fr.to_local(s.v_pos[v])) == Approx(0).margin(1e-7));
     }
     // The flat edge v1-v4 adds nothing: v1 has its plane z = 0 only.
     CHECK(s.v_quadric[1].a00 == Approx(0).margin(1e-7));
@@ -175,17 +175,17 @@ TEST_CASE("crease planes: exact on a right-angle fold, a boundary plane on a thi
     const Vec3f inwards{0.5f, 0, 0};
     qs.crease_weight = 0;
     compute_vertex_quadrics(sheet, fs, qs);
-    CHECK(evaluate(to_double(sheet.v_quadric[0]), fs.to_local(inwards)) == Approx(0).margin(1e-7));
+    CHECK(evaluate(vertex_quadric(sheet, fs, 0), fs.to_local(inwards)) == Approx(0).margin(1e-7));
     qs.crease_weight = 1;
     compute_vertex_quadrics(sheet, fs, qs);
-    CHECK(evaluate(to_double(sheet.v_quadric[0]), fs.to_local(inwards)) == Approx(1.0 / 16));
-    CHECK(evaluate(to_double(sheet.v_quadric[0]), fs.to_local(sheet.v_pos[0])) == Approx(0).margin(1e-7));
+    CHECK(evaluate(vertex_quadric(sheet, fs, 0), fs.to_local(inwards)) == Approx(1.0 / 16));
+    CHECK(evaluate(vertex_quadric(sheet, fs, 0), fs.to_local(sheet.v_pos[0])) == Approx(0).margin(1e-7));
 }
 
-// The stored quadrics are anchored at their vertices (Quadric, store.h): a fine grid in one corner of its
+// The stored quadrics are about their vertices (Quadric, store.h): a fine grid in one corner of its
 // bounding box (a far quad sets the box: the grid's local coordinates are about -0.5) keeps every vertex's own
 // quadric at its own position, exactly 0, at 0 to within 1e-7 of the diagonal. Stored about the frame's
-// origin (before session 15) its c was up to a quarter of its weight and the float sum cancelled to about
+// origin (before session 16) its c was up to a quarter of its weight and the float sum cancelled to about
 // 1e-4 (dragon_split1: q90 6.4e-5, q99 1.2e-4, mean edge 6.3e-4), which then acted as an error floor.
 TEST_CASE("quadrics keep their precision far from the frame's origin", "[quadric]") {
     std::vector<Vec3f> pos;
@@ -206,17 +206,17 @@ TEST_CASE("quadrics keep their precision far from the frame's origin", "[quadric
     compute_vertex_quadrics(s, fr);
     double worst = 0;
     for (uint32_t v = 0; v < far; ++v) {
-        const QuadricD q = to_double(s.v_quadric[v]);
+        const QuadricD q = vertex_quadric(s, fr, v);
         REQUIRE(weight(q) > 0);
         worst = std::max(worst, std::sqrt(std::max(0.0, evaluate(q, fr.to_local(s.v_pos[v]))) / weight(q)));
     }
     INFO("worst own-position residual " << worst << " of the diagonal; grid spacing " << 0.01 * fr.inv_scale);
-    CHECK(worst < 1e-7);  // (the anchor is stored as floats: its rounding, about 2e-8, is the floor)
+    CHECK(worst < 1e-7);  // (the float coefficients about the vertex: their rounding is the floor)
     // A merged pair's sum, stored about the merged vertex and read back, evaluates as the double sum does.
-    QuadricD sum = to_double(s.v_quadric[0]);
-    add(sum, to_double(s.v_quadric[1]));
+    QuadricD sum = vertex_quadric(s, fr, 0);
+    add(sum, vertex_quadric(s, fr, 1));
     const Vec3d mid = (fr.to_local(s.v_pos[0]) + fr.to_local(s.v_pos[1])) * 0.5;
     const Quadric stored = to_float(sum, mid);
-    const double e = evaluate(sum, mid), f = evaluate(to_double(stored), mid);
+    const double e = evaluate(sum, mid), f = evaluate(to_double(stored, mid), mid);
     CHECK(f == Approx(e).epsilon(1e-4));
 }

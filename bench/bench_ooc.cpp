@@ -179,6 +179,7 @@ int main(int argc, char** argv) {
     // Pair moves of the valence improvement (valence_improve.h), for diagnosis.
     cfg.improve.pair_moves = arg(argc, argv, "--pair-moves", "1") != "0";
     cfg.polychord_walk_credit = std::atof(arg(argc, argv, "--walk-credit", "64").c_str());
+    if (const double d = std::atof(arg(argc, argv, "--alpha-d", "-1").c_str()); d >= 0) cfg.weights.alpha_d = d;  // E_d's weight
     cfg.polychord_walk_reserve = uint32_t(std::atoll(arg(argc, argv, "--walk-reserve", "65536").c_str()));
     // Collapses taken past the error or move gate (heap key in tier 1 or above, simplify.h), per level: with
     // --count-gate 1 the sinks print them (a diagnosis of the block path's forced per-block shares).

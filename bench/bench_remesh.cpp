@@ -101,6 +101,9 @@ int main(int argc, char** argv) {
             else if (k == "crease_weight") base.simplify.quadric.crease_weight = v;
             else if (k == "max_valence") base.simplify.max_valence = uint32_t(v);
             else if (k == "move_gate") base.simplify.move_gate = v;
+            else if (k == "alpha_q") base.simplify.weights.alpha_q = v;
+            else if (k == "alpha_d") base.simplify.weights.alpha_d = v;
+            else if (k == "alpha_v") base.simplify.weights.alpha_v = v;
             else {
                 std::fprintf(stderr, "bench_remesh: bad --qms %s\n", kv.c_str());
                 return 2;

@@ -31,8 +31,15 @@ struct PriorityWeights {
     // The paper's results use alpha_v >= 0.95 and leave the rest open. The other 0.05 goes to E_q: with
     // E_d in the tie-break (0.025 / 0.025) the Hausdorff distance to the input was up to 2.4x larger
     // (blub at 1/4: 0.52 % against 0.22 % of the diagonal), as shorter chords went before flatter ones.
-    double alpha_q = 0.05;   // quadric error term
-    double alpha_d = 0.0;    // collapsed length term
+    // A trace of E_d (0.001, session 16) orders the collapses that E_v and E_q cannot tell apart (a flat
+    // part's, E_q exactly 0 since the quadrics are stored about their vertices, store.h) shortest first,
+    // so a flat part is simplified evenly instead of in storage order. The quadrics' float noise did that
+    // by chance before. Medians of six storage orders of the four shared quad models, 12 levels, against
+    // the float quadrics without E_d: worst point 0.96x, mean distance 1.01x (exact quadrics alone 1.03x,
+    // 1.03x; horse's 1/4 2.0x); the remeshing bench's eight runs 1.06x (exact alone 1.31x); E_d 0.0005:
+    // 0.92x / 0.92x and 1.22x, 0.002: 1.01x / 0.98x and 1.04x.
+    double alpha_q = 0.049;  // quadric error term
+    double alpha_d = 0.001;  // collapsed length term
     double alpha_v = 0.95;   // valence term
     ValenceRule rule = ValenceRule::paper;
     // Scales the alphas so they sum to 1 (all zero: the default weights). Returns false if any was negative.

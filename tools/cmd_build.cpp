@@ -672,7 +672,7 @@ void add_build_command(CLI::App& app, Runner& run) {
                     "(0.002 or 0.2%)")
         ->transform(fraction_or_percent());
     cmd->add_option("--alpha-q", o->alpha_q, "Weight of the quadric error term (default 0.05)");
-    cmd->add_option("--alpha-d", o->alpha_d, "Weight of the collapsed length term (default 0)");
+    cmd->add_option("--alpha-d", o->alpha_d, "Weight of the collapsed length term (default 0.001)");
     cmd->add_option("--alpha-v", o->alpha_v, "Weight of the valence term (default 0.95)");
     cmd->add_option("--placement", o->placement, "Merged vertex position: quadric or midpoint")->capture_default_str();
     cmd->add_option("--valence-rule", o->valence_rule, "E_v: paper (deteriorations only) or signed")

@@ -620,8 +620,11 @@ uint32_t block_quads_for_budget(uint64_t budget, const WorkingSetInput& in, cons
 uint64_t block_minimum_budget(const WorkingSetInput& in, const BlockSettings& settings) {
     const uint64_t blocks = uint64_t(std::max(1u, settings.concurrency)) * settings.min_block_quads *
                             block_bytes_per_quad(in.uvs, in.normals, settings.quadrics_may_reach_blocks());
-    // The least room r with r - r / kPageCacheShare >= blocks (r = 8k + j, j < 8, leaves 7k + j).
-    const uint64_t room = kPageCacheShare * (blocks / (kPageCacheShare - 1)) + blocks % (kPageCacheShare - 1);
+    // The least room r with r - r / kPageCacheShare >= blocks: r = 8k + j (j < 8) leaves 7k + j, so the
+    // least k with blocks - 7k <= 7, and j = blocks - 7k (blocks = 7m gives 8m - 1, not 8m).
+    const uint64_t s = kPageCacheShare - 1;
+    const uint64_t k = blocks > s ? (blocks - 1) / s : 0;
+    const uint64_t room = kPageCacheShare * k + (blocks - s * k);
     const uint64_t need = block_fixed_bytes(in, !settings.scratch_dir.empty()) + room;
     return std::min(need, in_core_working_set(in).total());
 }

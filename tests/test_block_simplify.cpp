@@ -212,6 +212,8 @@ TEST_CASE("block_simplify: torus, blocks sized from the budget, several levels i
         BlockSettings off = bs;
         off.carry_quadrics = BlockSettings::Carry::off;
         CHECK(block_minimum_budget(wi, off) == block_fixed_bytes(wi, false) + 17554);
+        CHECK(block_quads_for_budget(block_fixed_bytes(wi, false) + 17554, wi, off) == 64);
+        CHECK(block_quads_for_budget(block_fixed_bytes(wi, false) + 17553, wi, off) == 0);
     }
     CHECK(block_minimum_budget(wi, bs) < in_core_working_set(wi).total());
     bs.block_quads = 500;
@@ -274,11 +276,22 @@ TEST_CASE("block_simplify: the block path's minimum budget", "[blocks]") {
     CHECK(block_quads_for_budget((uint64_t(16) << 20) + 2 * 100000 * 120 * 8 / 7, wi, bs) == 100000);
     CHECK(block_quads_for_budget((uint64_t(16) << 20) + 2 * 100000 * 120, wi, bs) == 87500);
     CHECK(block_minimum_budget(wi, bs) < in_core_working_set(wi).total() / 10);
+    {
+        // Blocks whose bytes are a multiple of 7 (2 * 70 * 120 = 16,800 = 7 * 2400): the least room is
+        // 8 * 2399 + 7 = 19,199 (19,199 - 19,199 / 8 = 16,800), not 8 * 2400 (a byte more than needed).
+        BlockSettings seven = bs;
+        seven.min_block_quads = 70;
+        CHECK(block_minimum_budget(wi, seven) == (uint64_t(16) << 20) + 19199);
+        CHECK(block_quads_for_budget(block_minimum_budget(wi, seven), wi, seven) == 70);
+        CHECK(block_quads_for_budget(block_minimum_budget(wi, seven) - 1, wi, seven) == 0);
+    }
     // The default (Carry::rounds_levels) sizes blocks as if they carry the quadrics (205 B a quad): two
     // blocks of 4096 are 1,679,360 B in 1,919,268 B; always, the same.
     for (BlockSettings::Carry c : {BlockSettings::Carry::rounds_levels, BlockSettings::Carry::always}) {
         bs.carry_quadrics = c;
         CHECK(block_minimum_budget(wi, bs) == (uint64_t(16) << 20) + 1919268);
+        CHECK(block_quads_for_budget(block_minimum_budget(wi, bs), wi, bs) == 4096);
+        CHECK(block_quads_for_budget(block_minimum_budget(wi, bs) - 1, wi, bs) == 0);
         CHECK(block_quads_for_budget((uint64_t(16) << 20) + 2 * 100000 * 205 * 8 / 7, wi, bs) == 100000);
     }
 }

@@ -441,6 +441,23 @@ void trial_note_merge(uint32_t kept, uint32_t gone, OpScratch& sc) {
     t.bad_before[k - 1] |= t.bad_before[g - 1];
 }
 
+bool seam_closed(const QuadStore& s, uint32_t f) {
+    if (s.he_uv.empty() || s.he_flags.empty()) return false;
+    auto same = [&](uint32_t i, uint32_t j) {
+        if (i == j) return true;
+        if (i == kInvalid || j == kInvalid) return false;
+        return s.uv[i].x == s.uv[j].x && s.uv[i].y == s.uv[j].y;
+    };
+    for (uint32_t k = 0; k < 4; ++k) {
+        const uint32_t h = 4 * f + k, t = s.he_twin[h];
+        if (!(s.he_flags[h] & kHSeam) || t == kInvalid || s.face_dead(he_face(t))) continue;
+        // h runs a -> b in f, its twin b -> a: the UVs of a and of b on the two sides.
+        const uint32_t hn = 4 * f + ((k + 1) & 3), tn = (t & ~3u) | ((t + 1) & 3);
+        if (same(s.he_uv[h], s.he_uv[tn]) && same(s.he_uv[hn], s.he_uv[t])) return true;
+    }
+    return false;
+}
+
 Reject trial_end(QuadStore& s, OpScratch& sc, bool keep_if_good) {
     auto& t = sc.trial;
     // 1. Judge every saved quad that is alive now.
@@ -456,6 +473,7 @@ Reject trial_end(QuadStore& s, OpScratch& sc, bool keep_if_good) {
             const double a1 = signed_uv_area(s, f);
             if ((a0 > 0 && a1 <= 0) || (a0 < 0 && a1 >= 0)) r = Reject::normal_flip;
         }
+        if (r == Reject::none && seam_closed(s, f)) r = Reject::feature;
     }
     // 2. Put everything back.
     if (keep_if_good && r == Reject::none) {

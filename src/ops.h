@@ -189,12 +189,16 @@ struct OpScratch {
 void trial_begin(const QuadStore& s, OpScratch& sc);
 // Saves the vertex v and every quad around it (call before the operation writes them).
 void trial_save_star(const QuadStore& s, uint32_t v, OpScratch& sc);
+// Whether a UV seam edge of quad f (kHSeam) has the same UVs on its two sides at both ends: the seam
+// closed and two charts became one. trial_end refuses an operation that leaves one (Reject::feature).
+bool seam_closed(const QuadStore& s, uint32_t f);
 // Saves one quad (no-op when already saved).
 void trial_save_face(const QuadStore& s, uint32_t f, OpScratch& sc);
 // A doublet removal merged quad `gone` into `kept` (both saved).
 void trial_note_merge(uint32_t kept, uint32_t gone, OpScratch& sc);
-// Judges the saved quads as they are now, restores the store, and returns Reject::normal_flip or none.
-// With keep_if_good the store is restored only when the verdict is normal_flip.
+// Judges the saved quads as they are now, restores the store, and returns Reject::normal_flip (a fold, a
+// new negative scaled Jacobian, a UV flip), Reject::feature (a seam closed: seam_closed) or none. With
+// keep_if_good the store is restored only when the verdict is not none.
 Reject trial_end(QuadStore& s, OpScratch& sc, bool keep_if_good = false);
 
 // Signed area of quad f in UV space (counter-clockwise positive); 0 without UVs or with a corner without.

@@ -86,6 +86,45 @@ TEST_CASE("features: a flat grid has none, a UV seam and a material boundary are
     CHECK(r.edges == 0);
 }
 
+// A UV seam must keep different UVs on its two sides (else two charts are one): seam_closed (ops.h) tells,
+// and a trial application that closes one is refused and put back.
+TEST_CASE("features: a UV seam whose two sides get the same UVs is refused", "[features][uv]") {
+    QuadStore s;
+    make_grid(s, 3, 1);  // quads 0, 1, 2; quad 2 = (2, 3, 7, 6) is a chart of its own: the edge 2-6 a seam
+    s.uv.resize(12);
+    s.he_uv.resize(s.num_halfedges());
+    for (uint32_t h = 0; h < s.num_halfedges(); ++h) s.he_uv[h] = s.he_vert[h];
+    for (uint32_t v = 0; v < 8; ++v) s.uv[v] = {float(v % 4), float(v / 4)};
+    for (uint32_t k = 0; k < 4; ++k) {  // its corners: their own UVs, shifted by 10
+        s.he_uv[4 * 2 + k] = 8 + k;
+        s.uv[8 + k] = s.uv[s.he_vert[4 * 2 + k]] + Vec2f{10, 0};
+    }
+    FeatureReport r;
+    annotate_features(s, FeatureSettings{}, &r);
+    REQUIRE(r.seam_edges == 1);
+    for (uint32_t f = 0; f < 3; ++f) CHECK_FALSE(seam_closed(s, f));
+    s.uv[8] = s.uv[2];  // one end alike (quad 2's corner at vertex 2): still a seam
+    CHECK_FALSE(seam_closed(s, 1));
+    CHECK_FALSE(seam_closed(s, 2));
+
+    OpScratch sc;
+    trial_begin(s, sc);
+    trial_save_face(s, 2, sc);
+    s.he_uv[4 * 2 + 3] = 6;  // both ends alike (the same index at 6, the same value at 2): closed, no UV flip
+    CHECK(seam_closed(s, 1));
+    CHECK(seam_closed(s, 2));
+    CHECK_FALSE(seam_closed(s, 0));
+    CHECK(trial_end(s, sc) == Reject::feature);
+    CHECK(s.he_uv[4 * 2 + 3] == 11);  // put back
+    CHECK_FALSE(seam_closed(s, 2));
+    // Without the seam flag (a feature edge of equal UVs on both sides is not a seam) nothing is closed.
+    s.he_uv[4 * 2 + 3] = 6;
+    s.he_flags[4 * 1 + 1] &= uint8_t(~kHSeam);
+    s.he_flags[4 * 2 + 3] &= uint8_t(~kHSeam);
+    CHECK_FALSE(seam_closed(s, 1));
+    CHECK_FALSE(seam_closed(s, 2));
+}
+
 TEST_CASE("features: feature file, 1-based, 0-based, explicit base, errors", "[features]") {
     test::TempDir dir("features");
     auto write = [&](const std::string& text) {

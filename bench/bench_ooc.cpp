@@ -10,7 +10,8 @@
 //                                               blocks); every level written to OUT_lodK.ply from the store;
 //                                               --global-polychords 0: without the global poly-chord rounds
 //                                               (global_polychord.h) before each block pass; --error-steps N
-//                                               (their GlobalPolychordSettings::error_steps, 16); --stripes 0:
+//                                               (their GlobalPolychordSettings::error_steps, 16); --sync-units N
+//                                               (their write-back interval; 65536 before session 16); --stripes 0:
 //                                               their collapses bucket by bucket over the whole store
 //                                               (BlockSettings::global_polychord_stripes);
 //                                               --carry-quadrics 0|1|2: the input's quadrics not carried
@@ -243,6 +244,7 @@ int main(int argc, char** argv) {
         bs.block_quads = uint32_t(std::atoi(arg(argc, argv, "--block-quads", "0").c_str()));
         bs.global_polychords = arg(argc, argv, "--global-polychords", "1") != "0";
         bs.global_polychord_stripes = arg(argc, argv, "--stripes", "1") != "0";
+        bs.global_polychord_sync_units = uint64_t(std::atoll(arg(argc, argv, "--sync-units", "0").c_str()));
         bs.global_polychord_error_steps = uint32_t(std::atoi(arg(argc, argv, "--error-steps", std::to_string(bs.global_polychord_error_steps)).c_str()));
         {  // 0: off, 1: the levels the rounds begin alone (the default), 2: always
             using C = BlockSettings::Carry;

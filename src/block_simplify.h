@@ -157,6 +157,8 @@ struct BlockSettings {
     // The rounds' collapses in stripes that fit half the budget above the process
     // (GlobalPolychordSettings::sweep_bytes); false: every bucket a sweep of the whole store.
     bool global_polychord_stripes = true;
+    // The rounds' write-back interval (GlobalPolychordSettings::sync_units; 0: scaled from the budget).
+    uint64_t global_polychord_sync_units = 0;
     // The input's vertex quadrics (quadric.h, in the whole model's frame) are computed once and carried
     // across the passes in store.v_quadric (a scratch file with the store's other columns, 40 B per
     // vertex): blocks copy them with their vertices, merges sum them as in core, the survivors take them to

@@ -168,6 +168,7 @@ private:
     uint32_t lead_ = kReadAhead;  // faces a scan reads ahead of its cursor (GlobalPolychordSettings::prefetch_bytes)
     uint32_t step_ = 1024;        // faces the collapses read ahead from each next candidate
     uint32_t stripe_faces_ = kInvalid;  // faces of a stripe of the collapses (GlobalPolychordSettings::sweep_bytes)
+    uint64_t sync_units_ = 1u << 16;    // work between write-backs (GlobalPolychordSettings::sync_units)
     Column<uint8_t> mark_;
     Column<Candidate> cand_;
     PolyChord pc_;
@@ -409,6 +410,7 @@ void Pass::prefetch(uint32_t f0, uint32_t f1) const {
 
 Status Pass::sync() {
     if (!s_.he_vert.file_backed()) return Status::ok();
+    ++r_.syncs;
     for (Status st : {s_.he_vert.sync(), s_.he_twin.sync(), s_.v_pos.sync(), s_.v_out.sync(), s_.v_flags.sync()})
         if (!st) return st;
     if (carried_)
@@ -435,7 +437,7 @@ Status Pass::collapse_range(size_t i0, size_t i1, uint64_t& collapsed, uint64_t&
             prefetch(pf0, pf1);
         }
         // Dirty mapped pages count against a memory cgroup until written back (block_simplify.cpp).
-        if (since_sync >= (1u << 16)) {
+        if (since_sync >= sync_units_) {
             if (Status st = sync(); !st) return st;
             since_sync = 0;
         }
@@ -521,6 +523,7 @@ Status Pass::run() {
                               v_per_f * (sizeof(Vec3f) + 4 + 1 + (carried_ ? sizeof(Quadric) : 0));
     if (gs_.sweep_bytes > 0)
         stripe_faces_ = uint32_t(std::clamp(double(gs_.sweep_bytes) / face_bytes, double(std::max(1u, gs_.min_stripe_faces)), double(kInvalid)));
+    sync_units_ = gs_.sync_units > 0 ? gs_.sync_units : std::max<uint64_t>(1u << 16, gs_.sweep_bytes / 128);
     if (gs_.prefetch_bytes > 0) {
         const double threads = std::max(1, tbb::this_task_arena::max_concurrency());
         const double faces = double(gs_.prefetch_bytes) / face_bytes / threads;

@@ -105,6 +105,13 @@ struct GlobalPolychordSettings {
     // levels (spot through six blocks: 1/16 -4.3 and 1/64 -14.6 points of % ideal with stripes of a few
     // hundred faces, chords up to 164 quads).
     uint32_t min_stripe_faces = 1u << 16;
+    // Units of work (quads removed, 8 a check: each writes its chord's pages) between two write-backs of the
+    // mapped columns (msync: dirty mapped pages count against a memory cgroup until written back, and each
+    // write-back walks the whole mapping and write-protects the pages it cleaned). 0: sweep_bytes / 128,
+    // at least 65,536 (the interval of every session before 16), which keeps the ratio of dirtied bytes to
+    // the sweep's room that ran under memcap 32M (a sweep of 8 MiB, 65,536 units); without sweep_bytes,
+    // 65,536. The result does not depend on it.
+    uint64_t sync_units = 0;
 };
 
 struct GlobalPolychordResult {
@@ -114,6 +121,7 @@ struct GlobalPolychordResult {
     uint64_t candidates = 0;     // eligible chords found by the scans
     uint64_t buckets = 0;        // distinct sort buckets among them, over all rounds
     uint64_t chunks = 0;         // chunks of buckets collapsed, over all rounds (sweeps of the store)
+    uint64_t syncs = 0;          // write-backs of the mapped columns: every sync_units of work, and after each round
     uint64_t trace_steps = 0;    // quads of the exact traces (scans and collapses)
     uint32_t longest = 0;        // quads of the longest chord collapsed
     uint64_t conflicts = 0;      // candidates skipped because an earlier collapse of the round touched them

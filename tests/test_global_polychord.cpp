@@ -4,10 +4,12 @@
 // target, keep validate(), the quad-only mesh, the Euler characteristic and the boundary loops, and be a
 // pure function of the store (two runs give the same columns).
 #include <cstring>
+#include <filesystem>
 #include <vector>
 
 #include <tbb/global_control.h>
 
+#include "build_store.h"
 #include "fixtures.h"
 #include "global_polychord.h"
 #include "support.h"
@@ -230,5 +232,47 @@ TEST_CASE("global_polychord_pass: the collapses in stripes", "[blocks][global_po
         CHECK(r.ops.polychord == rs.ops.polychord);
         CHECK(r.conflicts == rs.conflicts);
         same(s, striped);
+    }
+}
+
+// The collapses write the mapped columns back every GlobalPolychordSettings::sync_units of work (scaled
+// from sweep_bytes by default): on a store in files the write-backs happen (one unit apart: one per
+// candidate at least) and change nothing; in memory there is nothing to write back.
+TEST_CASE("global_polychord_pass: the write-backs of a store in files change nothing", "[blocks][global_polychord][mmap]") {
+    test::TempDir dir("global-sync");
+    QuadStore mem;
+    make_torus(mem, 80, 40);
+    for (uint32_t v = 0; v < mem.num_vertices(); ++v) mem.v_pos[v].z += 0.05f * float((v * 2654435761u) % 1000) / 1000.0f;
+    PolygonSoup soup;
+    store_to_soup(mem, soup);
+    auto run = [&](bool files, uint64_t units, QuadStore& s, GlobalPolychordResult& r) {
+        BuildSettings bs;
+        if (files) {
+            bs.backing.dir = dir.file(units == 1 ? "every" : "default");
+            std::filesystem::create_directories(bs.backing.dir);
+        }
+        BuildReport br;
+        REQUIRE(build_store(soup, s, br, bs));
+        REQUIRE(s.he_vert.file_backed() == files);
+        GlobalPolychordSettings gs;
+        gs.target = s.live_faces / 4;
+        gs.sync_units = units;
+        run_pass(s, gs, true, r);
+    };
+    QuadStore plain, every, lazy;
+    GlobalPolychordResult rp, re, rl;
+    run(false, 1, plain, rp);
+    run(true, 1, every, re);
+    run(true, 0, lazy, rl);
+    REQUIRE(rp.ops.polychord > 10);
+    CHECK(rp.syncs == 0);
+    CHECK(re.syncs >= re.ops.polychord);  // before every candidate after a round's first
+    CHECK(rl.syncs <= rl.rounds);         // after the rounds that collapsed only: 65,536 units are more than 3200 quads
+    CHECK(rl.syncs > 0);
+    for (const QuadStore* s : {&every, &lazy}) {
+        REQUIRE(s->he_vert.size() == plain.he_vert.size());
+        CHECK(std::memcmp(s->he_vert.data(), plain.he_vert.data(), plain.he_vert.size() * sizeof(uint32_t)) == 0);
+        CHECK(std::memcmp(s->he_twin.data(), plain.he_twin.data(), plain.he_twin.size() * sizeof(uint32_t)) == 0);
+        CHECK(std::memcmp(s->v_pos.data(), plain.v_pos.data(), plain.v_pos.size() * sizeof(Vec3f)) == 0);
     }
 }

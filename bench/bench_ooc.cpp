@@ -34,7 +34,8 @@
 //                                               the same mesh for the blocks run in another storage order
 //   qlod_bench_ooc improve IN OUT               diagnosis: one improve_valences_all sweep over IN
 // Diagnosis options (session 7, see block_simplify.h "Why"): blocks: --passes-per-level N, --area-shares 0;
-// both run modes: --ratio R, --targets A,B,... (explicit quad counts), --walk-credit X and --walk-reserve N
+// both run modes: --ratio R, --targets A,B,... (explicit quad counts), --alpha-d W (E_d's weight, priority.h),
+// --walk-credit X and --walk-reserve N
 // (simplify.h), --count-gate 1 (per level, the collapses taken past the error/move gate, and at the end the
 // quantiles of the largest heap key each simplify() run applied: one per block, or the in-core run).
 // The run modes print one line: mode, seconds (wall, CPU), ru_maxrss, minor and major faults.
@@ -63,6 +64,8 @@
 #include "simplify.h"
 #include "stream_ingest.h"
 #include "valence_improve.h"
+
+#include "permute.h"
 
 using namespace qlod;
 
@@ -135,30 +138,6 @@ int fail(const Status& s) {
     return 1;
 }
 
-// `m` with vertex ids and face order shuffled by a fixed-seed generator (std::mt19937_64 and a
-// Fisher-Yates pass written out here, so that the order is the same with every standard library).
-PolygonSoup permuted(const PolygonSoup& m, uint64_t seed) {
-    std::mt19937_64 rng(seed);
-    auto shuffle = [&](std::vector<uint32_t>& p) {
-        for (size_t i = p.size(); i > 1; --i) std::swap(p[i - 1], p[size_t(rng() % i)]);
-    };
-    std::vector<uint32_t> vnew(m.num_vertices()), forder(m.num_faces());
-    for (uint32_t i = 0; i < vnew.size(); ++i) vnew[i] = i;
-    for (uint32_t i = 0; i < forder.size(); ++i) forder[i] = i;
-    shuffle(vnew);
-    shuffle(forder);
-    PolygonSoup out;
-    out.positions.resize(m.num_vertices());
-    for (uint32_t v = 0; v < vnew.size(); ++v) out.positions[vnew[v]] = m.positions[v];
-    std::vector<uint32_t> f;
-    for (uint32_t k : forder) {
-        f.assign(m.face(k), m.face(k) + m.face_size(k));
-        for (uint32_t& v : f) v = vnew[v];
-        out.add_face(f.data(), uint32_t(f.size()));
-    }
-    return out;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -180,6 +159,7 @@ int main(int argc, char** argv) {
     // Pair moves of the valence improvement (valence_improve.h), for diagnosis.
     cfg.improve.pair_moves = arg(argc, argv, "--pair-moves", "1") != "0";
     cfg.polychord_walk_credit = std::atof(arg(argc, argv, "--walk-credit", "64").c_str());
+    if (const double d = std::atof(arg(argc, argv, "--alpha-d", "-1").c_str()); d >= 0) cfg.weights.alpha_d = d;  // E_d's weight
     cfg.polychord_walk_reserve = uint32_t(std::atoll(arg(argc, argv, "--walk-reserve", "65536").c_str()));
     // Collapses taken past the error or move gate (heap key in tier 1 or above, simplify.h), per level: with
     // --count-gate 1 the sinks print them (a diagnosis of the block path's forced per-block shares).
@@ -308,7 +288,7 @@ int main(int argc, char** argv) {
         // face keeps its corners): in-core runs of one input that differ only where equal keys are taken
         // in storage order, for the run-to-run spread of the worst point (README "Block quality").
         if (const uint64_t seed = uint64_t(std::atoll(arg(argc, argv, "--permute", "0").c_str())); seed != 0)
-            soup = permuted(soup, seed);
+            soup = bench::permuted(soup, seed);
         const double read_s = wall();
         QuadStore s;
         BuildReport br;
@@ -360,7 +340,7 @@ int main(int argc, char** argv) {
         PolygonSoup in;
         if (!read_quads(argv[2], in)) return 1;
         const uint64_t seed = uint64_t(std::atoll(arg(argc, argv, "--permute", "1").c_str()));
-        if (Status st = write_mesh(argv[3], permuted(in, seed)); !st) return fail(st);
+        if (Status st = write_mesh(argv[3], bench::permuted(in, seed)); !st) return fail(st);
         return 0;
     }
     if (mode == "improve") {  // diagnosis: IN -> OUT after one improve_valences_all sweep over the whole mesh

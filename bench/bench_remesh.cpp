@@ -9,11 +9,15 @@
 //                     [--qms key=value ...]   QMS keys: improve_levels, improve_interleaved, improve_vertex, improve_min_sj,
 //                                             improve_after_smooth (remesh: rotations after the smoothing),
 //                                             predecimate (remesh: split quads per QMS target quad; 0: off),
-//                                             deviation, move_gate, max_valence (simplify.h), crease_weight (quadric.h)
+//                                             deviation, move_gate, max_valence (simplify.h), crease_weight (quadric.h),
+//                                             alpha_q, alpha_d, alpha_v (priority.h)
 //                     [--only SUBSTR]         remesh runs whose model path contains SUBSTR
 //                     [--quads N]             remesh runs with this requested count only
 //                     [--runs N]              remesh each N times; the times are the fastest run's (CPU), the
 //                                             machine's load inflates the others (the output is the same)
+//                     [--permute SEED]        remesh runs on the input with its vertices and faces shuffled
+//                                             (bench_util.h permuted: positions and faces only), for comparing
+//                                             settings over several storage orders
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -22,6 +26,7 @@
 #include <vector>
 
 #include "bench_util.h"
+#include "permute.h"
 #include "build_store.h"
 #include "hausdorff.h"
 #include "lod.h"
@@ -79,6 +84,7 @@ int main(int argc, char** argv) {
     RemeshSettings base;                       // what `qlod remesh` uses
     std::string only;                          // --only SUBSTR: remesh runs whose model contains it
     uint32_t only_quads = 0;                   // --quads N: remesh runs of this count
+    uint64_t permute_seed = 0;                 // --permute SEED: the input shuffled first (0: as read)
     uint32_t runs_each = 1;                    // --runs N
     for (int i = 1; i < argc; ++i) {
         if (!std::strcmp(argv[i], "--models") && i + 1 < argc) dir = argv[++i];
@@ -101,6 +107,9 @@ int main(int argc, char** argv) {
             else if (k == "crease_weight") base.simplify.quadric.crease_weight = v;
             else if (k == "max_valence") base.simplify.max_valence = uint32_t(v);
             else if (k == "move_gate") base.simplify.move_gate = v;
+            else if (k == "alpha_q") base.simplify.weights.alpha_q = v;
+            else if (k == "alpha_d") base.simplify.weights.alpha_d = v;
+            else if (k == "alpha_v") base.simplify.weights.alpha_v = v;
             else {
                 std::fprintf(stderr, "bench_remesh: bad --qms %s\n", kv.c_str());
                 return 2;
@@ -109,6 +118,8 @@ int main(int argc, char** argv) {
             only = argv[++i];
         } else if (!std::strcmp(argv[i], "--quads") && i + 1 < argc) {
             only_quads = uint32_t(std::atoi(argv[++i]));
+        } else if (!std::strcmp(argv[i], "--permute") && i + 1 < argc) {
+            permute_seed = uint64_t(std::atoll(argv[++i]));
         } else if (!std::strcmp(argv[i], "--runs") && i + 1 < argc) {
             runs_each = std::max(1, std::atoi(argv[++i]));
         } else if (!std::strcmp(argv[i], "--set") && i + 1 < argc) {
@@ -118,7 +129,7 @@ int main(int argc, char** argv) {
                 return 2;
             }
         } else {
-            std::fprintf(stderr, "usage: qlod_bench_remesh [--models DIR] [--remesh-only|--smooth-only] [--samples N] [--set k=v] [--qms k=v] [--only MODEL] [--quads N] [--runs N]\n");
+            std::fprintf(stderr, "usage: qlod_bench_remesh [--models DIR] [--remesh-only|--smooth-only] [--samples N] [--set k=v] [--qms k=v] [--only MODEL] [--quads N] [--runs N] [--permute SEED]\n");
             return 2;
         }
     }
@@ -147,6 +158,7 @@ int main(int argc, char** argv) {
                 std::fprintf(stderr, "%s\n", s.message().c_str());
                 continue;
             }
+            if (permute_seed) in = bench::permuted(in, permute_seed);
             const MeshStats ins = compute_stats(in);
             for (RemeshSettings::Variant var : {RemeshSettings::Variant::direct, RemeshSettings::Variant::quarter}) {
                 RemeshSettings rs = base;

@@ -60,6 +60,12 @@ void mark_feature_vertices(QuadStore& s, FeatureReport* report) {
     }
 }
 
+bool uv_sides_differ(const QuadStore& s, uint32_t h) {
+    // Corner UVs: at the tail of h, he_uv[h] and he_uv[next(t)]; at its head, he_uv[next(h)] and he_uv[t].
+    const uint32_t t = s.he_twin[h];
+    return !same_uv(s, s.he_uv[h], s.he_uv[he_next(t)]) || !same_uv(s, s.he_uv[he_next(h)], s.he_uv[t]);
+}
+
 void annotate_features(QuadStore& s, const FeatureSettings& cfg, FeatureReport* report) {
     FeatureReport r;
     const uint32_t nh = s.num_halfedges();
@@ -78,9 +84,7 @@ void annotate_features(QuadStore& s, const FeatureSettings& cfg, FeatureReport* 
             const double la = norm(a), lb = norm(b);
             if (la > 0 && lb > 0 && dot(a, b) < cos_max * la * lb) add |= kHFeature, ++r.angle_edges;
         }
-        // Corner UVs: at the tail of h, he_uv[h] and he_uv[next(t)]; at its head, he_uv[next(h)] and he_uv[t].
-        if (seams && (!same_uv(s, s.he_uv[h], s.he_uv[he_next(t)]) || !same_uv(s, s.he_uv[he_next(h)], s.he_uv[t])))
-            add |= kHFeature | kHSeam, ++r.seam_edges;
+        if (seams && uv_sides_differ(s, h)) add |= kHFeature | kHSeam, ++r.seam_edges;
         if (mats && s.f_material[he_face(h)] != s.f_material[he_face(t)])
             add |= kHFeature | kHMaterial, ++r.material_edges;
         if (add) {

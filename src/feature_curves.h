@@ -44,6 +44,10 @@ struct FeatureReport {
 // kVFeature and kVCorner of every live vertex from the flagged edges. O(half-edges). Allocates
 // he_flags when it was empty and some edge is a feature.
 void annotate_features(QuadStore& store, const FeatureSettings& settings, FeatureReport* report = nullptr);
+// Whether the two sides of interior half-edge h carry different UVs at either end (corner UVs compared by
+// index, then by value): the test by which annotate_features flags a UV seam (kHSeam), and by which a
+// trial application must not close one (ops.h seam_closed).
+bool uv_sides_differ(const QuadStore& store, uint32_t h);
 
 // Recomputes kVFeature / kVCorner from the kHFeature edges alone (after flags were set by hand).
 void mark_feature_vertices(QuadStore& store, FeatureReport* report = nullptr);

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "feature_curves.h"
 #include "metrics.h"
 
 namespace qlod {
@@ -443,17 +444,9 @@ void trial_note_merge(uint32_t kept, uint32_t gone, OpScratch& sc) {
 
 bool seam_closed(const QuadStore& s, uint32_t f) {
     if (s.he_uv.empty() || s.he_flags.empty()) return false;
-    auto same = [&](uint32_t i, uint32_t j) {
-        if (i == j) return true;
-        if (i == kInvalid || j == kInvalid) return false;
-        return s.uv[i].x == s.uv[j].x && s.uv[i].y == s.uv[j].y;
-    };
-    for (uint32_t k = 0; k < 4; ++k) {
-        const uint32_t h = 4 * f + k, t = s.he_twin[h];
-        if (!(s.he_flags[h] & kHSeam) || t == kInvalid || s.face_dead(he_face(t))) continue;
-        // h runs a -> b in f, its twin b -> a: the UVs of a and of b on the two sides.
-        const uint32_t hn = 4 * f + ((k + 1) & 3), tn = (t & ~3u) | ((t + 1) & 3);
-        if (same(s.he_uv[h], s.he_uv[tn]) && same(s.he_uv[hn], s.he_uv[t])) return true;
+    for (uint32_t h = 4 * f; h < 4 * f + 4; ++h) {
+        const uint32_t t = s.he_twin[h];
+        if ((s.he_flags[h] & kHSeam) && t != kInvalid && !s.face_dead(he_face(t)) && !uv_sides_differ(s, h)) return true;
     }
     return false;
 }

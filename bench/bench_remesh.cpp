@@ -16,7 +16,7 @@
 //                     [--runs N]              remesh each N times; the times are the fastest run's (CPU), the
 //                                             machine's load inflates the others (the output is the same)
 //                     [--permute SEED]        remesh runs on the input with its vertices and faces shuffled
-//                                             (bench_util.h permuted: positions and faces only), for comparing
+//                                             (bench/permute.h: positions and faces only), for comparing
 //                                             settings over several storage orders
 #include <algorithm>
 #include <cstdio>

@@ -60,6 +60,11 @@ void make_torus(QuadStore& out, uint32_t n, uint32_t m, float R, float r) {
     make_store(out, pos, quads);
 }
 
+void make_jittered_torus(QuadStore& out) {
+    make_torus(out, 80, 40);
+    for (uint32_t v = 0; v < out.num_vertices(); ++v) out.v_pos[v].z += 0.05f * float((v * 2654435761u) % 1000) / 1000.0f;
+}
+
 void make_cylinder(QuadStore& out, uint32_t n, uint32_t m) {
     std::vector<Vec3f> pos;
     std::vector<std::array<uint32_t, 4>> quads;

@@ -29,6 +29,9 @@ void make_store(QuadStore& out, const std::vector<Vec3f>& positions, const std::
 
 void make_grid(QuadStore& out, uint32_t n, uint32_t m);
 void make_torus(QuadStore& out, uint32_t n, uint32_t m, float R = 2.0f, float r = 1.0f);
+// An 80 x 40 torus (3200 quads) whose vertices are lifted along z by up to 0.05, by a hash of their index:
+// its collapses' errors differ, spread over several of the global poly-chord sort's error steps.
+void make_jittered_torus(QuadStore& out);
 void make_cylinder(QuadStore& out, uint32_t n, uint32_t m);
 void make_cube(QuadStore& out);
 

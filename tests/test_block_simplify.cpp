@@ -450,11 +450,6 @@ TEST_CASE("block_simplify: quality against the in-core run on spot and blub in s
 
 namespace {
 
-void bumpy_torus(QuadStore& s) {
-    make_torus(s, 80, 40);
-    for (uint32_t v = 0; v < s.num_vertices(); ++v) s.v_pos[v].z += 0.05f * float((v * 2654435761u) % 1000) / 1000.0f;
-}
-
 std::vector<PolygonSoup> chain_of(QuadStore& s, const SimplifySettings& cfg) {
     std::vector<PolygonSoup> out;
     SimplifyResult r;
@@ -483,12 +478,12 @@ TEST_CASE("simplify: a given quadric frame and given vertex quadrics", "[blocks]
     cfg.target_ratio = 0.25;
     cfg.levels = 2;
     QuadStore a;
-    bumpy_torus(a);
+    make_jittered_torus(a);
     const std::vector<PolygonSoup> plain = chain_of(a, cfg);
     REQUIRE(plain.size() == 2);
 
     QuadStore b;
-    bumpy_torus(b);
+    make_jittered_torus(b);
     SimplifySettings given = cfg;
     given.given_frame = true;
     given.frame = compute_quadric_frame(b);
@@ -499,14 +494,14 @@ TEST_CASE("simplify: a given quadric frame and given vertex quadrics", "[blocks]
     for (size_t i = 0; i < 2; ++i) CHECK(same_soup(plain[i], same[i]));
 
     QuadStore c;
-    bumpy_torus(c);
+    make_jittered_torus(c);
     c.v_quadric.assign(c.num_vertices(), Quadric{});  // given, all zero: E_q 0 everywhere
     const std::vector<PolygonSoup> zero = chain_of(c, given);
     REQUIRE(zero.size() == 2);
     CHECK_FALSE(same_soup(plain[0], zero[0]));
 
     QuadStore d;
-    bumpy_torus(d);  // given_quadrics without a column: computed
+    make_jittered_torus(d);  // given_quadrics without a column: computed
     const std::vector<PolygonSoup> computed = chain_of(d, given);
     REQUIRE(computed.size() == 2);
     for (size_t i = 0; i < 2; ++i) CHECK(same_soup(plain[i], computed[i]));
@@ -523,7 +518,7 @@ TEST_CASE("block_simplify: carried quadrics, invariants and the same bytes for o
         tbb::task_arena arena(t + 1);
         arena.execute([&] {
             QuadStore s;
-            bumpy_torus(s);
+            make_jittered_torus(s);
             const QuadricFrame frame = compute_quadric_frame(s);
             SimplifySettings cfg;
             cfg.target_ratio = 0.25;
@@ -642,7 +637,7 @@ TEST_CASE("block_simplify: carried quadrics through the levels the rounds begin 
     }
     {
         Run levels1, always;
-        both(bumpy_torus, 400, 300, levels1, always);
+        both(make_jittered_torus, 400, 300, levels1, always);
         REQUIRE_FALSE(levels1.r.passes.empty());
         CHECK(levels1.r.passes[0].blocks > 0);  // level 1 begins with blocks: dropped there
         REQUIRE(levels1.r.block_levels >= 1);
@@ -661,7 +656,7 @@ TEST_CASE("simplify: a key limit stops at the first costlier collapse of the unl
     std::vector<std::pair<double, uint32_t>> events;  // (key, live after)
     cfg.on_op = [&](const QuadStore&, const SimplifySettings::OpEvent& e) { events.push_back({e.key, e.live}); };
     QuadStore a;
-    bumpy_torus(a);
+    make_jittered_torus(a);
     const uint32_t n = a.live_faces;
     SimplifyResult ra;
     REQUIRE(simplify(a, cfg, nullptr, ra));
@@ -682,7 +677,7 @@ TEST_CASE("simplify: a key limit stops at the first costlier collapse of the unl
     lim.on_op = nullptr;
     lim.key_limit = limit;
     QuadStore b;
-    bumpy_torus(b);
+    make_jittered_torus(b);
     SimplifyResult rb;
     REQUIRE(simplify(b, lim, nullptr, rb));
     CHECK(rb.final_quads == expect);
@@ -699,10 +694,10 @@ TEST_CASE("simplify: a key limit stops at the first costlier collapse of the unl
     g.on_op = nullptr;
     g.gate_quads = 800;
     QuadStore c;
-    bumpy_torus(c);
+    make_jittered_torus(c);
     const std::vector<PolygonSoup> same = chain_of(c, g);
     QuadStore d;
-    bumpy_torus(d);
+    make_jittered_torus(d);
     SimplifySettings plain = cfg;
     plain.on_op = nullptr;
     const std::vector<PolygonSoup> ref = chain_of(d, plain);
@@ -713,7 +708,7 @@ TEST_CASE("simplify: a key limit stops at the first costlier collapse of the unl
     double past = -10;
     g.on_op = [&](const QuadStore&, const SimplifySettings::OpEvent& ev) { past = std::max(past, ev.key); };
     QuadStore e;
-    bumpy_torus(e);
+    make_jittered_torus(e);
     SimplifyResult re;
     REQUIRE(simplify(e, g, nullptr, re));
     CHECK(past >= 4);
@@ -732,7 +727,7 @@ TEST_CASE("block_simplify: cost threshold, invariants at every level and the sam
             arena.execute([&] {
                 QuadStore s;
                 if (model == 0) {
-                    bumpy_torus(s);
+                    make_jittered_torus(s);
                 } else {
                     PolygonSoup in;
                     REQUIRE(read_mesh(spot, in));
@@ -781,7 +776,7 @@ TEST_CASE("block_simplify: cost threshold, invariants at every level and the sam
 TEST_CASE("block_simplify: the cost threshold only below threshold_below_block_quads", "[blocks]") {
     for (int below = 0; below < 2; ++below) {
         QuadStore s;
-        bumpy_torus(s);
+        make_jittered_torus(s);
         SimplifySettings cfg;
         cfg.target_ratio = 0.25;
         cfg.levels = 2;
@@ -818,7 +813,7 @@ TEST_CASE("block_simplify: the cost threshold only below threshold_below_block_q
 TEST_CASE("block_simplify: the seam sweep rotates across the locked borders", "[blocks]") {
     auto make = [](QuadStore& s) {
         QuadStore t;
-        bumpy_torus(t);
+        make_jittered_torus(t);
         PolygonSoup quads, tris, split;
         store_to_soup(t, quads);
         for (size_t v = 0; v < quads.num_vertices(); ++v) tris.positions.push_back(quads.positions[v]);

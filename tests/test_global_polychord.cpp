@@ -193,9 +193,7 @@ TEST_CASE("global_polychord_pass: scan ranges and threads do not change the resu
 // whole store is one stripe: the unstriped pass exactly.
 TEST_CASE("global_polychord_pass: the collapses in stripes", "[blocks][global_polychord]") {
     auto run = [](uint64_t sweep, uint32_t range, bool one_thread, QuadStore& s, GlobalPolychordResult& r) {
-        make_torus(s, 80, 40);
-        for (uint32_t v = 0; v < s.num_vertices(); ++v)
-            s.v_pos[v].z += 0.05f * float((v * 2654435761u) % 1000) / 1000.0f;
+        make_jittered_torus(s);
         GlobalPolychordSettings gs;
         gs.target = s.live_faces / 4;
         gs.sweep_bytes = sweep;
@@ -241,8 +239,7 @@ TEST_CASE("global_polychord_pass: the collapses in stripes", "[blocks][global_po
 TEST_CASE("global_polychord_pass: the write-backs of a store in files change nothing", "[blocks][global_polychord][mmap]") {
     test::TempDir dir("global-sync");
     QuadStore mem;
-    make_torus(mem, 80, 40);
-    for (uint32_t v = 0; v < mem.num_vertices(); ++v) mem.v_pos[v].z += 0.05f * float((v * 2654435761u) % 1000) / 1000.0f;
+    make_jittered_torus(mem);
     PolygonSoup soup;
     store_to_soup(mem, soup);
     auto run = [&](bool files, uint64_t units, QuadStore& s, GlobalPolychordResult& r) {

@@ -15,9 +15,9 @@
 //                                               their collapses bucket by bucket over the whole store
 //                                               (BlockSettings::global_polychord_stripes);
 //                                               --carry-quadrics 0|1|2: the input's quadrics not carried
-//                                               (every pass derives them from the current surface), carried
-//                                               through the levels the global rounds begin alone (the
-//                                               default), or through every pass (BlockSettings::Carry);
+//                                               (every pass derives them from the current surface: the
+//                                               default), carried through the levels the global rounds
+//                                               begin alone, or through every pass (BlockSettings::Carry);
 //                                               --global-frame 0 (with it): each
 //                                               block in its own frame (block_simplify.h BlockSettings);
 //                                               --cost-threshold 0|1, --threshold-floor F, --threshold-sample K,

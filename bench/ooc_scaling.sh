@@ -68,7 +68,7 @@ printf '%-15s %10s %8s %8s %8s %8s %7s %8s %8s %-7s %8s %8s %8s %6s\n' input qua
   cpu_us/q peak major store/cap path ingest_s ing_MB/s cat_MB/s ratio
 for n in $names; do
   f=$(make_input "$n")
-  mb=$(awk -v b="$(stat -c %s "$f")" 'BEGIN { printf "%.3f", b / 1048576 }')
+  mb=$(awk -v b="$(stat -L -c %s "$f")" 'BEGIN { printf "%.3f", b / 1048576 }')
   cs=$(cat_seconds "$f")
   log=$out/$n.log json=$out/$n.json
   if [ "${REUSE:-0}" = 1 ] && [ -s "$log" ] && [ -s "$json" ]; then

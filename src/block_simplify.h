@@ -166,7 +166,7 @@ struct BlockSettings {
     // carried, a pass derives the quadrics from the current, already simplified surface, so the error of
     // the earlier passes is forgotten.
     // Where: off (every pass derives them from the current surface), always (every pass, blocks included),
-    // or rounds_levels (the default): through the levels whose first passes the global rounds made alone
+    // or rounds_levels (the default until session 17): through the levels whose first passes the global rounds made alone
     // (their blocks included), and dropped for good at the first pass that runs blocks in any other level,
     // whose blocks, later rounds and in-core phase then derive theirs from the current surface. Why
     // (session 14, bench/ooc_orders.sh, 10^6 samples, README "Block quality"): on dragon_split2 at 128M
@@ -184,8 +184,17 @@ struct BlockSettings {
     // +0.76 / +0.67 / +5.89 / +2.04, 1.00 / 1.06 / 0.90 / 0.70x). Blocks are sized for the quadrics (205 B a
     // quad instead of 120) until they are dropped, then re-sized; on a store that is not presorted,
     // rounds_levels would drop them in pass 1 before any use, so they are neither computed nor sized for.
+    // Session 17: off is the default since the quadrics are stored about their vertex (quadric.h). What the
+    // carried quadrics bought was the float quadrics' noise (about 1e-4 of the diagonal, README Limits),
+    // which priced the chords that undo a Catmull-Clark split in core and not on a pass's fresh quadrics:
+    // with exact quadrics in core takes those chords too (dragon_split2's 1/4 level at 51.7 % ideal, 1/124
+    // of the mean distance of the float run), and at 128M, file order, blocks against in core with
+    // carry off: % ideal -0.08 / +5.63 / +2.28 / +2.09 points, mean distance 0.82 / 0.81 / 1.00 / 0.95x,
+    // q999 0.13 / 0.86 / 0.95 / 0.87x (rounds_levels: -0.08 / +5.67 / +2.26 / +2.48, 0.62 / 0.82 / 1.00 /
+    // 0.92x, 0.10 / 0.86 / 0.98 / 0.83x); the 41.8M split at 2G: the rounds of passes 1 to 3 in 235.7 s
+    // (10, 13 and 13 sort buckets) instead of 459.0 (180, 181 and 269) with the float quadrics carried.
     enum class Carry : uint8_t { off, rounds_levels, always };
-    Carry carry_quadrics = Carry::rounds_levels;
+    Carry carry_quadrics = Carry::off;
     bool quadrics_may_reach_blocks() const { return carry_quadrics != Carry::off; }
     // Blocks, rounds and the in-core phase measure in the whole model's frame (implied by carried quadrics);
     // without it a block used its own bounding box.

@@ -70,7 +70,7 @@ double one_minus_exp(double x) {
 }  // namespace
 
 double combine(const PriorityWeights& w, const PriorityTerms& t) {
-    // A zero weight skips its term (alpha_d is 0 by default): the same sum, one exponential fewer.
+    // A zero weight skips its term: the same sum, one exponential fewer.
     double e = w.alpha_v * one_minus_exp(t.ev);
     if (w.alpha_q != 0) e += w.alpha_q * one_minus_exp(t.eq);
     if (w.alpha_d != 0) e += w.alpha_d * one_minus_exp(t.ed);

@@ -36,7 +36,7 @@ struct LodSettings {
     uint32_t levels = 4;                // ... for this many levels after the input
     std::vector<uint32_t> target_quads; // or explicit quad counts, finest first (overrides ratio and levels)
     double max_error = std::numeric_limits<double>::infinity();  // collapses' RMS quadric distance / bbox diagonal
-    double alpha_q = 0.05, alpha_d = 0.0, alpha_v = 0.95;        // the paper's priority weights (sum 1)
+    double alpha_q = 0.049, alpha_d = 0.001, alpha_v = 0.95;     // the priority weights (sum 1; priority.h)
     double feature_angle = 0;           // > 0: edges with a dihedral angle above this (degrees) are features
     bool smooth = true;                 // the a-posteriori smoothing of every level but the input
     bool measure = true;                // Hausdorff distance of every level to the input

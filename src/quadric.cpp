@@ -38,17 +38,6 @@ Vec3d times(const QuadricD& q, Vec3d o) {
 
 }  // namespace
 
-QuadricD to_double(const Quadric& q, Vec3d o) {
-    // About the origin: b = b' - A o, c = c' - 2 b'.o + o^T A o (in double: the cancellation is harmless).
-    QuadricD d{q.a00, q.a01, q.a02, q.a11, q.a12, q.a22, q.b0, q.b1, q.b2, q.c};
-    const Vec3d ao = times(d, o), b{q.b0, q.b1, q.b2};
-    d.b0 = b.x - ao.x;
-    d.b1 = b.y - ao.y;
-    d.b2 = b.z - ao.z;
-    d.c = q.c - 2 * dot(b, o) + dot(o, ao);
-    return d;
-}
-
 Quadric to_float(const QuadricD& q, Vec3d o) {
     // About o: b' = b + A o, c' = Q(o) (at least 0: a sum of squares).
     const Vec3d ao = times(q, o);
@@ -65,10 +54,6 @@ void set_vertex_quadric(QuadStore& s, const QuadricFrame& frame, uint32_t v, con
     s.v_quadric[v] = to_float(q, frame.to_local(s.v_pos[v]));
 }
 
-void add(QuadricD& s, const QuadricD& q) {
-    s.a00 += q.a00; s.a01 += q.a01; s.a02 += q.a02; s.a11 += q.a11; s.a12 += q.a12; s.a22 += q.a22;
-    s.b0 += q.b0; s.b1 += q.b1; s.b2 += q.b2; s.c += q.c;
-}
 
 
 QuadricD plane_quadric(Vec3d n, double d, double w) {

@@ -51,13 +51,27 @@ struct QuadricD {
 
 // A stored quadric (about `anchor`, local frame: its vertex's position) about the origin of the local
 // frame, and back: see Quadric (store.h).
-QuadricD to_double(const Quadric& q, Vec3d anchor);
+// (to_double and add are inline: every merge evaluation sums a group's quadrics through them.)
+inline QuadricD to_double(const Quadric& q, Vec3d o) {
+    // About the origin: b = b' - A o, c = c' - 2 b'.o + o^T A o (in double: the cancellation is harmless).
+    QuadricD d{q.a00, q.a01, q.a02, q.a11, q.a12, q.a22, q.b0, q.b1, q.b2, q.c};
+    const double ax = d.a00 * o.x + d.a01 * o.y + d.a02 * o.z, ay = d.a01 * o.x + d.a11 * o.y + d.a12 * o.z,
+                 az = d.a02 * o.x + d.a12 * o.y + d.a22 * o.z;
+    d.c = d.c - 2 * (d.b0 * o.x + d.b1 * o.y + d.b2 * o.z) + (o.x * ax + o.y * ay + o.z * az);
+    d.b0 -= ax;
+    d.b1 -= ay;
+    d.b2 -= az;
+    return d;
+}
 Quadric to_float(const QuadricD& q, Vec3d anchor);
 // Vertex v's quadric about the local frame's origin, and a quadric written as v's about its position now
 // (call it after moving v, with the quadric read before the move).
 QuadricD vertex_quadric(const QuadStore& s, const QuadricFrame& frame, uint32_t v);
 void set_vertex_quadric(QuadStore& s, const QuadricFrame& frame, uint32_t v, const QuadricD& q);
-void add(QuadricD& acc, const QuadricD& q);
+inline void add(QuadricD& s, const QuadricD& q) {
+    s.a00 += q.a00; s.a01 += q.a01; s.a02 += q.a02; s.a11 += q.a11; s.a12 += q.a12; s.a22 += q.a22;
+    s.b0 += q.b0; s.b1 += q.b1; s.b2 += q.b2; s.c += q.c;
+}
 // weight * (n.p + d)^2 with n a unit normal.
 QuadricD plane_quadric(Vec3d n, double d, double weight);
 double evaluate(const QuadricD& q, Vec3d p);

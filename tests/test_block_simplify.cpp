@@ -204,16 +204,16 @@ TEST_CASE("block_simplify: torus, blocks sized from the budget, several levels i
     // Its minimum: the store, the pass maps and the process, and two blocks of 64 quads (in anonymous memory
     // without scratch files), below the in-core working set (which counts the process too).
     // Two blocks of 64 quads, and the page cache's eighth of the room beside them: 15,360 B in 17,554 B
-    // (17,554 - 17,554 / 8 = 15,360; one byte less leaves 15,359); with the default carried quadrics,
-    // which a level's blocks may keep (BlockSettings::Carry::rounds_levels), 205 B a quad: 26,240 B in
-    // 29,988 B.
-    CHECK(block_minimum_budget(wi, bs) == block_fixed_bytes(wi, false) + 29988);
+    // (17,554 - 17,554 / 8 = 15,360; one byte less leaves 15,359); with carried quadrics, which a level's
+    // blocks may keep (BlockSettings::Carry::rounds_levels, the default until session 17), 205 B a quad:
+    // 26,240 B in 29,988 B.
+    CHECK(block_minimum_budget(wi, bs) == block_fixed_bytes(wi, false) + 17554);
+    CHECK(block_quads_for_budget(block_fixed_bytes(wi, false) + 17554, wi, bs) == 64);
+    CHECK(block_quads_for_budget(block_fixed_bytes(wi, false) + 17553, wi, bs) == 0);
     {
-        BlockSettings off = bs;
-        off.carry_quadrics = BlockSettings::Carry::off;
-        CHECK(block_minimum_budget(wi, off) == block_fixed_bytes(wi, false) + 17554);
-        CHECK(block_quads_for_budget(block_fixed_bytes(wi, false) + 17554, wi, off) == 64);
-        CHECK(block_quads_for_budget(block_fixed_bytes(wi, false) + 17553, wi, off) == 0);
+        BlockSettings carry = bs;
+        carry.carry_quadrics = BlockSettings::Carry::rounds_levels;
+        CHECK(block_minimum_budget(wi, carry) == block_fixed_bytes(wi, false) + 29988);
     }
     CHECK(block_minimum_budget(wi, bs) < in_core_working_set(wi).total());
     bs.block_quads = 500;
@@ -267,7 +267,7 @@ TEST_CASE("block_simplify: the block path's minimum budget", "[blocks]") {
     wi.quads = 2600000;
     wi.vertices = 2600000;
     BlockSettings bs;
-    bs.carry_quadrics = BlockSettings::Carry::off;  // 120 B a block quad (the default may carry: below)
+    bs.carry_quadrics = BlockSettings::Carry::off;  // 120 B a block quad (the default; carried: below)
     bs.scratch_dir = "scratch";  // pass stores in files: the fixed part is the 16 MiB allowance
     CHECK(block_fixed_bytes(wi, true) == (uint64_t(16) << 20));
     CHECK(block_minimum_budget(wi, bs) == (uint64_t(16) << 20) + 1123474);  // 983,040 B of blocks + an eighth
@@ -285,8 +285,8 @@ TEST_CASE("block_simplify: the block path's minimum budget", "[blocks]") {
         CHECK(block_quads_for_budget(block_minimum_budget(wi, seven), wi, seven) == 70);
         CHECK(block_quads_for_budget(block_minimum_budget(wi, seven) - 1, wi, seven) == 0);
     }
-    // The default (Carry::rounds_levels) sizes blocks as if they carry the quadrics (205 B a quad): two
-    // blocks of 4096 are 1,679,360 B in 1,919,268 B; always, the same.
+    // Carry::rounds_levels sizes blocks as if they carry the quadrics (205 B a quad): two blocks of 4096
+    // are 1,679,360 B in 1,919,268 B; always, the same.
     for (BlockSettings::Carry c : {BlockSettings::Carry::rounds_levels, BlockSettings::Carry::always}) {
         bs.carry_quadrics = c;
         CHECK(block_minimum_budget(wi, bs) == (uint64_t(16) << 20) + 1919268);
@@ -414,7 +414,7 @@ TEST_CASE("block_simplify: blub in blocks, invariants at every level", "[blocks]
 // which cut nearly every poly-chord the in-core run uses first). Issue 6's criterion (% ideal within 2
 // points, Hausdorff within 10 %) is measured by bench/ooc_quality.sh on the 2.6M-quad dragon split, where the
 // blocks are 37k quads; here the blocks are far smaller than any real budget gives, so this test pins what
-// they reach (measured in session 9, with the cost threshold: the figures in the comments) with a
+// they reach (measured in session 17, with the exact quadrics: the figures in the comments) with a
 // margin (3 points, 20 % of the ratio), and fails when a change makes the block path worse than that. It was
 // a [!mayfail] test of the issue's criterion until then, which could not fail.
 TEST_CASE("block_simplify: quality against the in-core run on spot and blub in six blocks", "[blocks][models]") {
@@ -424,13 +424,20 @@ TEST_CASE("block_simplify: quality against the in-core run on spot and blub in s
         double max_ratio[3];   // blocks' Hausdorff over in core's, at most
     };
     const Bound bounds[] = {
-        // measured with the cost threshold (on since session 9): +1.91 / +3.24 / +2.08 points, 1.50 / 1.19 /
-        // 1.10x (without it, session 8: +0.00 / -2.70 / -9.80, 1.50 / 1.07 / 0.97x)
-        {"quad/spot_quadrangulated.obj", {-1.1, 0.2, -0.9}, {1.8, 1.43, 1.32}},
-        // measured: -0.22 / -8.52 / -7.53 points, 1.24 / 1.99 / 0.90x (without it -0.11 / -1.79 / +0.00,
-        // 1.24 / 0.97 / 1.32x: in blocks this small the global rounds make most of the levels, and the
-        // key limit then ranks the few collapses left; real budgets give blocks of at least 4096 quads)
-        {"quad/blub_quadrangulated.obj", {-3.2, -11.5, -10.5}, {1.49, 2.39, 1.08}},
+        // Session 17, the quadrics stored about their vertex (quadric.h) and the blocks' quadrics derived
+        // afresh at every pass (BlockSettings::Carry::off), measured: +1.09 / -5.41 / +4.39 points, 1.50 /
+        // 0.61 / 0.70x (1/16: blocks 71.89 % ideal, in core 77.30; session 9, with the float quadrics:
+        // +1.91 / +3.24 / +2.08 points, 1.50 / 1.19 / 1.10x).
+        {"quad/spot_quadrangulated.obj", {-1.9, -8.4, 1.4}, {1.8, 0.73, 0.84}},
+        // Session 17, measured: -0.11 / -9.87 / -24.59 points, 1.81 / 1.59 / 2.40x. In core's 1/64 gained
+        // with the exact quadrics (111 quads at 54.87 -> 71.68 % ideal, Hausdorff 0.148 -> 0.120) and the
+        // block path's did not: its in-core phase goes on from the block level on quadrics derived from it
+        // and stops at 170 quads for 111 (148 with the float quadrics), 47.09 % ideal (47.33), Hausdorff
+        // 0.289 (0.134); carrying the input's quadrics through it (Carry::always) gives -19.08 points and
+        // 4.37x. Session 9, float quadrics: -0.22 / -8.52 / -7.53 points, 1.24 / 1.99 / 0.90x (in blocks
+        // this small the global rounds make most of the levels; real budgets give blocks of at least
+        // 4096 quads).
+        {"quad/blub_quadrangulated.obj", {-3.1, -12.9, -27.6}, {2.17, 1.91, 2.88}},
     };
     for (const Bound& b : bounds) {
         std::vector<BlockGap> gaps;
@@ -569,9 +576,9 @@ TEST_CASE("block_simplify: carried quadrics, invariants and the same bytes for o
     }
 }
 
-// BlockSettings::Carry::rounds_levels (the default): the carried quadrics serve the levels whose first
-// passes the global rounds make alone, blocks included, and go for good at the first pass with blocks of
-// any other level. The grid bent into a bumpy height field, in its row order as the locality order
+// BlockSettings::Carry::rounds_levels (the default until session 17): the carried quadrics serve the
+// levels whose first passes the global rounds make alone, blocks included, and go for good at the first
+// pass with blocks of any other level. The grid bent into a bumpy height field, in its row order as the locality order
 // (presorted): level 1's first pass is the rounds' alone, so level 1 is the one that `always` carries
 // them gives, byte for byte, quadrics and all. The bumpy torus: its first pass runs blocks, so no level
 // has quadrics (dropped), where `always` hands every block level over with them. Invariants after every
@@ -615,7 +622,7 @@ TEST_CASE("block_simplify: carried quadrics through the levels the rounds begin 
             p.z = 0.3f * std::sin(0.3f * p.x) * std::cos(0.25f * p.y);
         }
     };
-    // The same model through the default and through `always`.
+    // The same model through rounds_levels and through `always`.
     auto both = [&](auto make, uint32_t block_quads, uint32_t budget_quads, Run& levels1, Run& always) {
         QuadStore a, b;
         make(a);

@@ -671,7 +671,7 @@ void add_build_command(CLI::App& app, Runner& run) {
                     "Refuse collapses whose RMS quadric distance exceeds this fraction of the bbox diagonal "
                     "(0.002 or 0.2%)")
         ->transform(fraction_or_percent());
-    cmd->add_option("--alpha-q", o->alpha_q, "Weight of the quadric error term (default 0.05)");
+    cmd->add_option("--alpha-q", o->alpha_q, "Weight of the quadric error term (default 0.049)");
     cmd->add_option("--alpha-d", o->alpha_d, "Weight of the collapsed length term (default 0.001)");
     cmd->add_option("--alpha-v", o->alpha_v, "Weight of the valence term (default 0.95)");
     cmd->add_option("--placement", o->placement, "Merged vertex position: quadric or midpoint")->capture_default_str();

@@ -31,9 +31,11 @@
 //     independent, as meshoptimizer's are), re-evaluated and checked (check_polychord_collapse, with its
 //     trial application: the same legality as in core), applied, and its doublets removed (the cascade
 //     of simplify()). Skipped chords come back in the next round's scan.
-//     Each bucket is a sweep over the store. With carried quadrics E_q spreads over the error steps (on
-//     dragon_split2, pass 1: 74 buckets, 8 with fresh quadrics), and once the store's pages are more than
-//     the page cache can keep (sweep_bytes), every sweep reads the store back. So the collapses go in
+//     Each bucket is a sweep over the store. With carried float quadrics E_q spread over the error steps
+//     (on dragon_split2, pass 1: 74 buckets, 8 with fresh quadrics; the 41.8M split's passes 1 to 3 at 2G
+//     180, 181 and 269, and 10, 13 and 13 with the exact quadrics, not carried: session 17), and once the
+//     store's pages are more than the page cache can keep (sweep_bytes), every sweep reads the store back.
+//     So the collapses go in
 //     chunks of whole buckets, each chunk stripe by stripe (ranges of faces in storage order of about
 //     sweep_bytes of pages) and in the sorted order within a stripe: a chunk's buckets sweep a stripe
 //     while it is in the page cache. Across stripes the order is the stripes': where the chords of two

@@ -54,8 +54,6 @@ void set_vertex_quadric(QuadStore& s, const QuadricFrame& frame, uint32_t v, con
     s.v_quadric[v] = to_float(q, frame.to_local(s.v_pos[v]));
 }
 
-
-
 QuadricD plane_quadric(Vec3d n, double d, double w) {
     QuadricD q;
     q.a00 = w * n.x * n.x; q.a01 = w * n.x * n.y; q.a02 = w * n.x * n.z;

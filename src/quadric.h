@@ -5,9 +5,11 @@
 //
 // Method: positions are first mapped into a local frame (centre of the bounding box at the origin,
 // bounding-box diagonal 1), so the float quadrics of QuadStore::v_quadric keep ~7 significant digits
-// of a unit-size problem whatever the model's units. Each live quad is cut into four triangles
-// (v_k, v_k+1, centroid); each triangle's plane, weighted by its area, is added to its two mesh
-// corners. Open boundary edges add a plane through the edge, perpendicular to the quad, weighted by
+// of a unit-size problem whatever the model's units, and each is stored about its own vertex's position
+// (store.h Quadric: about the origin their evaluation cancelled to a noise of ~1e-4 of the diagonal;
+// summed and solved in double about the origin, written back about the merged vertex). Each live quad is
+// cut into four triangles (v_k, v_k+1, centroid); each triangle's plane, weighted by its area, is added to
+// its two mesh corners. Open boundary edges add a plane through the edge, perpendicular to the quad, weighted by
 // boundary_weight * edge length^2, so boundaries do not shrink. Interior edges add a crease plane (through
 // the edge and the difference n1 - n2 of its quads' unit normals), weighted by crease_weight * (1 - cos
 // theta) / 2 * edge length^2 with theta the angle between the normals: nothing on a flat part, theta^2/4

@@ -40,7 +40,7 @@ enum HalfEdgeFlag : uint8_t {
 
 // Plane quadric of Garland and Heckbert, stored about its vertex's position o (v_pos in quadric.h's local
 // frame): error(p) = (p - o)^T A (p - o) + 2 b^T (p - o) + c, A symmetric. About the vertex the float
-// coefficients stay small where the quadric is evaluated; about the frame's origin (before session 16) a
+// coefficients stay small where the quadric is evaluated; about the frame's origin (until session 17) a
 // plane's c is up to w / 4 and error(p) cancelled to a noise of about 1e-4 of the diagonal (dragon_split1:
 // a vertex's own quadric at its own position, exactly 0, gave q90 6.4e-5 and q99 1.2e-4 against a mean
 // edge of 6.3e-4; about the vertex 4.5e-9 / 8.5e-9). So whatever moves a vertex re-writes its quadric about

@@ -5,9 +5,11 @@
 //
 // Method: positions are first mapped into a local frame (centre of the bounding box at the origin,
 // bounding-box diagonal 1), so the float quadrics of QuadStore::v_quadric keep ~7 significant digits
-// of a unit-size problem whatever the model's units. Each live quad is cut into four triangles
-// (v_k, v_k+1, centroid); each triangle's plane, weighted by its area, is added to its two mesh
-// corners. Open boundary edges add a plane through the edge, perpendicular to the quad, weighted by
+// of a unit-size problem whatever the model's units, and each is stored about its own vertex's position
+// (store.h Quadric: about the origin their evaluation cancelled to a noise of ~1e-4 of the diagonal;
+// summed and solved in double about the origin, written back about the merged vertex). Each live quad is
+// cut into four triangles (v_k, v_k+1, centroid); each triangle's plane, weighted by its area, is added to
+// its two mesh corners. Open boundary edges add a plane through the edge, perpendicular to the quad, weighted by
 // boundary_weight * edge length^2, so boundaries do not shrink. Interior edges add a crease plane (through
 // the edge and the difference n1 - n2 of its quads' unit normals), weighted by crease_weight * (1 - cos
 // theta) / 2 * edge length^2 with theta the angle between the normals: nothing on a flat part, theta^2/4
@@ -49,11 +51,29 @@ struct QuadricD {
     double c = 0;
 };
 
-QuadricD to_double(const Quadric& q);
-Quadric to_float(const QuadricD& q);
-void add(QuadricD& acc, const QuadricD& q);
-void add(QuadricD& acc, const Quadric& q);
-void add(Quadric& acc, const Quadric& q);
+// A stored quadric (about `anchor`, local frame: its vertex's position) about the origin of the local
+// frame, and back: see Quadric (store.h).
+// (to_double and add are inline: every merge evaluation sums a group's quadrics through them.)
+inline QuadricD to_double(const Quadric& q, Vec3d o) {
+    // About the origin: b = b' - A o, c = c' - 2 b'.o + o^T A o (in double: the cancellation is harmless).
+    QuadricD d{q.a00, q.a01, q.a02, q.a11, q.a12, q.a22, q.b0, q.b1, q.b2, q.c};
+    const double ax = d.a00 * o.x + d.a01 * o.y + d.a02 * o.z, ay = d.a01 * o.x + d.a11 * o.y + d.a12 * o.z,
+                 az = d.a02 * o.x + d.a12 * o.y + d.a22 * o.z;
+    d.c = d.c - 2 * (d.b0 * o.x + d.b1 * o.y + d.b2 * o.z) + (o.x * ax + o.y * ay + o.z * az);
+    d.b0 -= ax;
+    d.b1 -= ay;
+    d.b2 -= az;
+    return d;
+}
+Quadric to_float(const QuadricD& q, Vec3d anchor);
+// Vertex v's quadric about the local frame's origin, and a quadric written as v's about its position now
+// (call it after moving v, with the quadric read before the move).
+QuadricD vertex_quadric(const QuadStore& s, const QuadricFrame& frame, uint32_t v);
+void set_vertex_quadric(QuadStore& s, const QuadricFrame& frame, uint32_t v, const QuadricD& q);
+inline void add(QuadricD& s, const QuadricD& q) {
+    s.a00 += q.a00; s.a01 += q.a01; s.a02 += q.a02; s.a11 += q.a11; s.a12 += q.a12; s.a22 += q.a22;
+    s.b0 += q.b0; s.b1 += q.b1; s.b2 += q.b2; s.c += q.c;
+}
 // weight * (n.p + d)^2 with n a unit normal.
 QuadricD plane_quadric(Vec3d n, double d, double weight);
 double evaluate(const QuadricD& q, Vec3d p);

@@ -37,7 +37,8 @@ struct PriorityWeights {
     // by chance before. Medians of six storage orders of the four shared quad models, 12 levels, against
     // the float quadrics without E_d: worst point 0.96x, mean distance 1.01x (exact quadrics alone 1.03x,
     // 1.03x; horse's 1/4 2.0x); the remeshing bench's eight runs 1.06x (exact alone 1.31x); E_d 0.0005:
-    // 0.92x / 0.92x and 1.22x, 0.002: 1.01x / 0.98x and 1.04x.
+    // 0.92x / 0.92x and 1.22x, 0.002: 1.01x / 0.98x and 1.04x. Over six storage orders the remeshing is
+    // 1.09x (session 17, README Remeshing). qlod.h's LodSettings repeats these (test_api checks them).
     double alpha_q = 0.049;  // quadric error term
     double alpha_d = 0.001;  // collapsed length term
     double alpha_v = 0.95;   // valence term

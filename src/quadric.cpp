@@ -28,19 +28,9 @@ QuadricFrame compute_quadric_frame(const QuadStore& store) {
     return fr;
 }
 
-namespace {
-
-// A o for symmetric A.
-Vec3d times(const QuadricD& q, Vec3d o) {
-    return {q.a00 * o.x + q.a01 * o.y + q.a02 * o.z, q.a01 * o.x + q.a11 * o.y + q.a12 * o.z,
-            q.a02 * o.x + q.a12 * o.y + q.a22 * o.z};
-}
-
-}  // namespace
-
 Quadric to_float(const QuadricD& q, Vec3d o) {
     // About o: b' = b + A o, c' = Q(o) (at least 0: a sum of squares).
-    const Vec3d ao = times(q, o);
+    const Vec3d ao = quadric_times(q, o);
     const double c = dot(o, ao) + 2 * (q.b0 * o.x + q.b1 * o.y + q.b2 * o.z) + q.c;
     return {float(q.a00), float(q.a01), float(q.a02), float(q.a11), float(q.a12), float(q.a22),
             float(q.b0 + ao.x), float(q.b1 + ao.y), float(q.b2 + ao.z), float(std::max(0.0, c))};

@@ -54,15 +54,19 @@ struct QuadricD {
 // A stored quadric (about `anchor`, local frame: its vertex's position) about the origin of the local
 // frame, and back: see Quadric (store.h).
 // (to_double and add are inline: every merge evaluation sums a group's quadrics through them.)
+// A o for the quadric's symmetric A: the shift of b between two anchors.
+inline Vec3d quadric_times(const QuadricD& q, Vec3d o) {
+    return {q.a00 * o.x + q.a01 * o.y + q.a02 * o.z, q.a01 * o.x + q.a11 * o.y + q.a12 * o.z,
+            q.a02 * o.x + q.a12 * o.y + q.a22 * o.z};
+}
 inline QuadricD to_double(const Quadric& q, Vec3d o) {
     // About the origin: b = b' - A o, c = c' - 2 b'.o + o^T A o (in double: the cancellation is harmless).
     QuadricD d{q.a00, q.a01, q.a02, q.a11, q.a12, q.a22, q.b0, q.b1, q.b2, q.c};
-    const double ax = d.a00 * o.x + d.a01 * o.y + d.a02 * o.z, ay = d.a01 * o.x + d.a11 * o.y + d.a12 * o.z,
-                 az = d.a02 * o.x + d.a12 * o.y + d.a22 * o.z;
-    d.c = d.c - 2 * (d.b0 * o.x + d.b1 * o.y + d.b2 * o.z) + (o.x * ax + o.y * ay + o.z * az);
-    d.b0 -= ax;
-    d.b1 -= ay;
-    d.b2 -= az;
+    const Vec3d ao = quadric_times(d, o);
+    d.c = d.c - 2 * (d.b0 * o.x + d.b1 * o.y + d.b2 * o.z) + (o.x * ao.x + o.y * ao.y + o.z * ao.z);
+    d.b0 -= ao.x;
+    d.b1 -= ao.y;
+    d.b2 -= ao.z;
     return d;
 }
 Quadric to_float(const QuadricD& q, Vec3d anchor);

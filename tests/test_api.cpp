@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "priority.h"
 #include "qlod.h"
 
 namespace {
@@ -22,6 +23,16 @@ qlod::LodMesh grid_torus(unsigned n, unsigned m) {
 }
 
 }  // namespace
+
+// The public settings repeat the simplifier's default weights (qlod.h cannot include priority.h): the
+// same numbers, so that the library and the command line build the same chains.
+TEST_CASE("build_lods: the default weights are the simplifier's", "[api]") {
+    const qlod::LodSettings s;
+    const qlod::PriorityWeights w;
+    CHECK(s.alpha_q == w.alpha_q);
+    CHECK(s.alpha_d == w.alpha_d);
+    CHECK(s.alpha_v == w.alpha_v);
+}
 
 TEST_CASE("build_lods: a quad torus to three levels", "[api]") {
     const qlod::LodMesh torus = grid_torus(64, 32);

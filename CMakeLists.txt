@@ -48,6 +48,7 @@ add_library(qlod
   src/edge_rotate.cpp
   src/vertex_rotate.cpp
   src/valence_improve.cpp
+  src/rotation_deviation.cpp
   src/fixtures.cpp
   src/indexed_heap.cpp
   src/tournament_queue.cpp

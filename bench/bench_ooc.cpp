@@ -36,7 +36,7 @@
 // Diagnosis options (session 7, see block_simplify.h "Why"): blocks: --passes-per-level N, --area-shares 0;
 // both run modes: --ratio R, --targets A,B,... (explicit quad counts), --alpha-d W (E_d's weight, priority.h),
 // --walk-credit X and --walk-reserve N
-// (simplify.h), --count-gate 1 (per level, the collapses taken past the error/move gate, and at the end the
+// (simplify.h), --rotation-deviation X (the rotations' geometric check, valence_improve.h), --count-gate 1 (per level, the collapses taken past the error/move gate, and at the end the
 // quantiles of the largest heap key each simplify() run applied: one per block, or the in-core run).
 // The run modes print one line: mode, seconds (wall, CPU), ru_maxrss, minor and major faults.
 #include <sys/resource.h>
@@ -160,6 +160,8 @@ int main(int argc, char** argv) {
     cfg.polychord_walk_credit = std::atof(arg(argc, argv, "--walk-credit", "64").c_str());
     if (const double d = std::atof(arg(argc, argv, "--alpha-d", "-1").c_str()); d >= 0) cfg.weights.alpha_d = d;  // E_d's weight
     cfg.polychord_walk_reserve = uint32_t(std::atoll(arg(argc, argv, "--walk-reserve", "65536").c_str()));
+    // The rotations' geometric check (valence_improve.h max_deviation, rotation_deviation.h; 0: off).
+    cfg.improve.max_deviation = std::atof(arg(argc, argv, "--rotation-deviation", "0").c_str());
     // Collapses taken past the error or move gate (heap key in tier 1 or above, simplify.h), per level: with
     // --count-gate 1 the sinks print them (a diagnosis of the block path's forced per-block shares).
     // With it, also the largest heap key each simplify() run (a block, or the in-core run) applied:

@@ -25,6 +25,7 @@ const char* reject_name(Reject r) {
         case Reject::too_long: return "too_long";
         case Reject::stale: return "stale";
         case Reject::not_doublet: return "not_doublet";
+        case Reject::deviation: return "deviation";
         case Reject::count: break;
     }
     return "?";

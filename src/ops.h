@@ -35,6 +35,7 @@ enum class Reject : uint8_t {
     too_long,        // poly-chord longer than the settings allow (trace_polychord's max_quads)
     stale,           // the candidate no longer exists (its quad or chord was changed)
     not_doublet,     // doublet collapse asked for a vertex that is not an interior valence-2 vertex
+    deviation,       // would move the surface too far (rotations: rotation_deviation.h)
     count
 };
 const char* reject_name(Reject r);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "edge_rotate.h"
+#include "rotation_deviation.h"
 #include "vertex_rotate.h"
 
 namespace qlod {
@@ -119,7 +120,9 @@ private:
             if (du + dw - da - db < 3) continue;  // no gain (valence_improve.h)
             const Score sc = edge_score(du, dw, da, db);
             if (sc.gain <= 0 || (cfg_.keep_irregular && sc.irregular > 0)) continue;
-            const Reject why = check_edge_rotation(s_, h, r, sc_, cfg_.min_sj);
+            Reject why = check_edge_rotation(s_, h, r, sc_, cfg_.min_sj);
+            if (why == Reject::none && cfg_.max_deviation > 0 && edge_rotation_deviation(s_, x, r) > cfg_.max_deviation)
+                why = Reject::deviation;
             if (why != Reject::none) {
                 ++st_.refused[size_t(why)];
                 continue;
@@ -150,6 +153,7 @@ private:
             const Score sc = edge_score(du, dw, da, db);
             if (sc.gain != 0 || sc.irregular > 0) continue;
             if (check_edge_rotation(s_, h, r, sc_, cfg_.min_sj) != Reject::none) continue;
+            if (cfg_.max_deviation > 0 && edge_rotation_deviation(s_, x, r) > cfg_.max_deviation) continue;
             const size_t mark = touched_.vertices.size();
             const uint32_t f1 = he_face(h);
             apply_edge_rotation(s_, h, r, touched_);
@@ -210,7 +214,9 @@ private:
         });
         if (k < 3 || sum <= k) return false;  // no gain (valence_improve.h)
         if (sc.gain <= 0 || (cfg_.keep_irregular && sc.irregular > 0)) return false;
-        const Reject why = check_vertex_rotation(s_, v, sc_, cfg_.min_sj);
+        Reject why = check_vertex_rotation(s_, v, sc_, cfg_.min_sj);
+        if (why == Reject::none && cfg_.max_deviation > 0 && vertex_rotation_deviation(s_, v) > cfg_.max_deviation)
+            why = Reject::deviation;
         if (why != Reject::none) {
             ++st_.refused[size_t(why)];
             return false;

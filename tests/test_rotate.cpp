@@ -11,6 +11,7 @@
 #include "edge_rotate.h"
 #include "fixtures.h"
 #include "mesh_io.h"
+#include "rotation_deviation.h"
 #include "simplify.h"
 #include "support.h"
 #include "validate.h"
@@ -480,5 +481,85 @@ TEST_CASE("valence improvement: a pair move brings a moved 3/5 pair back to canc
         CHECK(st.pair_moves == 0);
         CHECK(live_quads(s) == far);
         CHECK(valence_energy_sum(s) == e0 + 4);
+    }
+}
+
+// rotation_deviation.h: the geometric check of the rotations.
+namespace {
+
+// Two unit squares sharing the edge P0-P3 = (0,0,0)-(0,1,0): A in the plane z = 0 (x >= 0), B either in the
+// same plane (x <= 0) or folded up at a right angle into the plane x = 0 (z >= 0).
+void make_hexagon(QuadStore& s, bool fold, double scale = 1, Vec3d shift = {0, 0, 0}) {
+    std::vector<Vec3d> p = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {-1, 1, 0}, {-1, 0, 0}};
+    if (fold) p[4] = {0, 1, 1}, p[5] = {0, 0, 1};
+    std::vector<Vec3f> pos;
+    for (const Vec3d& q : p) pos.push_back(to_f(q * scale + shift));
+    make_store(s, pos, {{0, 1, 2, 3}, {3, 4, 5, 0}});
+}
+
+}  // namespace
+
+TEST_CASE("rotation deviation: 0 on a flat patch, half the edge length across a right-angle fold", "[rotate]") {
+    for (bool fold : {false, true}) {
+        QuadStore s;
+        make_hexagon(s, fold);
+        REQUIRE(validate(s));
+        Hexagon x;
+        REQUIRE(edge_hexagon(s, 3, x));  // quad 0's corner 3: P3 -> P0, the shared edge
+        for (Rotation r : {Rotation::ccw, Rotation::cw}) {
+            INFO("fold " << fold << ", rotation " << int(r));
+            // Flat: both patches span the same plane. Folded: either new edge (P1-P4 or P2-P5) crosses the
+            // fold's inside through (0.5, 0.5, 0.5), 0.5 from both squares; every other sample is nearer.
+            // The edges are all 1 long.
+            if (!fold) CHECK(edge_rotation_deviation(s, x, r) < 1e-12);
+            if (fold) CHECK(edge_rotation_deviation(s, x, r) == Approx(0.5).epsilon(1e-9));
+        }
+    }
+    // A share of the patch's edge length: the same for the fold scaled by 1000 and moved.
+    QuadStore big;
+    make_hexagon(big, true, 1000, {5, -3, 7});
+    Hexagon x;
+    REQUIRE(edge_hexagon(big, 3, x));
+    CHECK(edge_rotation_deviation(big, x, Rotation::ccw) == Approx(0.5).epsilon(1e-6));
+}
+
+TEST_CASE("rotation deviation: a vertex rotation on a grid is 0 flat and grows with the centre's height", "[rotate]") {
+    double last = 0;
+    for (float z : {0.0f, 0.05f, 0.2f, 0.5f}) {
+        QuadStore s;
+        make_grid(s, 2, 2);
+        const uint32_t v = grid_v(2, 1, 1);
+        s.v_pos[v].z = z;
+        const double d = vertex_rotation_deviation(s, v);
+        INFO("height " << z << ": " << d);
+        if (z == 0) CHECK(d < 1e-12);
+        else CHECK(d > last);
+        last = d;
+    }
+}
+
+TEST_CASE("valence improvement: a rotation across a spike is refused for its deviation, with the check off it goes",
+          "[rotate]") {
+    // make_valence35's one paying rotation turns the edge b1-a1 to q-p (the first test above). Raising p
+    // and q by h puts the new edge on a ridge the old patch does not have.
+    for (double h : {0.0, 0.25}) {
+        for (double limit : {0.1, 0.0}) {
+            QuadStore s;
+            make_valence35(s);
+            for (uint32_t v : {grid_v(6, 3, 3), grid_v(6, 4, 3)}) s.v_pos[v].z = float(h);
+            REQUIRE(validate(s));
+            ValenceImproveSettings cfg;
+            cfg.max_deviation = limit;
+            OpScratch sc;
+            Touched t;
+            ValenceImproveStats st;
+            improve_valences_all(s, cfg, sc, t, &st);
+            REQUIRE(validate(s));
+            INFO("height " << h << ", limit " << limit);
+            const bool refused = h > 0 && limit > 0;
+            CHECK(st.edge_rotations == (refused ? 0u : 1u));
+            CHECK(st.refused[size_t(Reject::deviation)] == (refused ? 1u : 0u));
+            CHECK(valence_energy_sum(s) == (refused ? 8 : 4));
+        }
     }
 }

@@ -17,6 +17,7 @@
 # Usage: nice -n 10 bench/ooc_orders.sh [BUILD_DIR]   (default: build beside this script)
 # Environment: INPUT (/tmp/qlod-bench/dragon_split1.ply, bench/make_inputs.sh), MEMORY (32M), LEVELS (4),
 # ORDERS (4), SAMPLES (1000000), BLOCK_ARGS (more options for the blocks runs, e.g. "--cost-threshold 0"),
+# INCORE_ARGS (more options for the in-core runs, e.g. "--rotation-deviation 0.2" with the same in BLOCK_ARGS),
 # QLOD_BENCH_DIR (/tmp/qlod-bench; outputs in its orders/ directory, or in OUT_DIR), INCORE_FROM (a
 # directory of an earlier run whose in-core outputs i0.. are taken, where it has them, instead of running
 # in core again: the in-core path is deterministic, so variants of the block path can share one set of
@@ -52,7 +53,7 @@ for ((k = 0; k < orders; ++k)); do
       for f in "$INCORE_FROM/i$k".txt "$INCORE_FROM/i${k}"_lod*.ply; do cp "$f" "$out/"; done
     fi
   else
-    "$bench" incore "$in" "$out/i$k" --levels "$levels" > "$out/i$k.txt"
+    "$bench" incore "$in" "$out/i$k" --levels "$levels" ${INCORE_ARGS:-} > "$out/i$k.txt"
   fi
   "$bench" blocks "$in" "$out/b$k" --levels "$levels" --memory "$mem" --scratch "$out" ${BLOCK_ARGS:-} > "$out/b$k.txt"
   "$bench" compare "$input" "$out/i$k" "$out/b$k" --levels "$levels" --samples "$samples" > "$out/c$k.txt"

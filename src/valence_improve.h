@@ -40,9 +40,9 @@ struct ValenceImproveSettings {
                                  // 5,3 / 4,5 does: energy 5 -> 3, irregular 2 -> 3)
     double min_sj = 0.2;         // scaled Jacobian floor for the new quads (measured in simplify.h)
     // Geometric check (rotation_deviation.h): a rotation that moves the surface by more than this share of
-    // the rotated quads' mean edge length is refused (Reject::deviation); <= 0: off (the default, so far:
-    // every figure of the README is without it). Measured (session 18; qlod_bench_ooc --rotation-deviation,
-    // qlod_bench_qms --set improve_max_deviation=): at 0.2, dragon_split2's worst point at 1/64 and 1/256
+    // the rotated quads' mean edge length is refused (Reject::deviation); <= 0: off (the default, and so in
+    // qlod build; remesh.h's settings have 0.2: the remesh Hausdorff 0.89x over six orders). Measured
+    // (session 18; qlod_bench_ooc --rotation-deviation, qlod_bench_qms --set improve_max_deviation=): at 0.2, dragon_split2's worst point at 1/64 and 1/256
     // falls from 4.63e-3 and 6.74e-3 of the diagonal to 1.41e-3 and 3.69e-3 in core (1.67e-3 and 5.86e-3 to
     // 1.27e-3 and 4.01e-3 through blocks at 128M) for -0.06 and -0.59 points of % ideal; dragon_split1 at
     // 32M (four orders, medians) 1/16 to 1/256 worst points -32 / -33 / -34 % in core, -23 / -35 / -1 % in

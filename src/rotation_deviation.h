@@ -18,8 +18,9 @@
 // non-planar quad has no one surface; the fan is symmetric in its corners). Samples on each side: every
 // quad's centroid, the midpoints from the centroid to its corners and the midpoints of the interior edges
 // (the boundary of the patch is the same on both sides). The deviation is the largest distance from a
-// sample of one side to the other side's triangles, over both sides, divided by the mean length of the
-// old patch's edges (boundary and interior). O(k^2) for a patch of k quads (k = 2 for an edge rotation).
+// sample of one side to the other side's triangles, over both sides, divided by a mean edge length of the
+// old patch: an edge rotation's six boundary edges and its interior one; a vertex rotation's spokes and,
+// per quad, the ring edge after its spoke. O(k^2) for a patch of k quads (k = 2 for an edge rotation).
 #pragma once
 
 #include <cstdint>

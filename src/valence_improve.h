@@ -42,8 +42,8 @@ struct ValenceImproveSettings {
     // Geometric check (rotation_deviation.h): a rotation that moves the surface by more than this share of
     // the rotated quads' mean edge length is refused (Reject::deviation); <= 0: off (the default, and so in
     // qlod build; remesh.h's settings have 0.2: the remesh Hausdorff 0.89x over six orders). Measured
-    // (session 18; qlod_bench_ooc --rotation-deviation, qlod_bench_qms --set improve_max_deviation=): at 0.2, dragon_split2's worst point at 1/64 and 1/256
-    // falls from 4.63e-3 and 6.74e-3 of the diagonal to 1.41e-3 and 3.69e-3 in core (1.67e-3 and 5.86e-3 to
+    // (session 18; qlod_bench_ooc --rotation-deviation, qlod_bench_qms --set improve_max_deviation=): at
+    // 0.2, dragon_split2's worst point at 1/64 and 1/256 falls from 4.63e-3 and 6.74e-3 of the diagonal to 1.41e-3 and 3.69e-3 in core (1.67e-3 and 5.86e-3 to
     // 1.27e-3 and 4.01e-3 through blocks at 128M) for -0.06 and -0.59 points of % ideal; dragon_split1 at
     // 32M (four orders, medians) 1/16 to 1/256 worst points -32 / -33 / -34 % in core, -23 / -35 / -1 % in
     // blocks, % ideal within 1.1 points (bench/ooc_orders.sh with INCORE_ARGS and BLOCK_ARGS); the four
@@ -51,9 +51,10 @@ struct ValenceImproveSettings {
     // Why not on: where a level's quads are large against the curvature a rotation bends the surface by
     // more than 0.2 of an edge wherever it goes, and the check then only costs valence quality (the README
     // library example's torus at 32 quads 87.5 -> 81.2 % ideal at the same Hausdorff; spot through six
-    // blocks, 1/64 +4.39 -> +0.88 points against in core). A threshold measured against the level's own
-    // error rather than its edge length is the next thing to try. At 0.1, horse's 1/16 loses 12 points and
-    // bigguyhalf's 1/64 stops at 25 quads for 11.
+    // blocks, 1/64 +4.39 -> +0.88 points against in core). A limit against the rise of the quadric error
+    // at the interior edges' midpoints was worse on the small models; the next step is the check only on
+    // levels whose mean edge is under about 1 % of the diagonal (README Block quality, session 18). At 0.1,
+    // horse's 1/16 loses 12 points and bigguyhalf's 1/64 stops at 25 quads for 11.
     double max_deviation = 0;
     bool pair_moves = true;      // two-step moves of 3/5 pairs in improve_valences_all (see above)
     uint32_t pair_passes = 3;    // sweeps of pair moves at most (each stops the sweeps when it keeps none)

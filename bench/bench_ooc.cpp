@@ -162,7 +162,8 @@ int main(int argc, char** argv) {
     if (const double d = std::atof(arg(argc, argv, "--alpha-d", "-1").c_str()); d >= 0) cfg.weights.alpha_d = d;  // E_d's weight
     cfg.polychord_walk_reserve = uint32_t(std::atoll(arg(argc, argv, "--walk-reserve", "65536").c_str()));
     // The rotations' geometric check (valence_improve.h max_deviation, rotation_deviation.h; 0: off).
-    cfg.improve.max_deviation = std::atof(arg(argc, argv, "--rotation-deviation", "0").c_str());
+    cfg.improve.max_deviation =
+        std::atof(arg(argc, argv, "--rotation-deviation", std::to_string(cfg.improve.max_deviation)).c_str());
     // Collapses taken past the error or move gate (heap key in tier 1 or above, simplify.h), per level: with
     // --count-gate 1 the sinks print them (a diagnosis of the block path's forced per-block shares).
     // With it, also the largest heap key each simplify() run (a block, or the in-core run) applied:

@@ -115,6 +115,7 @@ bool set_option(const std::string& kv) {
     else if (k == "improve_keep_irregular") s.improve.keep_irregular = v != 0;
     else if (k == "improve_vertex") s.improve.vertex_rotations = v != 0;
     else if (k == "improve_max_deviation") s.improve.max_deviation = v;  // rotation_deviation.h
+    else if (k == "rotation_check_below_edge") s.rotation_check_below_edge = v;  // simplify.h
     else if (k == "valence_rule") s.weights.rule = v != 0 ? ValenceRule::signed_change : ValenceRule::paper;
     else return false;
     return true;

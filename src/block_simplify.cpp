@@ -1108,7 +1108,9 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
                 OpScratch sc;
                 Touched touched;
                 ValenceImproveStats vs;
-                ValenceImproveSettings is = run_cfg.improve;
+                // The rotation check by the level's mean edge, as simplify() ends a level (simplify.h
+                // rotation_check_below_edge); the store's area in the run's frame.
+                ValenceImproveSettings is = level_improve(run_cfg, level_edge(frame_area(store, frame), target));
                 is.pair_moves = false;  // as in the blocks (run_block)
                 const uint64_t rot = improve_valences_all(store, is, sc, touched, &vs);
                 result.passes.back().seam_rotations = uint32_t(rot);

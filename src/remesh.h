@@ -53,7 +53,8 @@ struct RemeshSettings {
     // them: % ideal +0.1 to +1.5 points, but amo 8000 quarter 0.50 -> 1.89 % and amo 2000 direct 1.37 ->
     // 2.14 % Hausdorff: the moved pairs' quads, split and projected, land across thin parts).
     // The rotations' geometric check (valence_improve.h max_deviation, rotation_deviation.h) is on here at
-    // 0.2 (session 18; off in qlod build, where it costs coarse levels valence quality): over six storage
+    // 0.2 on every level (session 18; qlod build has it only on fine levels, simplify.h
+    // rotation_check_below_edge, as it costs coarse levels valence quality): over six storage
     // orders (bench_remesh --remesh-only --runs 1 --permute S, S = 0 to 5, medians) the quarter variant's
     // Hausdorff falls from 1.37 to 1.02 % on rocker-arm, 2.05 to 1.88 on amo 2000 and 0.70 to 0.43 on sword,
     // the direct variant's medians move by at most 0.01, % ideal by at most 0.2 points.
@@ -63,6 +64,7 @@ struct RemeshSettings {
         s.max_valence = 0;
         s.improve.pair_moves = false;
         s.improve.max_deviation = 0.2;
+        s.rotation_check_below_edge = std::numeric_limits<double>::infinity();  // every level
         return s;
     }();
     bool smooth = true;         // smoothing at the end, reprojected onto the input

@@ -35,6 +35,25 @@ const char* stop_reason_name(StopReason r) {
     return "?";
 }
 
+double frame_area(const QuadStore& s, const QuadricFrame& frame) {
+    double area = 0;
+    for (uint32_t f = 0; f < s.num_faces(); ++f) {
+        if (s.face_dead(f)) continue;
+        const uint32_t* q = &s.he_vert[4 * f];
+        const Vec3d d1 = to_d(s.v_pos[q[2]]) - to_d(s.v_pos[q[0]]), d2 = to_d(s.v_pos[q[3]]) - to_d(s.v_pos[q[1]]);
+        area += 0.5 * norm(cross(d1, d2));
+    }
+    return area * frame.inv_scale * frame.inv_scale;
+}
+
+double level_edge(double area, uint32_t quads) { return std::sqrt(area / std::max(1u, quads)); }
+
+ValenceImproveSettings level_improve(const SimplifySettings& s, double edge) {
+    ValenceImproveSettings v = s.improve;
+    if (!(edge < s.rotation_check_below_edge)) v.max_deviation = 0;
+    return v;
+}
+
 std::vector<uint32_t> level_targets(const SimplifySettings& s, uint32_t quads) {
     std::vector<uint32_t> t;
     if (!s.target_quads.empty()) {
@@ -188,6 +207,7 @@ private:
     double tier_log_ = 0;  // log(error_tier_base), 0 when tiers are off
     double gate_ = 0;      // E_q below which a collapse is in tier 0 (this level)
     double move_limit_ = 0;  // merge distance (diagonal units) below which a collapse is in tier 0 (this level)
+    ValenceImproveSettings improve_;  // cfg_.improve for this level (the rotation check by its mean edge)
     double move_moot_ = 0;   // world units: moves up to this cannot pass the move gate (gated_move)
     double area_ = 0;      // surface area in the quadric frame (diagonal 1)
     uint32_t target_ = 0;
@@ -776,7 +796,7 @@ Status Driver::after_op(OpKind kind) {
     if (cfg_.improve_interleaved) {  // rotations around the collapse; touched2_ gets what they change
         improve_seeds_.assign(touched_.vertices.begin(), touched_.vertices.end());
         improve_seeds_.insert(improve_seeds_.end(), touched2_.vertices.begin(), touched2_.vertices.end());
-        improve_valences(s_, improve_seeds_.data(), uint32_t(improve_seeds_.size()), cfg_.improve, scratch_, touched2_,
+        improve_valences(s_, improve_seeds_.data(), uint32_t(improve_seeds_.size()), improve_, scratch_, touched2_,
                          &improve_stats_);
         ops_.edge_rotations = improve_stats_.edge_rotations;
         ops_.vertex_rotations = improve_stats_.vertex_rotations;
@@ -927,14 +947,7 @@ Status Driver::run(const LevelSink& sink) {
     frame_ = cfg_.given_frame ? cfg_.frame : compute_quadric_frame(s_);
     if (!cfg_.given_quadrics || s_.v_quadric.size() != s_.num_vertices())
         compute_vertex_quadrics(s_, frame_, cfg_.quadric);
-    area_ = 0;
-    for (uint32_t f = 0; f < s_.num_faces(); ++f) {
-        if (s_.face_dead(f)) continue;
-        const uint32_t* q = &s_.he_vert[4 * f];
-        const Vec3d d1 = to_d(s_.v_pos[q[2]]) - to_d(s_.v_pos[q[0]]), d2 = to_d(s_.v_pos[q[3]]) - to_d(s_.v_pos[q[1]]);
-        area_ += 0.5 * norm(cross(d1, d2));
-    }
-    area_ *= frame_.inv_scale * frame_.inv_scale;
+    area_ = frame_area(s_, frame_);
 
     const uint32_t nf = s_.num_faces(), nv = s_.num_vertices();
     fstate_.assign(nf, 0);
@@ -949,10 +962,11 @@ Status Driver::run(const LevelSink& sink) {
     for (size_t i = 0; i < targets.size(); ++i) {
         target_ = targets[i];
         // The target level's mean edge length (or gate_quads's).
-        const double edge = std::sqrt(area_ / std::max(1u, cfg_.gate_quads ? cfg_.gate_quads : target_));
+        const double edge = level_edge(area_, cfg_.gate_quads ? cfg_.gate_quads : target_);
         gate_ = cfg_.error_gate > 0 ? cfg_.error_gate * edge : 0;
         move_limit_ = cfg_.move_gate > 0 ? cfg_.move_gate * edge : 0;
         move_moot_ = move_limit_ * std::min(1.0, cfg_.polychord_gate_factor) * frame_.scale * (1 - 1e-9);
+        improve_ = level_improve(cfg_, edge);
         if (cfg_.quad_collapses && live() > target_) build_quad_heap();
         if (cfg_.polychords && live() > target_) rescan_polychords();
         const StopReason why = run_level();
@@ -960,7 +974,7 @@ Status Driver::run(const LevelSink& sink) {
         if (cfg_.improve_levels) {  // the valence-improvement pass (valence_improve.h) over the level
             touched_.clear();
             // Pair moves on the chain's last level only (simplify.h: improve_levels).
-            ValenceImproveSettings improve = cfg_.improve;
+            ValenceImproveSettings improve = improve_;
             improve.pair_moves = improve.pair_moves && i + 1 == targets.size();
             improve_valences_all(s_, improve, scratch_, touched_, &improve_stats_);
             for (uint32_t v : touched_.vertices)

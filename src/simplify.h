@@ -150,6 +150,17 @@ struct SimplifySettings {
     bool improve_levels = true;
     bool improve_interleaved = false;
     ValenceImproveSettings improve;
+    // The rotations' geometric check (improve.max_deviation, rotation_deviation.h) only on levels whose mean
+    // edge, sqrt(area / target quads) in the quadric frame (a share of the diagonal: level_edge), is below
+    // this; on coarser levels the rotations run without it. Where quads are large against the curvature
+    // every rotation bends the surface by a fifth of an edge, and the check then only costs valence quality
+    // (with it on every level, session 18: the README library example's torus at 32 quads 87.5 -> 81.2 %
+    // ideal at the same Hausdorff, spot through six blocks 1/64 +4.39 -> +0.88 points against in core,
+    // horse 1/64 41.0 -> 25.6 %). The shared quad models' levels are 0.018 (blub 1/4) to 0.26 (bigguyhalf
+    // 1/64) of the diagonal: all without, and their levels are those of the check off; dragon_split1 and
+    // dragon_split2's are 0.0006 to 0.005: all with (their worst points, README Block quality, session 19).
+    // Infinity: on every level (remesh.h); 0: never.
+    double rotation_check_below_edge = 0.01;
     // Feature-turn collapses (feature_turn_collapse.h, not in the paper): when no poly-chord and no quad
     // collapse is left, a curve that turns around one quad at a valence-3 vertex loses that vertex and two
     // edges (the cheapest by E_q first), and the loop goes on. QMS shortens a curve only where a
@@ -219,6 +230,15 @@ double folded_move(const QuadStore& s, uint32_t v, Vec3d p, double fold, double 
 // The target quad counts for a mesh of `quads` quads: explicit counts, or quads * ratio^k for k = 1..levels
 // (rounded, at least 1, strictly decreasing; duplicates dropped).
 std::vector<uint32_t> level_targets(const SimplifySettings& s, uint32_t quads);
+
+// The surface area of the store's live quads (each as half its diagonals' cross product) in `frame`'s units
+// (diagonal 1), and a level's mean edge length from it: sqrt(area / quads).
+double frame_area(const QuadStore& s, const QuadricFrame& frame);
+double level_edge(double area, uint32_t quads);
+
+// `s.improve` for a level of mean edge `edge` (level_edge): its max_deviation only when edge is below
+// s.rotation_check_below_edge, 0 (off) otherwise.
+ValenceImproveSettings level_improve(const SimplifySettings& s, double edge);
 
 enum class StopReason : uint8_t {
     reached,     // every target was reached

@@ -40,22 +40,18 @@ struct ValenceImproveSettings {
                                  // 5,3 / 4,5 does: energy 5 -> 3, irregular 2 -> 3)
     double min_sj = 0.2;         // scaled Jacobian floor for the new quads (measured in simplify.h)
     // Geometric check (rotation_deviation.h): a rotation that moves the surface by more than this share of
-    // the rotated quads' mean edge length is refused (Reject::deviation); <= 0: off (the default, and so in
-    // qlod build; remesh.h's settings have 0.2: the remesh Hausdorff 0.89x over six orders). Measured
-    // (session 18; qlod_bench_ooc --rotation-deviation, qlod_bench_qms --set improve_max_deviation=): at
-    // 0.2, dragon_split2's worst point at 1/64 and 1/256 falls from 4.63e-3 and 6.74e-3 of the diagonal to 1.41e-3 and 3.69e-3 in core (1.67e-3 and 5.86e-3 to
+    // the rotated quads' mean edge length is refused (Reject::deviation); <= 0: off. simplify() applies it
+    // only on levels whose mean edge is under SimplifySettings::rotation_check_below_edge (1 % of the
+    // diagonal); remesh.h on every level. Measured (session 18; qlod_bench_ooc --rotation-deviation,
+    // qlod_bench_qms --set improve_max_deviation=): at 0.2, dragon_split2's worst point at 1/64 and 1/256
+    // falls from 4.63e-3 and 6.74e-3 of the diagonal to 1.41e-3 and 3.69e-3 in core (1.67e-3 and 5.86e-3 to
     // 1.27e-3 and 4.01e-3 through blocks at 128M) for -0.06 and -0.59 points of % ideal; dragon_split1 at
     // 32M (four orders, medians) 1/16 to 1/256 worst points -32 / -33 / -34 % in core, -23 / -35 / -1 % in
-    // blocks, % ideal within 1.1 points (bench/ooc_orders.sh with INCORE_ARGS and BLOCK_ARGS); the four
-    // shared quad models unchanged but horse's 1/64 level (37 quads: 41.0 -> 25.6 % ideal, Hausdorff 1.05x).
-    // Why not on: where a level's quads are large against the curvature a rotation bends the surface by
-    // more than 0.2 of an edge wherever it goes, and the check then only costs valence quality (the README
-    // library example's torus at 32 quads 87.5 -> 81.2 % ideal at the same Hausdorff; spot through six
-    // blocks, 1/64 +4.39 -> +0.88 points against in core). A limit against the rise of the quadric error
-    // at the interior edges' midpoints was worse on the small models; the next step is the check only on
-    // levels whose mean edge is under about 1 % of the diagonal (README Block quality, session 18). At 0.1,
+    // blocks, % ideal within 1.1 points (bench/ooc_orders.sh with INCORE_ARGS and BLOCK_ARGS). On every
+    // level it costs coarse levels valence quality (simplify.h rotation_check_below_edge). A limit against
+    // the rise of the quadric error at the interior edges' midpoints was worse on the small models. At 0.1,
     // horse's 1/16 loses 12 points and bigguyhalf's 1/64 stops at 25 quads for 11.
-    double max_deviation = 0;
+    double max_deviation = 0.2;
     bool pair_moves = true;      // two-step moves of 3/5 pairs in improve_valences_all (see above)
     uint32_t pair_passes = 3;    // sweeps of pair moves at most (each stops the sweeps when it keeps none)
     uint64_t max_ops = ~0ull;    // rotations at most per call

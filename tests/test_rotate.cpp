@@ -3,6 +3,8 @@
 // one rotation on fixtures drawn in code, the refused ("stuck") cases, and the pass on shared models with
 // validate() and the topology after every single rotation.
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -562,4 +564,97 @@ TEST_CASE("valence improvement: a rotation across a spike is refused for its dev
             CHECK(valence_energy_sum(s) == (refused ? 8 : 4));
         }
     }
+}
+
+TEST_CASE("rotation check by level: on below 1 % of the diagonal, off above", "[rotate]") {
+    SimplifySettings s;
+    CHECK(s.improve.max_deviation == 0.2);
+    CHECK(level_improve(s, 0.005).max_deviation == 0.2);
+    CHECK(level_improve(s, 0.01).max_deviation == 0);  // not below
+    CHECK(level_improve(s, 0.3).max_deviation == 0);
+    s.rotation_check_below_edge = std::numeric_limits<double>::infinity();
+    CHECK(level_improve(s, 1e9).max_deviation == 0.2);
+    s.rotation_check_below_edge = 0;
+    CHECK(level_improve(s, 1e-9).max_deviation == 0);
+    CHECK(level_edge(2.0, 8) == 0.5);
+    CHECK(level_edge(2.0, 0) == std::sqrt(2.0));  // at least one quad
+    // A 2 x 3 grid of unit quads: area 6, diagonal sqrt(13): 6 / 13 in its frame.
+    QuadStore g;
+    make_grid(g, 2, 3);
+    const QuadricFrame fr = compute_quadric_frame(g);
+    CHECK(frame_area(g, fr) == Approx(6.0 / 13.0));
+}
+
+namespace {
+
+// A torus of n x n/2 quads (R 2, r 1) with n/8 x n/16 bumps of `amp` of the tube radius and a deterministic
+// jitter of up to 0.05 of it, so that the chords' costs differ and quad collapses leave irregular vertices
+// for the rotations. simplify_bumps: simplified to a quarter with `cfg` (one level); the level's quads and
+// positions and the rotations of its valence improvement.
+struct BumpRun {
+    std::vector<std::vector<uint32_t>> quads;
+    std::vector<Vec3f> pos;
+    uint64_t rotations = 0;
+};
+
+void make_bumpy_torus(QuadStore& s, uint32_t n, double amp) {
+    const uint32_t m = n / 2;
+    make_torus(s, n, m);
+    const double pi = 3.14159265358979323846;
+    for (uint32_t j = 0; j < m; ++j)
+        for (uint32_t i = 0; i < n; ++i) {
+            const uint32_t v = j * n + i;  // make_torus's numbering
+            const double u = 2 * pi * i / n, w = 2 * pi * j / m;
+            const Vec3d c{2 * std::cos(u), 2 * std::sin(u), 0};
+            const uint32_t h = (v * 2654435761u) >> 8;
+            const double jitter = 0.05 * (double(h % 1024) / 1023.0 - 0.5);
+            const double k = 1 + amp * std::sin(u * n / 8) * std::sin(w * m / 8) + jitter;
+            s.v_pos[v] = to_f(c + (to_d(s.v_pos[v]) - c) * k);
+        }
+}
+
+BumpRun simplify_bumps(uint32_t n, double amp, SimplifySettings cfg) {
+    QuadStore s;
+    make_bumpy_torus(s, n, amp);
+    cfg.target_quads = {s.live_faces / 4};
+    cfg.check_levels = true;
+    BumpRun out;
+    SimplifyResult r;
+    REQUIRE(simplify(s, cfg, {}, r));
+    REQUIRE(validate(s));
+    REQUIRE(r.levels.size() == 1);
+    out.rotations = r.levels[0].ops.edge_rotations + r.levels[0].ops.vertex_rotations;
+    out.quads = live_quads(s);
+    for (uint32_t v = 0; v < s.num_vertices(); ++v)
+        if (!s.vertex_dead(v)) out.pos.push_back(s.v_pos[v]);
+    return out;
+}
+
+bool same_run(const BumpRun& a, const BumpRun& b) {
+    if (a.quads != b.quads || a.pos.size() != b.pos.size() || a.rotations != b.rotations) return false;
+    for (size_t i = 0; i < a.pos.size(); ++i)
+        if (a.pos[i].x != b.pos[i].x || a.pos[i].y != b.pos[i].y || a.pos[i].z != b.pos[i].z) return false;
+    return true;
+}
+
+}  // namespace
+
+TEST_CASE("rotation check by level: simplify() applies it only where the level's mean edge is fine", "[rotate]") {
+    QuadStore torus;
+    make_bumpy_torus(torus, 320, 0.3);
+    // The level's mean edge (the rule's measure): the quarter level of 51,200 quads, in the frame.
+    const double edge = level_edge(frame_area(torus, compute_quadric_frame(torus)), torus.live_faces / 4);
+    CHECK(edge > 0.01);  // coarse for the default rule
+    SimplifySettings never, always, dflt, above, below;
+    never.rotation_check_below_edge = 0;
+    always.rotation_check_below_edge = std::numeric_limits<double>::infinity();
+    above.rotation_check_below_edge = edge * 1.01;  // the level is below this: checked
+    below.rotation_check_below_edge = edge * 0.99;  // not checked
+    const BumpRun off = simplify_bumps(320, 0.3, never), on = simplify_bumps(320, 0.3, always);
+    INFO("level edge " << edge << ", rotations without the check " << off.rotations << ", with it " << on.rotations);
+    CHECK(on.rotations < off.rotations);  // the check refuses rotations on this torus
+    CHECK_FALSE(same_run(on, off));
+    CHECK(same_run(simplify_bumps(320, 0.3, dflt), off));
+    CHECK(same_run(simplify_bumps(320, 0.3, above), on));
+    CHECK(same_run(simplify_bumps(320, 0.3, below), off));
 }

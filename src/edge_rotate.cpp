@@ -7,6 +7,7 @@
 #include "edge_rotate.h"
 
 #include "metrics.h"
+#include "rotation_deviation.h"
 
 namespace qlod {
 namespace {
@@ -57,7 +58,7 @@ int edge_rotation_gain(const QuadStore& s, uint32_t h, Rotation dir) {
     return before - after;
 }
 
-Reject check_edge_rotation(QuadStore& s, uint32_t h, Rotation dir, OpScratch& sc, double min_sj) {
+Reject check_edge_rotation(QuadStore& s, uint32_t h, Rotation dir, OpScratch& sc, double min_sj, double max_deviation) {
     if (h >= s.num_halfedges() || s.face_dead(he_face(h))) return Reject::stale;
     if (s.he_twin[h] == kInvalid) return Reject::boundary;
     if (dir != Rotation::ccw && dir != Rotation::cw) return Reject::stale;
@@ -89,7 +90,9 @@ Reject check_edge_rotation(QuadStore& s, uint32_t h, Rotation dir, OpScratch& sc
     static thread_local Touched t;  // what the trial touched (not needed: the store is put back)
     t.clear();
     apply_edge_rotation(s, h, dir, t);
-    return trial_end(s, sc);
+    if (const Reject why = trial_end(s, sc); why != Reject::none) return why;
+    if (max_deviation > 0 && edge_rotation_deviation(s, x, dir) > max_deviation) return Reject::deviation;
+    return Reject::none;
 }
 
 void apply_edge_rotation(QuadStore& s, uint32_t h, Rotation dir, Touched& touched) {

@@ -13,18 +13,22 @@ namespace {
 
 constexpr uint32_t kMaxQuads = 64;
 
+// Quads and their centroids (the fans' centres), computed once by set_centroids when the quads are in.
 struct Patch {
     Vec3d quad[kMaxQuads][4];
+    Vec3d centre[kMaxQuads];
     uint32_t n = 0;
-};
 
-Vec3d centroid(const Vec3d* q) { return (q[0] + q[1] + q[2] + q[3]) * 0.25; }
+    void set_centroids() {
+        for (uint32_t i = 0; i < n; ++i) centre[i] = (quad[i][0] + quad[i][1] + quad[i][2] + quad[i][3]) * 0.25;
+    }
+};
 
 double distance_to(const Patch& p, const Vec3d& x) {
     double best = std::numeric_limits<double>::infinity();
     for (uint32_t i = 0; i < p.n; ++i) {
         const Vec3d* q = p.quad[i];
-        const Vec3d c = centroid(q);
+        const Vec3d& c = p.centre[i];
         for (int k = 0; k < 4; ++k) best = std::min(best, norm(closest_on_triangle(x, c, q[k], q[(k + 1) & 3]) - x));
     }
     return best;
@@ -36,7 +40,7 @@ double one_sided(const Patch& from, const Vec3d (*inner)[2], uint32_t num_inner,
     double worst = 0;
     for (uint32_t i = 0; i < from.n; ++i) {
         const Vec3d* q = from.quad[i];
-        const Vec3d c = centroid(q);
+        const Vec3d& c = from.centre[i];
         worst = std::max(worst, distance_to(to, c));
         for (int k = 0; k < 4; ++k) worst = std::max(worst, distance_to(to, (c + q[k]) * 0.5));
     }
@@ -64,6 +68,8 @@ double edge_rotation_deviation(const QuadStore& s, const Hexagon& hex, Rotation 
     for (int j = 0; j < 6; ++j) length += norm(p[(j + 1) % 6] - p[j]);
     length /= 7;
     if (!(length > 0)) return 0;
+    before.set_centroids();
+    after.set_centroids();
     const double d = std::max(one_sided(before, old_edge, 1, after), one_sided(after, new_edge, 1, before));
     return d / length;
 }
@@ -100,6 +106,8 @@ double vertex_rotation_deviation(const QuadStore& s, uint32_t v) {
     if (before.n == 0) return 0;
     length /= 2.0 * before.n;
     if (!(length > 0)) return 0;
+    before.set_centroids();
+    after.set_centroids();
     const double d = std::max(one_sided(before, old_spokes, before.n, after), one_sided(after, new_spokes, after.n, before));
     return d / length;
 }

@@ -8,6 +8,7 @@
 
 #include "edge_rotate.h"
 #include "metrics.h"
+#include "rotation_deviation.h"
 
 namespace qlod {
 namespace {
@@ -54,7 +55,7 @@ int vertex_rotation_gain(const QuadStore& s, uint32_t v) {
     return before - after;
 }
 
-Reject check_vertex_rotation(QuadStore& s, uint32_t v, OpScratch& sc, double min_sj) {
+Reject check_vertex_rotation(QuadStore& s, uint32_t v, OpScratch& sc, double min_sj, double max_deviation) {
     if (v >= s.num_vertices() || s.vertex_dead(v)) return Reject::stale;
     if (s.is_boundary_vertex(v)) return Reject::boundary;
     if (s.v_flags[v] & (kVFeature | kVCorner)) return Reject::feature;
@@ -99,7 +100,9 @@ Reject check_vertex_rotation(QuadStore& s, uint32_t v, OpScratch& sc, double min
     static thread_local Touched t;  // what the trial touched (not needed: the store is put back)
     t.clear();
     apply_vertex_rotation(s, v, t);
-    return trial_end(s, sc);
+    if (const Reject why = trial_end(s, sc); why != Reject::none) return why;
+    if (max_deviation > 0 && vertex_rotation_deviation(s, v) > max_deviation) return Reject::deviation;
+    return Reject::none;
 }
 
 void apply_vertex_rotation(QuadStore& s, uint32_t v, Touched& touched) {

@@ -671,16 +671,17 @@ void add_build_command(CLI::App& app, Runner& run) {
                     "Refuse collapses whose RMS quadric distance exceeds this fraction of the bbox diagonal "
                     "(0.002 or 0.2%)")
         ->transform(fraction_or_percent());
-    // The defaults named from PriorityWeights itself, so the help cannot drift from them.
-    auto default_is = [](double v) {
+    // The defaults shown (CLI11's default_str, as capture_default_str shows the others) from
+    // PriorityWeights itself, so that the help cannot drift from them; the options hold -1 until given.
+    auto shown = [](double v) {
         std::ostringstream s;
-        s << " (default " << v << ")";
+        s << v;
         return s.str();
     };
     const PriorityWeights def;
-    cmd->add_option("--alpha-q", o->alpha_q, "Weight of the quadric error term" + default_is(def.alpha_q));
-    cmd->add_option("--alpha-d", o->alpha_d, "Weight of the collapsed length term" + default_is(def.alpha_d));
-    cmd->add_option("--alpha-v", o->alpha_v, "Weight of the valence term" + default_is(def.alpha_v));
+    cmd->add_option("--alpha-q", o->alpha_q, "Weight of the quadric error term")->default_str(shown(def.alpha_q));
+    cmd->add_option("--alpha-d", o->alpha_d, "Weight of the collapsed length term")->default_str(shown(def.alpha_d));
+    cmd->add_option("--alpha-v", o->alpha_v, "Weight of the valence term")->default_str(shown(def.alpha_v));
     cmd->add_option("--placement", o->placement, "Merged vertex position: quadric or midpoint")->capture_default_str();
     cmd->add_option("--valence-rule", o->valence_rule, "E_v: paper (deteriorations only) or signed")
         ->capture_default_str();

@@ -24,12 +24,17 @@ struct Patch {
     }
 };
 
-double distance_to(const Patch& p, const Vec3d& x) {
+// The distance from x to p's triangles, or some distance <= floor as soon as one triangle is that near
+// (the caller keeps a maximum at least floor: the early answer cannot change it).
+double distance_to(const Patch& p, const Vec3d& x, double floor) {
     double best = std::numeric_limits<double>::infinity();
     for (uint32_t i = 0; i < p.n; ++i) {
         const Vec3d* q = p.quad[i];
         const Vec3d& c = p.centre[i];
-        for (int k = 0; k < 4; ++k) best = std::min(best, norm(closest_on_triangle(x, c, q[k], q[(k + 1) & 3]) - x));
+        for (int k = 0; k < 4; ++k) {
+            best = std::min(best, norm(closest_on_triangle(x, c, q[k], q[(k + 1) & 3]) - x));
+            if (best <= floor) return best;
+        }
     }
     return best;
 }
@@ -41,10 +46,11 @@ double one_sided(const Patch& from, const Vec3d (*inner)[2], uint32_t num_inner,
     for (uint32_t i = 0; i < from.n; ++i) {
         const Vec3d* q = from.quad[i];
         const Vec3d& c = from.centre[i];
-        worst = std::max(worst, distance_to(to, c));
-        for (int k = 0; k < 4; ++k) worst = std::max(worst, distance_to(to, (c + q[k]) * 0.5));
+        worst = std::max(worst, distance_to(to, c, worst));
+        for (int k = 0; k < 4; ++k) worst = std::max(worst, distance_to(to, (c + q[k]) * 0.5, worst));
     }
-    for (uint32_t i = 0; i < num_inner; ++i) worst = std::max(worst, distance_to(to, (inner[i][0] + inner[i][1]) * 0.5));
+    for (uint32_t i = 0; i < num_inner; ++i)
+        worst = std::max(worst, distance_to(to, (inner[i][0] + inner[i][1]) * 0.5, worst));
     return worst;
 }
 

@@ -644,6 +644,9 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
     malloc_trim(0);
     const QuadricFrame frame = compute_quadric_frame(store);
     const double diag = frame.scale;
+    // The input's area in that frame, for the levels' mean edges (the seam sweep's rotation check), as
+    // simplify() takes its input's for all its levels.
+    const double area = frame_area(store, frame);
     // The whole model's frame for every simplification of the run (blocks, global rounds, in core), and
     // the input's quadrics carried across the passes (see BlockSettings::carry_quadrics).
     // run_cfg.given_quadrics says whether they are carried still (drop_carried below). Carry::rounds_levels on
@@ -1109,8 +1112,8 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
                 Touched touched;
                 ValenceImproveStats vs;
                 // The rotation check by the level's mean edge, as simplify() ends a level (simplify.h
-                // rotation_check_below_edge); the store's area in the run's frame.
-                ValenceImproveSettings is = level_improve(run_cfg, level_edge(frame_area(store, frame), target));
+                // rotation_check_below_edge).
+                ValenceImproveSettings is = level_improve(run_cfg, level_edge(area, target));
                 is.pair_moves = false;  // as in the blocks (run_block)
                 const uint64_t rot = improve_valences_all(store, is, sc, touched, &vs);
                 result.passes.back().seam_rotations = uint32_t(rot);

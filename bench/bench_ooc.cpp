@@ -35,10 +35,11 @@
 //   qlod_bench_ooc improve IN OUT               diagnosis: one improve_valences_all sweep over IN
 // Diagnosis options (session 7, see block_simplify.h "Why"): blocks: --passes-per-level N, --area-shares 0;
 // both run modes: --ratio R, --targets A,B,... (explicit quad counts), --alpha-d W (E_d's weight, priority.h),
-// --walk-credit X and --walk-reserve N
-// (simplify.h), --rotation-deviation X (the rotations' geometric check, valence_improve.h), --count-gate 1
-// (per level, the collapses taken past the error/move gate, and at the end the quantiles of the largest
-// heap key each simplify() run applied: one per block, or the in-core run).
+// --walk-credit X and --walk-reserve N (simplify.h), --rotation-deviation X (the rotations' geometric check,
+// valence_improve.h; default the library's 0.2, applied on levels under SimplifySettings::
+// rotation_check_below_edge; 0: off), --count-gate 1 (per level, the collapses taken past the error/move
+// gate, and at the end the quantiles of the largest heap key each simplify() run applied: one per block,
+// or the in-core run).
 // The run modes print one line: mode, seconds (wall, CPU), ru_maxrss, minor and major faults.
 #include <sys/resource.h>
 

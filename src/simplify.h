@@ -153,12 +153,15 @@ struct SimplifySettings {
     // The rotations' geometric check (improve.max_deviation, rotation_deviation.h) only on levels whose mean
     // edge, sqrt(area / target quads) in the quadric frame (a share of the diagonal: level_edge), is below
     // this; on coarser levels the rotations run without it. Where quads are large against the curvature
-    // every rotation bends the surface by a fifth of an edge, and the check then only costs valence quality
-    // (with it on every level, session 18: the README library example's torus at 32 quads 87.5 -> 81.2 %
+    // nearly every rotation bends the surface by more than 0.2 of an edge, and the check only costs valence
+    // quality (with it on every level, session 18: the README library example's torus at 32 quads 87.5 -> 81.2 %
     // ideal at the same Hausdorff, spot through six blocks 1/64 +4.39 -> +0.88 points against in core,
     // horse 1/64 41.0 -> 25.6 %). The shared quad models' levels are 0.018 (blub 1/4) to 0.26 (bigguyhalf
-    // 1/64) of the diagonal: all without, and their levels are those of the check off; dragon_split1 and
-    // dragon_split2's are 0.0006 to 0.005: all with (their worst points, README Block quality, session 19).
+    // 1/64) of the diagonal: all without, and their levels are those of the check off; dragon_split2's
+    // are 0.0006 to 0.005 and dragon_split1's 0.00125 to 0.00999 (its 1/256 level just under): all with
+    // (their worst points, README Block quality, session 19). A block applies it to its own target
+    // (gate_quads: its share of the pass's target and its halo), the in-core phase after blocks to the
+    // area of the store it is given.
     // Infinity: on every level (remesh.h); 0: never.
     double rotation_check_below_edge = 0.01;
     // Feature-turn collapses (feature_turn_collapse.h, not in the paper): when no poly-chord and no quad

@@ -642,7 +642,7 @@ bool same_run(const BumpRun& a, const BumpRun& b) {
 TEST_CASE("rotation check by level: simplify() applies it only where the level's mean edge is fine", "[rotate]") {
     QuadStore torus;
     make_bumpy_torus(torus, 320, 0.3);
-    // The level's mean edge (the rule's measure): the quarter level of 51,200 quads, in the frame.
+    // The level's mean edge (the rule's measure): the quarter level of the 51,200 quads (12,800), in the frame.
     const double edge = level_edge(frame_area(torus, compute_quadric_frame(torus)), torus.live_faces / 4);
     CHECK(edge > 0.01);  // coarse for the default rule
     SimplifySettings never, always, dflt, above, below;

@@ -36,8 +36,11 @@ const char* stop_reason_name(StopReason r) {
 }
 
 double frame_area(const QuadStore& s, const QuadricFrame& frame) {
+    constexpr uint32_t kReadAhead = 8192;  // faces read ahead at a time on a mapped store (QuadStore::prefetch)
     double area = 0;
+    s.prefetch(0, kReadAhead);
     for (uint32_t f = 0; f < s.num_faces(); ++f) {
+        if (f % kReadAhead == 0) s.prefetch(f + kReadAhead, f + 2 * kReadAhead);
         if (s.face_dead(f)) continue;
         const uint32_t* q = &s.he_vert[4 * f];
         const Vec3d d1 = to_d(s.v_pos[q[2]]) - to_d(s.v_pos[q[0]]), d2 = to_d(s.v_pos[q[3]]) - to_d(s.v_pos[q[1]]);

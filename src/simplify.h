@@ -235,7 +235,8 @@ double folded_move(const QuadStore& s, uint32_t v, Vec3d p, double fold, double 
 std::vector<uint32_t> level_targets(const SimplifySettings& s, uint32_t quads);
 
 // The surface area of the store's live quads (each as half its diagonals' cross product) in `frame`'s units
-// (diagonal 1), and a level's mean edge length from it: sqrt(area / quads).
+// (diagonal 1), one sweep in storage order reading a mapped store ahead; and a level's mean edge length
+// from it: sqrt(area / quads).
 double frame_area(const QuadStore& s, const QuadricFrame& frame);
 double level_edge(double area, uint32_t quads);
 

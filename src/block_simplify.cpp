@@ -555,6 +555,9 @@ void add_ops(OpCounts& a, const OpCounts& b) {
     a.quad += b.quad;
     a.doublet += b.doublet;
     a.polychord_quads += b.polychord_quads;
+    a.edge_rotations += b.edge_rotations;
+    a.vertex_rotations += b.vertex_rotations;
+    a.feature_turns += b.feature_turns;
 }
 
 void add_rejects(RejectCounts& a, const RejectCounts& b) {
@@ -562,6 +565,8 @@ void add_rejects(RejectCounts& a, const RejectCounts& b) {
         a.polychord[r] += b.polychord[r];
         a.quad[r] += b.quad[r];
         a.doublet[r] += b.doublet[r];
+        a.feature_turn[r] += b.feature_turn[r];
+        a.rotation[r] += b.rotation[r];
     }
     a.over_max_error += b.over_max_error;
     a.overshoot += b.overshoot;
@@ -644,8 +649,9 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
     malloc_trim(0);
     const QuadricFrame frame = compute_quadric_frame(store);
     const double diag = frame.scale;
-    // The input's area in that frame, for the levels' mean edges (the seam sweep's rotation check), as
-    // simplify() takes its input's for all its levels.
+    // The input's area in that frame, for the levels' mean edges in the rotation rule (simplify.h
+    // rotation_check_below_edge), as simplify() takes its input's for all its levels: each level's blocks
+    // and seam sweep (level_settings below) and the in-core phase (rotation_area).
     const double area = frame_area(store, frame);
     // The whole model's frame for every simplification of the run (blocks, global rounds, in core), and
     // the input's quadrics carried across the passes (see BlockSettings::carry_quadrics).
@@ -660,6 +666,19 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
     run_cfg.frame = frame;
     run_cfg.given_quadrics = sized.carry_quadrics != BlockSettings::Carry::off;
     if (run_cfg.given_quadrics) compute_vertex_quadrics(store, frame, settings.quadric);
+    // The settings a level's blocks and seam sweep run with: the rotations' check decided once for the
+    // level, by its mean edge from the input's area and its target (simplify.h rotation_check_below_edge),
+    // not by each block's share of each pass's target (a level's first passes have smaller shares, so
+    // finer edges).
+    auto level_settings = [&](uint32_t target) {
+        SimplifySettings c = run_cfg;
+        const double edge = level_edge(area, target);
+        c.improve = level_improve(run_cfg, edge);
+        c.rotation_check_below_edge = std::numeric_limits<double>::infinity();  // decided: improve as it is
+        spdlog::debug("block level (target {}): mean edge {:.6f} of the diagonal, rotation check {}", target, edge,
+                      c.improve.max_deviation > 0 ? "on" : "off");
+        return c;
+    };
 
     // The whole process's footprint (in_core_working_set counts the process itself too) against the budget:
     // the in-core phase runs on the mapped store, so its working set must fit or every page fault evicts a
@@ -843,6 +862,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
         }
         // Blocks run. In a level that no pass of the rounds alone began, the carried quadrics go (above).
         drop_carried();
+        const SimplifySettings level_cfg = level_settings(target);  // after drop_carried (run_cfg's quadrics)
         const uint32_t nb_quads = store.live_faces;  // what the blocks share
         Column<uint32_t> order, rank;
         PassOrder po;
@@ -1008,7 +1028,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
                     const uint32_t b = sample[i];
                     BlockJob job = job_of(b, HUGE_VAL);
                     job.trail = job.trial = true;
-                    run_block(store, po, b == 0 ? 0 : ends[b - 1], ends[b], job, run_cfg, bs, diag, outs[i - i0]);
+                    run_block(store, po, b == 0 ? 0 : ends[b - 1], ends[b], job, level_cfg, bs, diag, outs[i - i0]);
                 });
                 for (size_t i = i0; i < i1; ++i) {
                     const BlockOut& o = outs[i - i0];
@@ -1054,7 +1074,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
                 // its trial (all within the tie step's key), and where simplify() refuses a poly-chord that
                 // would pass the stop it takes the next collapses instead of ending the run short.
                 if (b == tie_block && tie_stop) job.stop_at = tie_stop, job.key_limit = HUGE_VAL;
-                run_block(store, po, lo, hi, job, run_cfg, bs, diag, outs[b - b0]);
+                run_block(store, po, lo, hi, job, level_cfg, bs, diag, outs[b - b0]);
             });
             for (BlockOut& o : outs) {
                 if (!o.status) return o.status;
@@ -1111,11 +1131,13 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
                 OpScratch sc;
                 Touched touched;
                 ValenceImproveStats vs;
-                // The rotation check by the level's mean edge, as simplify() ends a level (simplify.h
-                // rotation_check_below_edge).
-                ValenceImproveSettings is = level_improve(run_cfg, level_edge(area, target));
+                // The rotation check as the level's blocks had it (level_settings).
+                ValenceImproveSettings is = level_settings(target).improve;
                 is.pair_moves = false;  // as in the blocks (run_block)
                 const uint64_t rot = improve_valences_all(store, is, sc, touched, &vs);
+                ops.edge_rotations += vs.edge_rotations;
+                ops.vertex_rotations += vs.vertex_rotations;
+                for (size_t r = 0; r < size_t(Reject::count); ++r) rejects.rotation[r] += vs.refused[r];
                 result.passes.back().seam_rotations = uint32_t(rot);
                 result.passes.back().seam_seconds = seconds_since(st);
                 spdlog::info("block pass {}: {} rotations over the seams, {:.2f} s", pass, rot, seconds_since(st));
@@ -1163,6 +1185,10 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
         malloc_trim(0);
         SimplifySettings cfg = run_cfg;
         cfg.target_quads.assign(targets.begin() + long(ti), targets.end());
+        // Its levels' rotation rule by the input's area, as the block levels' (level_settings); its gates
+        // from the store it is given (with the input's they are 1 to 2 % wider: spot's 1/16 through six
+        // blocks went from -5.4 to -15.7 points against in core, tests/test_block_simplify.cpp).
+        cfg.rotation_area = area;
         const uint32_t base_index = uint32_t(result.levels.size());
         const double before = seconds_since(t0);
         auto wrap = [&](const QuadStore& s, const LevelInfo& li) {

@@ -58,7 +58,7 @@ int edge_rotation_gain(const QuadStore& s, uint32_t h, Rotation dir) {
     return before - after;
 }
 
-Reject check_edge_rotation(QuadStore& s, uint32_t h, Rotation dir, OpScratch& sc, double min_sj, double max_deviation) {
+Reject check_edge_rotation(QuadStore& s, uint32_t h, Rotation dir, OpScratch& sc, const RotationLimits& limits) {
     if (h >= s.num_halfedges() || s.face_dead(he_face(h))) return Reject::stale;
     if (s.he_twin[h] == kInvalid) return Reject::boundary;
     if (dir != Rotation::ccw && dir != Rotation::cw) return Reject::stale;
@@ -82,7 +82,7 @@ Reject check_edge_rotation(QuadStore& s, uint32_t h, Rotation dir, OpScratch& sc
     const uint32_t* hv = x.vert;
     const double sja = sj(s, hv[st], hv[(st + 1) % 6], hv[(st + 2) % 6], hv[(st + 3) % 6]);
     const double sjb = sj(s, hv[(st + 3) % 6], hv[(st + 4) % 6], hv[(st + 5) % 6], hv[st]);
-    if (sja < min_sj || sjb < min_sj) return Reject::normal_flip;
+    if (sja < limits.min_sj || sjb < limits.min_sj) return Reject::normal_flip;
 
     // Trial application (ops.h): folds, negative scaled Jacobians and UV flips.
     trial_begin(s, sc);
@@ -91,7 +91,7 @@ Reject check_edge_rotation(QuadStore& s, uint32_t h, Rotation dir, OpScratch& sc
     t.clear();
     apply_edge_rotation(s, h, dir, t);
     if (const Reject why = trial_end(s, sc); why != Reject::none) return why;
-    if (max_deviation > 0 && edge_rotation_deviation(s, x, dir) > max_deviation) return Reject::deviation;
+    if (limits.max_deviation > 0 && edge_rotation_deviation(s, x, dir) > limits.max_deviation) return Reject::deviation;
     return Reject::none;
 }
 

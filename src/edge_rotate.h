@@ -43,12 +43,12 @@ int edge_rotation_gain(const QuadStore& store, uint32_t h, Rotation dir);
 //  non_manifold   the six corners are not distinct (the two quads share more than the edge);
 //  link_condition the new edge exists already, or an endpoint of h would go below valence 3 inside (a
 //                 doublet) or 2 on a boundary;
-//  normal_flip    a new quad would have a scaled Jacobian below min_sj (or negative where the old pair had
+//  normal_flip    a new quad would have a scaled Jacobian below limits.min_sj (or negative where the old pair had
 //                 none), fold, or flip its UVs (trial application, ops.h: applied and put back exactly);
-//  deviation      max_deviation > 0 and the rotation would move the surface by more than that share of the
+//  deviation      limits.max_deviation > 0 and the rotation would move the surface by more than that share of the
 //                 patch's edge length (rotation_deviation.h; the last test, after every other).
-Reject check_edge_rotation(QuadStore& store, uint32_t h, Rotation dir, OpScratch& scratch, double min_sj = 0.0,
-                           double max_deviation = 0.0);
+Reject check_edge_rotation(QuadStore& store, uint32_t h, Rotation dir, OpScratch& scratch,
+                           const RotationLimits& limits = {});
 
 // Applies a legal rotation in place: F1's slot becomes (B_s, B_s+1, B_s+2, hex[s+3] -> hex[s]) and F2's
 // (B_s+3, B_s+4, B_s+5, hex[s] -> hex[s+3]) (indices mod 6, s = step), the diagonal pair at corner 3 of

@@ -500,16 +500,7 @@ Status Pass::run() {
     carried_ = cfg_.given_quadrics && s_.v_quadric.size() == s_.num_vertices();
     r_.diagonal = frame_.scale;
     const uint32_t nf = s_.num_faces();
-    double area = 0;
-    prefetch(0, kReadAhead);
-    for (uint32_t f = 0; f < nf; ++f) {
-        if (f % kReadAhead == 0) prefetch(f + kReadAhead, f + 2 * kReadAhead);
-        if (s_.face_dead(f)) continue;
-        const uint32_t* q = &s_.he_vert[4 * f];
-        const Vec3d d1 = to_d(s_.v_pos[q[2]]) - to_d(s_.v_pos[q[0]]), d2 = to_d(s_.v_pos[q[3]]) - to_d(s_.v_pos[q[1]]);
-        area += 0.5 * norm(cross(d1, d2));
-    }
-    area *= frame_.inv_scale * frame_.inv_scale;
+    const double area = frame_area(s_, frame_);  // the level's mean edge from the store's area
     const uint32_t level_target = std::max(1u, gs_.level_target ? gs_.level_target : gs_.target);
     const double edge = std::sqrt(area / level_target);
     gate_ = cfg_.error_gate > 0 ? cfg_.error_gate * edge : 0;

@@ -40,6 +40,14 @@ enum class Reject : uint8_t {
 };
 const char* reject_name(Reject r);
 
+// The geometric limits of a rotation (edge_rotate.h, vertex_rotate.h): the new quads' smallest scaled
+// Jacobian, and the largest move of the surface as a share of the patch's edge length (rotation_deviation.h;
+// 0: not checked).
+struct RotationLimits {
+    double min_sj = 0.0;
+    double max_deviation = 0.0;
+};
+
 // A traced poly-chord: the quads it crosses and the vertex groups its collapse merges.
 // Crossed edges: a closed chord of k quad visits crosses k edges, edges[i] being the half-edge through
 // which it enters quads[i] (so opp(edges[i]) is twin of edges[i+1]); an open chord crosses k + 1 edges,

@@ -969,7 +969,10 @@ Status Driver::run(const LevelSink& sink) {
         gate_ = cfg_.error_gate > 0 ? cfg_.error_gate * edge : 0;
         move_limit_ = cfg_.move_gate > 0 ? cfg_.move_gate * edge : 0;
         move_moot_ = move_limit_ * std::min(1.0, cfg_.polychord_gate_factor) * frame_.scale * (1 - 1e-9);
-        improve_ = level_improve(cfg_, edge);
+        const double rotation_edge = cfg_.rotation_area > 0 ? level_edge(cfg_.rotation_area, target_) : edge;
+        improve_ = level_improve(cfg_, rotation_edge);
+        spdlog::debug("level {} (target {}): mean edge {:.6f} of the diagonal, rotation check {} (by {:.6f})", i + 1,
+                      target_, edge, improve_.max_deviation > 0 ? "on" : "off", rotation_edge);
         if (cfg_.quad_collapses && live() > target_) build_quad_heap();
         if (cfg_.polychords && live() > target_) rescan_polychords();
         const StopReason why = run_level();
@@ -987,7 +990,10 @@ Status Driver::run(const LevelSink& sink) {
         }
         res_.peak_queue_bytes = std::max(res_.peak_queue_bytes, qheap_.bytes() + fstate_.mapped_bytes() +
                                                                     pheap_.capacity() * sizeof(PcEntry));
-        for (size_t r = 0; r < size_t(Reject::count); ++r) rejects_.doublet[r] = doublet_rejects_[r];
+        for (size_t r = 0; r < size_t(Reject::count); ++r) {
+            rejects_.doublet[r] = doublet_rejects_[r];
+            rejects_.rotation[r] = improve_stats_.refused[r];
+        }
         LevelInfo info;
         info.index = uint32_t(i + 1);
         info.target = target_;

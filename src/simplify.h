@@ -158,12 +158,13 @@ struct SimplifySettings {
     // ideal at the same Hausdorff, spot through six blocks 1/64 +4.39 -> +0.88 points against in core,
     // horse 1/64 41.0 -> 25.6 %). The shared quad models' levels are 0.018 (blub 1/4) to 0.26 (bigguyhalf
     // 1/64) of the diagonal: all without, and their levels are those of the check off; dragon_split2's
-    // are 0.0006 to 0.005 and dragon_split1's 0.00125 to 0.00999 (its 1/256 level just under): all with
-    // (their worst points, README Block quality, session 19). A block applies it to its own target
-    // (gate_quads: its share of the pass's target and its halo), the in-core phase after blocks to the
-    // area of the store it is given.
+    // are 0.0006 to 0.005 and dragon_split1's 0.00125 to 0.00999: all with (their worst points, README
+    // Block quality, session 19). The threshold sits in that gap, 1.3x split1's coarsest level and 0.72x
+    // blub's finest, so that neither side is decided by a rounding. block_simplify.h decides each level
+    // once, from the input's area and the level's target, for the level's blocks, its seam sweep and the
+    // in-core phase (rotation_area), as one in-core run over the whole model does.
     // Infinity: on every level (remesh.h); 0: never.
-    double rotation_check_below_edge = 0.01;
+    double rotation_check_below_edge = 0.013;
     // Feature-turn collapses (feature_turn_collapse.h, not in the paper): when no poly-chord and no quad
     // collapse is left, a curve that turns around one quad at a valence-3 vertex loses that vertex and two
     // edges (the cheapest by E_q first), and the loop goes on. QMS shortens a curve only where a
@@ -192,6 +193,11 @@ struct SimplifySettings {
     // later pass still measures against the input surface, as one in-core run does. Ignored (the quadrics
     // are computed) when v_quadric does not have one entry per vertex.
     bool given_quadrics = false;
+    // The surface area (in the frame's units) that the rotation rule's level edges are computed from
+    // (level_edge(rotation_area, target)) instead of the store's own (0; the gates always use the store's):
+    // block_simplify.h gives the input's to its in-core phase, so that each level is decided as one in-core
+    // run over the whole model decides it.
+    double rotation_area = 0;
     // A level also ends at the first collapse it would apply (checked legal) whose heap key (error tier
     // times 4 plus E, simplify.cpp make_key) is above this: the collapses applied up to there are exactly
     // those of the same run without the limit, so the quads a limit would remove can be read off that
@@ -270,6 +276,7 @@ struct RejectCounts {
     uint64_t over_max_error = 0;     // candidates left out because their E_q exceeds max_error
     uint64_t overshoot = 0;          // quad collapses deferred because their doublets would pass the target
     uint64_t polychord_ineligible = 0;  // poly-chords traced and found beyond the thresholds
+    uint64_t rotation[size_t(Reject::count)] = {};  // rotations with a gain refused, by reason (valence_improve.h)
 };
 
 // One level handed to the sink.

@@ -119,7 +119,7 @@ private:
             if (du + dw - da - db < 3) continue;  // no gain (valence_improve.h)
             const Score sc = edge_score(du, dw, da, db);
             if (sc.gain <= 0 || (cfg_.keep_irregular && sc.irregular > 0)) continue;
-            if (const Reject why = check_edge_rotation(s_, h, r, sc_, cfg_.min_sj, cfg_.max_deviation);
+            if (const Reject why = check_edge_rotation(s_, h, r, sc_, {cfg_.min_sj, cfg_.max_deviation});
                 why != Reject::none) {
                 ++st_.refused[size_t(why)];
                 continue;
@@ -149,7 +149,7 @@ private:
             if (!plus || !minus) continue;
             const Score sc = edge_score(du, dw, da, db);
             if (sc.gain != 0 || sc.irregular > 0) continue;
-            if (check_edge_rotation(s_, h, r, sc_, cfg_.min_sj, cfg_.max_deviation) != Reject::none) continue;
+            if (check_edge_rotation(s_, h, r, sc_, {cfg_.min_sj, cfg_.max_deviation}) != Reject::none) continue;
             const size_t mark = touched_.vertices.size();
             const uint32_t f1 = he_face(h);
             apply_edge_rotation(s_, h, r, touched_);
@@ -210,7 +210,7 @@ private:
         });
         if (k < 3 || sum <= k) return false;  // no gain (valence_improve.h)
         if (sc.gain <= 0 || (cfg_.keep_irregular && sc.irregular > 0)) return false;
-        if (const Reject why = check_vertex_rotation(s_, v, sc_, cfg_.min_sj, cfg_.max_deviation); why != Reject::none) {
+        if (const Reject why = check_vertex_rotation(s_, v, sc_, {cfg_.min_sj, cfg_.max_deviation}); why != Reject::none) {
             ++st_.refused[size_t(why)];
             return false;
         }

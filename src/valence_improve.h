@@ -41,8 +41,8 @@ struct ValenceImproveSettings {
     double min_sj = 0.2;         // scaled Jacobian floor for the new quads (measured in simplify.h)
     // Geometric check (rotation_deviation.h): a rotation that moves the surface by more than this share of
     // the rotated quads' mean edge length is refused (Reject::deviation); <= 0: off. simplify() applies it
-    // only on levels whose mean edge is under SimplifySettings::rotation_check_below_edge (1 % of the
-    // diagonal); remesh.h on every level. Measured (session 18; qlod_bench_ooc --rotation-deviation,
+    // only on levels whose mean edge is under SimplifySettings::rotation_check_below_edge (1.3 % of
+    // the diagonal); remesh.h on every level. Measured (session 18; qlod_bench_ooc --rotation-deviation,
     // qlod_bench_qms --set improve_max_deviation=): at 0.2, dragon_split2's worst point at 1/64 and 1/256
     // falls from 4.63e-3 and 6.74e-3 of the diagonal to 1.41e-3 and 3.69e-3 in core (1.67e-3 and 5.86e-3 to
     // 1.27e-3 and 4.01e-3 through blocks at 128M) for -0.06 and -0.59 points of % ideal; dragon_split1 at

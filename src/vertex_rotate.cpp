@@ -55,7 +55,7 @@ int vertex_rotation_gain(const QuadStore& s, uint32_t v) {
     return before - after;
 }
 
-Reject check_vertex_rotation(QuadStore& s, uint32_t v, OpScratch& sc, double min_sj, double max_deviation) {
+Reject check_vertex_rotation(QuadStore& s, uint32_t v, OpScratch& sc, const RotationLimits& limits) {
     if (v >= s.num_vertices() || s.vertex_dead(v)) return Reject::stale;
     if (s.is_boundary_vertex(v)) return Reject::boundary;
     if (s.v_flags[v] & (kVFeature | kVCorner)) return Reject::feature;
@@ -91,7 +91,7 @@ Reject check_vertex_rotation(QuadStore& s, uint32_t v, OpScratch& sc, double min
         const uint32_t dp = ring[(2 * i + 2 * k - 1) % (2 * k)];
         const double q = quad_scaled_jacobian(pv, to_d(s.v_pos[dp]), to_d(s.v_pos[ring[2 * i]]),
                                               to_d(s.v_pos[ring[2 * i + 1]]));
-        if (q < min_sj) return Reject::normal_flip;
+        if (q < limits.min_sj) return Reject::normal_flip;
     }
     // Trial application (ops.h): folds, negative scaled Jacobians and UV flips.
     trial_begin(s, sc);
@@ -101,7 +101,7 @@ Reject check_vertex_rotation(QuadStore& s, uint32_t v, OpScratch& sc, double min
     t.clear();
     apply_vertex_rotation(s, v, t);
     if (const Reject why = trial_end(s, sc); why != Reject::none) return why;
-    if (max_deviation > 0 && vertex_rotation_deviation(s, v) > max_deviation) return Reject::deviation;
+    if (limits.max_deviation > 0 && vertex_rotation_deviation(s, v) > limits.max_deviation) return Reject::deviation;
     return Reject::none;
 }
 

@@ -28,12 +28,11 @@ int vertex_rotation_gain(const QuadStore& store, uint32_t v);
 //  non_manifold   v has fewer than three quads, or the 2k ring vertices are not distinct (nor from v);
 //  link_condition an edge v-d_i exists already, or a neighbour n_i would go below valence 3 inside
 //                 (a doublet) or 2 on a boundary;
-//  normal_flip    a new quad would have a scaled Jacobian below min_sj, fold, or flip its UVs (trial
+//  normal_flip    a new quad would have a scaled Jacobian below limits.min_sj, fold, or flip its UVs (trial
 //                 application, ops.h: applied and put back exactly);
-//  deviation      max_deviation > 0 and the rotation would move the surface by more than that share of the
+//  deviation      limits.max_deviation > 0 and the rotation would move the surface by more than that share of the
 //                 quads' edge length (rotation_deviation.h; the last test, after every other).
-Reject check_vertex_rotation(QuadStore& store, uint32_t v, OpScratch& scratch, double min_sj = 0.0,
-                             double max_deviation = 0.0);
+Reject check_vertex_rotation(QuadStore& store, uint32_t v, OpScratch& scratch, const RotationLimits& limits = {});
 
 // Applies a legal rotation in place (see above); twins, flags and corner attributes travel with the ring
 // half-edges, v's new corners take its old corner attributes, d_i's new corner those of its old one.

@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include <catch2/catch.hpp>
 
+#include "block_simplify.h"
 #include "build_store.h"
 #include "edge_rotate.h"
 #include "fixtures.h"
@@ -147,7 +149,7 @@ TEST_CASE("edge rotation: exact valences on a grid, both directions", "[rotate]"
         CHECK(s.valence(12) == 4);
     }
     SECTION("a scaled-Jacobian floor refuses the straight corners") {
-        CHECK(check_edge_rotation(s, h, Rotation::ccw, sc, 0.1) == Reject::normal_flip);
+        CHECK(check_edge_rotation(s, h, Rotation::ccw, sc, {0.1}) == Reject::normal_flip);
     }
 }
 
@@ -289,10 +291,7 @@ TEST_CASE("valence improvement on make_valence35: one clockwise edge rotation", 
 
 namespace {
 
-// One rotation at a time over a whole shared model, validate() and the topology after each; the
-// energy falls with every rotation and the number of irregular vertices never rises.
-// The model is first simplified to `quads` quads without the pass (0: the input as it is).
-void improve_model(const char* rel, uint32_t quads, uint32_t min_rotations) {
+void improve_model_with(const char* rel, uint32_t quads, uint32_t min_rotations, double max_deviation) {
     const std::string path = test::model(rel);
     if (path.empty()) return;
     PolygonSoup in;
@@ -313,6 +312,7 @@ void improve_model(const char* rel, uint32_t quads, uint32_t min_rotations) {
     OpScratch sc;
     ValenceImproveSettings cfg;
     cfg.max_ops = 1;
+    cfg.max_deviation = max_deviation;
     int64_t energy = valence_energy_sum(s);
     uint32_t irr = irregular(s);
     uint64_t rotations = 0;
@@ -342,6 +342,18 @@ void improve_model(const char* rel, uint32_t quads, uint32_t min_rotations) {
     INFO(rel);
     INFO(rotations << " rotations");
     CHECK(rotations >= min_rotations);
+}
+
+// One rotation at a time over a whole shared model, validate() and the topology after each; the
+// energy falls with every rotation and the number of irregular vertices never rises.
+// The model is first simplified to `quads` quads without the pass (0: the input as it is). Run without
+// the rotations' geometric check (max_deviation 0, as coarse levels run: simplify.h
+// rotation_check_below_edge) and with it (the default, as fine levels run).
+void improve_model(const char* rel, uint32_t quads, uint32_t min_rotations) {
+    for (double max_deviation : {0.0, ValenceImproveSettings{}.max_deviation}) {
+        INFO("max_deviation " << max_deviation);
+        improve_model_with(rel, quads, min_rotations, max_deviation);
+    }
 }
 
 }  // namespace
@@ -404,7 +416,7 @@ bool apply_neutral(QuadStore& s, Accept accept) {
                 plus += d == 1, minus += d == -1;
             }
             if (plus == 0 || minus == 0) continue;
-            if (check_edge_rotation(s, h, r, sc, -1) != Reject::none) continue;
+            if (check_edge_rotation(s, h, r, sc, {-1}) != Reject::none) continue;
             QuadStore t;
             copy_store(s, t);
             Touched touched;
@@ -441,7 +453,7 @@ TEST_CASE("valence improvement: a pair move brings a moved 3/5 pair back to canc
     const int64_t e0 = valence_energy_sum(grid);
     const uint32_t h = 4 * (4 * 10 + 4) + 0;  // quad (4, 4), the edge v(4,4) -> v(5,4)
     OpScratch sc;
-    REQUIRE(check_edge_rotation(s, h, Rotation::ccw, sc, -1) == Reject::none);
+    REQUIRE(check_edge_rotation(s, h, Rotation::ccw, sc, {-1}) == Reject::none);
     Touched t;
     apply_edge_rotation(s, h, Rotation::ccw, t);
     REQUIRE(validate(s));
@@ -566,11 +578,15 @@ TEST_CASE("valence improvement: a rotation across a spike is refused for its dev
     }
 }
 
-TEST_CASE("rotation check by level: on below 1 % of the diagonal, off above", "[rotate]") {
+TEST_CASE("rotation check by level: on below 1.3 % of the diagonal, off above", "[rotate]") {
     SimplifySettings s;
     CHECK(s.improve.max_deviation == 0.2);
+    CHECK(s.rotation_check_below_edge == 0.013);
     CHECK(level_improve(s, 0.005).max_deviation == 0.2);
-    CHECK(level_improve(s, 0.01).max_deviation == 0);  // not below
+    CHECK(level_improve(s, 0.00999).max_deviation == 0.2);  // dragon_split1's 1/256 level (simplify.h)
+    CHECK(level_improve(s, 0.0129).max_deviation == 0.2);
+    CHECK(level_improve(s, 0.013).max_deviation == 0);  // not below
+    CHECK(level_improve(s, 0.018).max_deviation == 0);  // blub's 1/4 level
     CHECK(level_improve(s, 0.3).max_deviation == 0);
     s.rotation_check_below_edge = std::numeric_limits<double>::infinity();
     CHECK(level_improve(s, 1e9).max_deviation == 0.2);
@@ -657,4 +673,92 @@ TEST_CASE("rotation check by level: simplify() applies it only where the level's
     CHECK(same_run(simplify_bumps(320, 0.3, dflt), off));
     CHECK(same_run(simplify_bumps(320, 0.3, above), on));
     CHECK(same_run(simplify_bumps(320, 0.3, below), off));
+}
+
+namespace {
+
+// The rotations refused for moving the surface (Reject::deviation) at each level of a run, from its
+// levels' cumulative counts: per level, not summed.
+std::vector<uint64_t> deviation_refusals(const std::vector<LevelInfo>& levels) {
+    std::vector<uint64_t> out;
+    uint64_t before = 0;
+    for (const LevelInfo& l : levels) {
+        const uint64_t now = l.rejects.rotation[size_t(Reject::deviation)];
+        out.push_back(now - before);
+        before = now;
+    }
+    return out;
+}
+
+// The bumpy torus (320 x 160) simplified to 1/4 and 1/16 with the rule's threshold at `threshold`; with
+// `blocks`, through block_simplify with blocks of 4,000 quads for the first level and in core for the
+// second (its budget holds 4,000 quads). Checks every level; returns the deviation refusals per level.
+std::vector<uint64_t> two_levels(double threshold, bool blocks, uint32_t* block_levels = nullptr) {
+    QuadStore s;
+    make_bumpy_torus(s, 320, 0.3);
+    SimplifySettings cfg;
+    cfg.target_ratio = 0.25;
+    cfg.levels = 2;
+    cfg.rotation_check_below_edge = threshold;
+    std::vector<LevelInfo> levels;
+    auto sink = [&](const QuadStore& q, const LevelInfo& info) {
+        Status v = validate(q);
+        INFO("level " << info.index << ": " << v.message());
+        REQUIRE(v);
+        levels.push_back(info);
+    };
+    if (blocks) {
+        WorkingSetInput wi;
+        wi.quads = 4000;
+        wi.vertices = 4000;
+        BlockSettings bs;
+        bs.budget = in_core_working_set(wi).total();
+        bs.block_quads = 4000;
+        bs.check = true;
+        BlockResult r;
+        Status st = block_simplify(s, cfg, bs, sink, r);
+        INFO(st.message());
+        REQUIRE(st);
+        if (block_levels) *block_levels = r.block_levels;
+    } else {
+        cfg.check_levels = true;
+        SimplifyResult r;
+        REQUIRE(simplify(s, cfg, sink, r));
+    }
+    REQUIRE(levels.size() == 2);
+    return deviation_refusals(levels);
+}
+
+}  // namespace
+
+// Each level decides for itself: with the threshold between the two levels' mean edges (the second's is
+// twice the first's) the rotations are checked at the first level and not at the second, in core and
+// through blocks, whose passes toward a level have their own smaller targets (block_simplify.h decides by
+// the level's, from the input's area).
+TEST_CASE("rotation check by level: two levels, each decided by its own mean edge, in core and in blocks", "[rotate][blocks]") {
+    QuadStore torus;
+    make_bumpy_torus(torus, 320, 0.3);
+    const double e1 = level_edge(frame_area(torus, compute_quadric_frame(torus)), torus.live_faces / 4);
+    const double e2 = level_edge(frame_area(torus, compute_quadric_frame(torus)), torus.live_faces / 16);
+    REQUIRE(e2 == Approx(2 * e1));
+    const double inf = std::numeric_limits<double>::infinity();
+    for (bool blocks : {false, true}) {
+        INFO((blocks ? "blocks" : "in core") << ", level edges " << e1 << " and " << e2);
+        uint32_t block_levels = 0;
+        const std::vector<uint64_t> always = two_levels(inf, blocks, &block_levels);
+        if (blocks) CHECK(block_levels == 1);  // level 1 from blocks, level 2 in core
+        INFO("refused always: " << always[0] << " and " << always[1]);
+        CHECK(always[0] > 0);
+        CHECK(always[1] > 0);
+        const std::vector<uint64_t> between = two_levels(1.5 * e1, blocks);  // level 1 only
+        INFO("refused between: " << between[0] << " and " << between[1]);
+        CHECK(between[0] > 0);
+        CHECK(between[1] == 0);
+        const std::vector<uint64_t> first_off = two_levels(0.99 * e1, blocks);  // neither level
+        CHECK(first_off[0] == 0);
+        CHECK(first_off[1] == 0);
+        const std::vector<uint64_t> second_on = two_levels(1.01 * e2, blocks);  // both
+        CHECK(second_on[0] > 0);
+        CHECK(second_on[1] > 0);
+    }
 }

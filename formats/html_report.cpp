@@ -41,6 +41,16 @@ std::string fmt(const char* f, double v) {
     return buf;
 }
 
+// A table cell of a level's error: the value, marked "≈" when it is the simplifier's estimate, "–" when
+// unknown.
+std::string error_cell(const HtmlReportLevel& L, double value, const char* format, double scale) {
+    if (!std::isfinite(value)) return "<td>&ndash;</td>";
+    char buf[64];
+    std::snprintf(buf, sizeof buf, format, value * scale);
+    if (L.error_estimated) return "<td class=\"estimate\" title=\"estimate, not measured\">&asymp; " + std::string(buf) + "</td>";
+    return "<td>" + std::string(buf) + "</td>";
+}
+
 std::string num(uint64_t v) { return std::to_string(v); }
 
 std::string base64(const std::vector<uint8_t>& d) {
@@ -230,11 +240,16 @@ Status html_report(const HtmlReportInput& in, std::string& page) {
              escape_html(names[l]) + "</td><td>" + num(s.quads) + "</td><td>" + num(s.triangles + s.polygons) +
              "</td><td>" + num(s.vertices - s.unreferenced_vertices) + "</td><td>" + fmt("%.1f", s.ideal_pct) +
              "</td><td>" + num(s.worst_valence) + "</td><td>" + fmt("%.3f", s.sj_mean) + "</td><td>" +
-             fmt("%.3f", s.sj_min) + "</td><td>" + fmt("%.4g", L.error_abs) + "</td><td>" +
-             (std::isfinite(L.error_rel) ? fmt("%.3f", 100 * L.error_rel) + " %" : fmt("%f", L.error_rel)) +
-             "</td><td>" + (L.bytes >= 0 ? num(uint64_t(L.bytes)) : std::string("&ndash;")) + "</td></tr>\n";
+             fmt("%.3f", s.sj_min) + "</td>" + error_cell(L, L.error_abs, "%.4g", 1) +
+             error_cell(L, L.error_rel, "%.3f %%", 100) + "<td>" + (L.bytes >= 0 ? num(uint64_t(L.bytes)) : std::string("&ndash;")) + "</td></tr>\n";
     }
     h += "</tbody></table>\n";
+    bool estimated = false;
+    for (const HtmlReportLevel& L : in.levels) estimated = estimated || (L.error_estimated && std::isfinite(L.error_rel));
+    if (estimated)
+        h += "<p class=\"note\" id=\"estimate-note\">&asymp;: not measured (the chain was built out of core or with "
+             "--no-hausdorff): the simplifier's estimate, the largest RMS quadric distance of its collapses, which can "
+             "be several times below the Hausdorff distance (qlod stats LEVEL --hausdorff INPUT measures it).</p>\n";
     if (!in.figures_note.empty()) h += "<p class=\"note\" id=\"figures-note\">" + escape_html(in.figures_note) + "</p>\n";
     h += "<p class=\"note\">% ideal: " + std::string(kIdealRule) +
          ". SJ: scaled Jacobian per quad (1 for a rectangle, negative when not convex). Hausdorff: sampled distance "

@@ -36,6 +36,9 @@ struct HtmlReportLevel {
     const MeshStats* stats = nullptr;   // its figures; null: compute_stats(*soup) here
     double error_abs = std::numeric_limits<double>::quiet_NaN();  // Hausdorff to the input; NaN: unknown
     double error_rel = std::numeric_limits<double>::quiet_NaN();  // the same / input bbox diagonal
+    // error_abs / error_rel are the simplifier's estimate (the largest RMS quadric distance of its
+    // collapses: out of core, --no-hausdorff), not a measured distance: shown marked as such.
+    bool error_estimated = false;
     int64_t bytes = -1;                 // bytes of the level's mesh data in the file; < 0: unknown
     std::string name;                   // row label; "" gives "input" for level 0, "level k" otherwise
 };

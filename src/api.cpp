@@ -6,11 +6,14 @@
 #include "qlod.h"
 
 #include <cmath>
+#include <exception>
 #include <memory>
+#include <new>
 
 #include "build_store.h"
 #include "catmull_clark.h"
 #include "closest_point.h"
+#include "column.h"
 #include "feature_curves.h"
 #include "hausdorff.h"
 #include "lod.h"
@@ -95,7 +98,27 @@ void from_soup(const PolygonSoup& s, LodMesh& out) {
 
 const char* version() { return QLOD_LIBRARY_VERSION; }
 
+namespace {
+LodResult build_lods_unguarded(const LodMesh& input, const LodSettings& settings);
+}  // namespace
+
+// The library reports, it does not throw (qlod.h): memory exhausted (std::bad_alloc, or a column that
+// could not grow) is error kind 5, anything else thrown below is 6. Nothing the caller gave is changed.
 LodResult build_lods(const LodMesh& input, const LodSettings& settings) {
+    try {
+        return build_lods_unguarded(input, settings);
+    } catch (const ColumnSpaceError& e) {
+        return failure(Status::error(e.on_disk() ? ErrorKind::io : ErrorKind::budget, std::string("build_lods: ") + e.what()));
+    } catch (const std::bad_alloc&) {
+        return failure(Status::error(ErrorKind::budget, "build_lods: out of memory"));
+    } catch (const std::exception& e) {
+        return failure(Status::error(ErrorKind::internal, std::string("build_lods: internal error: ") + e.what()));
+    }
+}
+
+namespace {
+
+LodResult build_lods_unguarded(const LodMesh& input, const LodSettings& settings) {
     PolygonSoup soup;
     if (Status s = to_soup(input, soup); !s) return failure(s);
     if (soup.num_faces() == 0) return failure(Status::bad_input("build_lods: the mesh has no faces"));
@@ -172,5 +195,7 @@ LodResult build_lods(const LodMesh& input, const LodSettings& settings) {
     }
     return r;
 }
+
+}  // namespace
 
 }  // namespace qlod

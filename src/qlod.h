@@ -63,7 +63,8 @@ struct ChainLevel {
 
 struct LodResult {
     bool ok = false;
-    int error_kind = 0;          // 0 ok; else the command line's exit code class: 2 usage, 3 bad input, 6 internal
+    int error_kind = 0;          // 0 ok; else the command line's exit code class: 2 usage, 3 bad input,
+                                 // 4 I/O, 5 memory (exhausted), 6 internal
     std::string error;           // one line
     std::vector<ChainLevel> levels;  // finest (the cleaned input) first
 };

@@ -47,9 +47,17 @@ struct CliOptions {
     double timeout_seconds = 120;   // SIGKILL after this
     bool drop_privileges = false;   // run as nobody (65534) when we are root, so file modes apply
     int cpus = 0;                   // > 0: pin the child to this many CPUs (TBB sizes its pool by the mask)
+    uint64_t address_space = 0;     // > 0: the child's RLIMIT_AS in bytes (allocations past it fail)
     // Called repeatedly (every millisecond) while the child runs; returning true kills it with SIGKILL.
     std::function<bool(pid_t)> kill_when;
 };
+
+// Options with only a time limit.
+inline CliOptions within(double seconds) {
+    CliOptions o;
+    o.timeout_seconds = seconds;
+    return o;
+}
 
 inline std::string slurp_file(const std::string& path) {
     std::ifstream f(path, std::ios::binary);
@@ -82,6 +90,10 @@ inline CliResult run_qlod(const std::vector<std::string>& args, const CliOptions
             CPU_ZERO(&set);
             for (int c = 0; c < opt.cpus; ++c) CPU_SET(c, &set);
             if (::sched_setaffinity(0, sizeof(set), &set) != 0) ::_exit(124);
+        }
+        if (opt.address_space > 0) {
+            const struct rlimit lim = {rlim_t(opt.address_space), rlim_t(opt.address_space)};
+            if (::setrlimit(RLIMIT_AS, &lim) != 0) ::_exit(123);
         }
         if (opt.drop_privileges && ::geteuid() == 0 && (::setgid(65534) != 0 || ::setuid(65534) != 0)) ::_exit(125);
         ::execv(argv[0], argv.data());

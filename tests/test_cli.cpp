@@ -594,3 +594,78 @@ TEST_CASE("progress on a terminal is one bar redrawn in place, no plain lines", 
     CHECK(code == 0);
     CHECK(quiet.empty());
 }
+
+// Failures the command cannot report itself: a usage error that CLI11 finds, and memory that runs out (a
+// std::bad_alloc under RLIMIT_AS). Each is one "qlod: error:" line on stderr, its exit code class, the
+// --json failure summary on stdout, and no output file; never a signal.
+TEST_CASE("usage errors and exhausted memory: one error line, the exit class, the --json summary, no output", "[cli]") {
+    qlod::test::TempDir dir("cli-fail");
+    const std::string in = write_torus(dir);
+    auto check_failure = [&](const qlod::test::CliResult& r, int code, bool json, const std::string& out) {
+        INFO(r.err);
+        CHECK(r.exited);
+        CHECK(r.code == code);
+        const auto lines = r.err_lines();
+        REQUIRE(!lines.empty());
+        CHECK(lines.back().rfind("qlod: error: ", 0) == 0);
+        size_t errors = 0;
+        for (const std::string& l : lines) errors += l.rfind("qlod: error: ", 0) == 0;
+        CHECK(errors == 1);
+        if (json) {
+            INFO(r.out);
+            const nlohmann::json j = nlohmann::json::parse(r.out);
+            CHECK(j["ok"] == false);
+            CHECK(j["exit"] == code);
+            CHECK(!j["error"].get<std::string>().empty());
+        } else {
+            CHECK(r.out.empty());
+        }
+        CHECK(!std::filesystem::exists(out));
+    };
+    const std::string out = dir.file("o.glb");
+    for (bool json : {false, true}) {
+        INFO("--json " << json);
+        std::vector<std::vector<std::string>> usage = {{"build", in, "-o", out, "--bogus"},
+                                                       {"build", "-o", out},
+                                                       {"build", in, "-o", out, "--hausdorff-samples", "10k"},
+                                                       {"frobnicate"}};
+        for (std::vector<std::string> args : usage) {
+            if (json) args.push_back("--json");
+            check_failure(run_qlod(args), 2, json, out);
+        }
+    }
+    // Memory: a 600 x 600 grid (360,000 quads) under an address space of 80 MB (the torus above builds in
+    // under 40). Not under AddressSanitizer, which reserves terabytes of address space at start.
+    if (qlod::test::under_asan()) {
+        std::printf("usage errors and exhausted memory: the RLIMIT_AS part skipped under AddressSanitizer\n");
+        return;
+    }
+    QuadStore g;
+    make_grid(g, 600, 600);
+    PolygonSoup soup;
+    store_to_soup(g, soup);
+    const std::string big = dir.file("grid.obj");
+    REQUIRE(write_mesh(big, soup));
+    qlod::test::CliOptions lim;
+    lim.address_space = 80ull << 20;
+    check_failure(run_qlod({"build", big, "-o", out}, lim), 5, false, out);
+    const qlod::test::CliResult r = run_qlod({"build", big, "-o", out, "--json"}, lim);
+    check_failure(r, 5, true, out);
+    CHECK(r.err.find("out of memory") != std::string::npos);
+    // The same build without the limit succeeds (the failure was the limit's).
+    lim.address_space = 0;
+    CHECK(run_qlod({"-q", "build", in, "-o", out}, lim).code == 0);
+}
+
+TEST_CASE("build --quads out of order is taken finest first, with a warning", "[cli]") {
+    qlod::test::TempDir dir("cli-quads");
+    const std::string in = write_torus(dir);
+    auto a = run_qlod({"build", in, "-o", dir.file("a.obj"), "--quads", "100,400,100"});
+    auto b = run_qlod({"build", in, "-o", dir.file("b.obj"), "--quads", "400,100"});
+    INFO(a.err);
+    REQUIRE(a.code == 0);
+    REQUIRE(b.code == 0);
+    CHECK(a.err.find("qlod: warning: build: --quads taken as 400,100 (finest first, repeats dropped)") != std::string::npos);
+    CHECK(b.err.find("--quads taken as") == std::string::npos);
+    CHECK(qlod::test::slurp_file(dir.file("a.obj")) == qlod::test::slurp_file(dir.file("b.obj")));
+}

@@ -195,7 +195,7 @@ void run_case(const Case& c) {
     std::ofstream(in, std::ios::binary) << c.bytes;
     INFO("case: " << c.name << " (" << c.file << ", " << c.bytes.size() << " bytes)");
 
-    const CliResult st = run_qlod({"stats", in}, {30});
+    const CliResult st = run_qlod({"stats", in}, qlod::test::within(30));
     if (c.code == 0) {
         INFO("stderr: " << st.err);
         CHECK(st.exited);
@@ -209,7 +209,7 @@ void run_case(const Case& c) {
 
     if (!has_build()) return;
     const std::string out = dir.file("out/out.obj");
-    const CliResult b = run_qlod({"build", in, "-o", out, "--hausdorff-samples", "100"}, {60});
+    const CliResult b = run_qlod({"build", in, "-o", out, "--hausdorff-samples", "100"}, qlod::test::within(60));
     if (c.code == 0) {
         INFO("stderr: " << b.err);
         CHECK(b.exited);
@@ -436,7 +436,7 @@ TEST_CASE("malformed: paths that are not readable mesh files", "[malformed][path
         const std::string out = dir.file("out.obj");
         for (bool build : {false, true}) {
             if (build && !has_build()) continue;
-            CliResult r = build ? run_qlod({"build", pc.path, "-o", out}, {30}) : run_qlod({"stats", pc.path}, {30});
+            CliResult r = build ? run_qlod({"build", pc.path, "-o", out}, qlod::test::within(30)) : run_qlod({"stats", pc.path}, qlod::test::within(30));
             INFO((build ? "build" : "stats") << " stderr: " << r.err);
             check_failure(r, pc.path, Case{pc.name, "", "", pc.code, pc.what});
             CHECK_FALSE(std::filesystem::exists(out));
@@ -482,7 +482,7 @@ TEST_CASE("malformed: a glTF buffer URI naming a FIFO does not hang", "[malforme
     g.buffer = R"({"byteLength":60,"uri":"pipe.bin"})";
     const std::string path = dir.file("a.gltf");
     std::ofstream(path) << g.json();
-    CliResult r = run_qlod({"stats", path}, {20});
+    CliResult r = run_qlod({"stats", path}, qlod::test::within(20));
     INFO("stderr: " << r.err);
     REQUIRE_FALSE(r.timed_out);
     check_failure(r, path, Case{"fifo", "", "", 3, "pipe.bin"});

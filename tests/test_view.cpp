@@ -425,3 +425,39 @@ TEST_CASE("qlod view: the page in headless Chromium (tests/clients/view.mjs)", "
         CHECK(res["levels"][l]["lit"].get<int>() > 720 * 480 / 100);
     }
 }
+
+// A chain built without measuring Hausdorff (--no-hausdorff; out of core likewise) records the simplifier's
+// estimate marked by error_source: `qlod view` shows it marked as an estimate ("≈" and a note), and its
+// --json gives it as error_estimate_rel, not hausdorff_rel; a measured chain's page (view's, and
+// `qlod build --html`'s, which needs the measure) has no such mark.
+TEST_CASE("qlod view: an estimated error is marked as one, not shown as Hausdorff", "[view]") {
+    const std::string in = qlod::test::model("quad/spot_quadrangulated.obj");
+    if (in.empty()) return;
+    qlod::test::TempDir dir("view");
+    for (const bool measured : {false, true}) {
+        INFO((measured ? "measured" : "--no-hausdorff"));
+        const std::string glb = dir.file(measured ? "m.glb" : "e.glb"), built_html = dir.file("b.html");
+        std::vector<std::string> args{in, "-o", glb};
+        if (measured) args.insert(args.end(), {"--hausdorff-samples", "2000", "--html", built_html});
+        else args.push_back("--no-hausdorff");
+        build(args);
+        const std::string html = dir.file("v.html");
+        const qlod::test::CliResult r = qlod::test::run_qlod({"view", glb, "-o", html, "--json"});
+        INFO(r.err);
+        REQUIRE(r.code == 0);
+        const json j = json::parse(r.out);
+        REQUIRE(j["levels"].size() >= 3);
+        for (size_t l = 1; l < j["levels"].size(); ++l) {
+            INFO("level " << l);
+            const json& row = j["levels"][l];
+            CHECK(row.contains("hausdorff_rel") == measured);
+            CHECK(row.contains("error_estimate_rel") == !measured);
+        }
+        std::vector<std::string> pages{slurp(html)};
+        if (measured) pages.push_back(slurp(built_html));
+        for (const std::string& page : pages) {
+            CHECK((page.find("id=\"estimate-note\"") != std::string::npos) == !measured);
+            CHECK((page.find("<td class=\"estimate\"") != std::string::npos) == !measured);
+        }
+    }
+}

@@ -11,6 +11,7 @@
 // samples was about a third of the in-core command's time): Hausdorff null in --json and --report, and the
 // extras' error is the simplifier's estimate marked by error_source, as on the out-of-core path.
 #include <algorithm>
+#include <functional>
 #include <chrono>
 #include <cerrno>
 #include <cstdio>
@@ -81,6 +82,18 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 
 Status make_settings(const BuildOptions& o, SimplifySettings& s) {
     s.target_quads = o.quads;
+    // Levels go finest first, each coarser than the one before (level_targets sorts and drops repeats): say
+    // so when the list given is not already in that order.
+    for (size_t i = 1; i < o.quads.size(); ++i)
+        if (o.quads[i] >= o.quads[i - 1]) {
+            std::vector<uint32_t> q = o.quads;
+            std::sort(q.begin(), q.end(), std::greater<uint32_t>());
+            q.erase(std::unique(q.begin(), q.end()), q.end());
+            std::string list;
+            for (uint32_t x : q) list += (list.empty() ? "" : ",") + std::to_string(x);
+            spdlog::warn("build: --quads taken as {} (finest first, repeats dropped)", list);
+            break;
+        }
     if (Status st = parse_ratio(o.ratio, "build: --ratio", s.target_ratio); !st) return st;
     s.levels = o.levels;
     if (o.max_error >= 0) s.max_error = o.max_error;

@@ -115,6 +115,9 @@ Status run_view(const ViewOptions& o, nlohmann::json& summary) {
                 R.error_abs = L.extras["error_abs"].get<double>();
             if (L.extras.contains("error_rel") && L.extras["error_rel"].is_number())
                 R.error_rel = L.extras["error_rel"].get<double>();
+            // qlod build marks an estimate (out of core, --no-hausdorff) by error_source: not a Hausdorff
+            // distance, and shown as such.
+            R.error_estimated = L.extras.contains("error_source");
         }
         if (L.node >= 0) R.bytes = int64_t(L.bytes);
         in.levels.push_back(R);
@@ -151,7 +154,7 @@ Status run_view(const ViewOptions& o, nlohmann::json& summary) {
                               {"in_viewer", html_viewer_available() && (o.viewer_max_quads == 0 ||
                                                                         st.quads <= o.viewer_max_quads)}};
         if (R.bytes >= 0) row["bytes"] = R.bytes;
-        if (std::isfinite(R.error_rel)) row["hausdorff_rel"] = R.error_rel;
+        if (std::isfinite(R.error_rel)) row[R.error_estimated ? "error_estimate_rel" : "hausdorff_rel"] = R.error_rel;
         rows.push_back(row);
     }
     std::error_code ec;

@@ -2,6 +2,9 @@
 // qlod: one binary, one subcommand per job. Exit codes by class: 0 ok, 2 usage, 3 bad input,
 // 4 I/O, 5 memory budget, 6 internal error, 7 a level not reached under --strict.
 #include <cstdio>
+#include <exception>
+#include <new>
+#include <system_error>
 #include <string>
 
 #include <spdlog/spdlog.h>
@@ -55,34 +58,49 @@ int main(int argc, char** argv) {
     qlod::cli::add_remesh_command(app, run);
     qlod::cli::add_view_command(app, run);
 
+    // Flags that decide how a failure is reported, read from argv: a usage error or an exception may come
+    // before CLI11 has stored them.
+    bool json_log = false, json_summary = false;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        json_log = json_log || a == "--log-format=json" || (a == "--log-format" && i + 1 < argc && std::string(argv[i + 1]) == "json");
+        json_summary = json_summary || a == "--json";
+    }
+    // A failure the command could not report itself (a usage error, an exception): one error line on
+    // stderr and, with --json, the failure summary on stdout ({"ok": false, "exit": N, "error": ...}).
+    auto failure = [&](const qlod::Status& s) {
+        nlohmann::json summary = nlohmann::json::object();
+        return qlod::cli::finish(s, json_summary, summary);
+    };
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        // A usage error under --log-format json is one JSON line like every other error (CLI11 would print
-        // text); --help and --version print as CLI11 does. The option may not be stored yet: look at argv.
-        bool json = log_format == "json";
-        for (int i = 1; i < argc; ++i)
-            json = json || std::string(argv[i]) == "--log-format=json" ||
-                   (std::string(argv[i]) == "--log-format" && i + 1 < argc && std::string(argv[i + 1]) == "json");
-        if (e.get_exit_code() != 0 && json) {
-            qlod::cli::configure_logging({qlod::cli::LogFormat::json, false, false});
-            spdlog::error("{}", e.what());
-            return int(qlod::ErrorKind::usage);
-        }
-        int code = app.exit(e);
-        return code == 0 ? 0 : int(qlod::ErrorKind::usage);
+        if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version: printed as CLI11 prints them
+        // One line through the logger, like every other error ("qlod: error: ..." or a JSON line).
+        qlod::cli::configure_logging({json_log ? qlod::cli::LogFormat::json : qlod::cli::LogFormat::text, false, false});
+        return failure(qlod::Status::error(qlod::ErrorKind::usage, std::string(e.what()) + " (qlod --help)"));
     }
     qlod::cli::LogSettings ls;
     ls.verbose = verbose;
     ls.quiet = quiet;
-    if (qlod::Status s = qlod::cli::parse_log_format(log_format, ls.format); !s) return qlod::cli::fail(s);
+    if (qlod::Status s = qlod::cli::parse_log_format(log_format, ls.format); !s) return failure(s);
     qlod::cli::configure_logging(ls);
-    if (!run) return int(qlod::ErrorKind::usage);
+    if (!run) return failure(qlod::Status::error(qlod::ErrorKind::usage, "no command (qlod --help)"));
+    // The stack has unwound when these arrive: scratch directories and unfinished outputs are gone.
     try {
         return run();
     } catch (const qlod::ColumnSpaceError& e) {
-        // A column could not grow (disk full under a file-backed column, or memory exhausted). The stack has
-        // unwound: scratch directories and unfinished outputs are gone.
-        return qlod::cli::fail(qlod::Status::error(e.on_disk() ? qlod::ErrorKind::io : qlod::ErrorKind::budget, e.what()));
+        // A column could not grow (disk full under a file-backed column, or memory exhausted).
+        return failure(qlod::Status::error(e.on_disk() ? qlod::ErrorKind::io : qlod::ErrorKind::budget, e.what()));
+    } catch (const std::bad_alloc&) {
+        return failure(qlod::Status::error(qlod::ErrorKind::budget,
+                                           "out of memory (qlod build --memory SIZE keeps its working set within SIZE)"));
+    } catch (const std::system_error& e) {
+        // A thread that could not start for want of memory or of a process limit (TBB's pool) is the budget too.
+        const bool resources = e.code() == std::errc::resource_unavailable_try_again || e.code() == std::errc::not_enough_memory;
+        return failure(qlod::Status::error(resources ? qlod::ErrorKind::budget : qlod::ErrorKind::internal,
+                                           std::string(resources ? "out of resources: " : "internal error: ") + e.what()));
+    } catch (const std::exception& e) {
+        return failure(qlod::Status::error(qlod::ErrorKind::internal, std::string("internal error: ") + e.what()));
     }
 }

@@ -44,7 +44,8 @@ static std::string rate_text(double per_second) {
     char buf[32];
     if (per_second >= 1e6) std::snprintf(buf, sizeof buf, "%.2fM", per_second / 1e6);
     else if (per_second >= 1e3) std::snprintf(buf, sizeof buf, "%.1fk", per_second / 1e3);
-    else std::snprintf(buf, sizeof buf, "%.0f", per_second);
+    else if (per_second >= 10) std::snprintf(buf, sizeof buf, "%.0f", per_second);
+    else std::snprintf(buf, sizeof buf, "%.2f", per_second);  // slow phases (levels a second): not "0"
     return buf;
 }
 

@@ -227,6 +227,7 @@ int main(int argc, char** argv) {
         is.memory_budget = size_t(bs.budget > 2 * kProcessBytes ? (bs.budget - kProcessBytes) / 2 : bs.budget / 4);
         bs.block_quads = uint32_t(std::atoi(arg(argc, argv, "--block-quads", "0").c_str()));
         bs.global_polychords = arg(argc, argv, "--global-polychords", "1") != "0";
+        bs.global_polychord_doublet_loss = arg(argc, argv, "--rounds-doublet-loss", "1") != "0";
         bs.global_polychord_stripes = arg(argc, argv, "--stripes", "1") != "0";
         bs.global_polychord_sync_units = uint64_t(std::atoll(arg(argc, argv, "--sync-units", "0").c_str()));
         bs.global_polychord_error_steps = uint32_t(std::atoi(arg(argc, argv, "--error-steps", std::to_string(bs.global_polychord_error_steps)).c_str()));
@@ -323,6 +324,8 @@ int main(int argc, char** argv) {
         HausdorffSettings hs;
         hs.face_samples = uint64_t(std::atoll(arg(argc, argv, "--samples", "1000000").c_str()));
         hs.quantile = std::atof(arg(argc, argv, "--quantile", "0.999").c_str());
+        // --quad-cut shorter: quads split along their shorter diagonal, as the glTF writer ships them.
+        if (arg(argc, argv, "--quad-cut", "fan") == "shorter") hs.quad_cut = HausdorffSettings::QuadCut::shorter_diagonal;
         for (uint32_t k = 1; k <= cfg.levels; ++k) {
             for (int which = 3; which <= 4; ++which) {
                 PolygonSoup l;

@@ -21,7 +21,9 @@
 # QLOD_BENCH_DIR (/tmp/qlod-bench; outputs in its orders/ directory, or in OUT_DIR), INCORE_FROM (a
 # directory of an earlier run whose in-core outputs i0.. are taken, where it has them, instead of running
 # in core again: the in-core path is deterministic, so variants of the block path can share one set of
-# in-core runs), COMPARE_ONLY=1 (no runs: measure again the outputs already in OUT_DIR).
+# in-core runs), COMPARE_ONLY=1 (no runs: measure again the outputs already in OUT_DIR), COMPARE_ARGS (more
+# options for compare: "--quad-cut shorter" splits the levels' quads along their shorter diagonal, as the
+# glTF writer does, instead of from their first corner).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
@@ -45,7 +47,7 @@ for ((k = 0; k < orders; ++k)); do
   fi
   rm -rf "$out"/qlod-scratch-*
   if [ "${COMPARE_ONLY:-0}" = 1 ]; then
-    "$bench" compare "$input" "$out/i$k" "$out/b$k" --levels "$levels" --samples "$samples" > "$out/c$k.txt"
+    "$bench" compare "$input" "$out/i$k" "$out/b$k" --levels "$levels" --samples "$samples" ${COMPARE_ARGS:-} > "$out/c$k.txt"
     continue
   fi
   if [ -n "${INCORE_FROM:-}" ] && [ -f "$INCORE_FROM/i$k.txt" ]; then
@@ -56,7 +58,7 @@ for ((k = 0; k < orders; ++k)); do
     "$bench" incore "$in" "$out/i$k" --levels "$levels" ${INCORE_ARGS:-} > "$out/i$k.txt"
   fi
   "$bench" blocks "$in" "$out/b$k" --levels "$levels" --memory "$mem" --scratch "$out" ${BLOCK_ARGS:-} > "$out/b$k.txt"
-  "$bench" compare "$input" "$out/i$k" "$out/b$k" --levels "$levels" --samples "$samples" > "$out/c$k.txt"
+  "$bench" compare "$input" "$out/i$k" "$out/b$k" --levels "$levels" --samples "$samples" ${COMPARE_ARGS:-} > "$out/c$k.txt"
   echo "order $k: $(grep -E '^blocks: wall' "$out/b$k.txt")"
 done
 python3 - "$out" "$orders" <<'EOF'

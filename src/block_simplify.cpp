@@ -801,6 +801,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             gs.prefetch_bytes = bs.budget > kProcessBytes ? (bs.budget - kProcessBytes) / 4 : 0;
             if (bs.global_polychord_stripes && bs.budget > kProcessBytes) gs.sweep_bytes = (bs.budget - kProcessBytes) / 2;
             gs.sync_units = bs.global_polychord_sync_units;
+            gs.doublet_loss = bs.global_polychord_doublet_loss;
             GlobalPolychordResult gr;
             if (Status s = global_polychord_pass(store, run_cfg, gs, gr); !s) return s;
             add_ops(ops, gr.ops);
@@ -809,10 +810,10 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
             pi.global_chord_quads = uint32_t(n - store.live_faces);
             pi.global_seconds = gr.seconds;
             spdlog::info("block pass {}: global poly-chords: {} collapsed ({} quads, {} doublets) in {} rounds, {} "
-                         "candidates in {} buckets ({} sweeps, {} write-backs), {} conflicts, {:.2f} s (scans {:.2f} s; walks {} quads, "
+                         "candidates in {} buckets ({} sweeps, {} write-backs), {} conflicts, {} refused for their doublets' loss, {:.2f} s (scans {:.2f} s; walks {} quads, "
                          "traces {}, longest chord {}; major faults {} in the scans, {} in the collapses)",
                          pass, gr.ops.polychord, n - store.live_faces, gr.ops.doublet, gr.rounds, gr.candidates,
-                         gr.buckets, gr.chunks, gr.syncs, gr.conflicts, gr.seconds, gr.scan_seconds, gr.walk_steps, gr.trace_steps,
+                         gr.buckets, gr.chunks, gr.syncs, gr.conflicts, gr.doublet_loss_refused, gr.seconds, gr.scan_seconds, gr.walk_steps, gr.trace_steps,
                          gr.longest, gr.scan_faults, gr.collapse_faults);
             // Rounds that take under 1 % of the pass's quads (a model whose long chords are not eligible, as
             // the dragon's) cost a scan of the whole store for little: none in the later passes.

@@ -159,6 +159,8 @@ struct BlockSettings {
     bool global_polychord_stripes = true;
     // The rounds' write-back interval (GlobalPolychordSettings::sync_units; 0: scaled from the budget).
     uint64_t global_polychord_sync_units = 0;
+    // GlobalPolychordSettings::doublet_loss.
+    bool global_polychord_doublet_loss = true;
     // The input's vertex quadrics (quadric.h, in the whole model's frame) are computed once and carried
     // across the passes in store.v_quadric (a scratch file with the store's other columns, 40 B per
     // vertex): blocks copy them with their vertices, merges sum them as in core, the survivors take them to

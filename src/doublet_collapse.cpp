@@ -193,6 +193,7 @@ uint32_t collapse_doublets(QuadStore& s, const uint32_t* seeds, uint32_t n, Touc
         const uint32_t w = s.he_vert[he_opp(h1)], z = s.he_vert[he_opp(s.rotate_ccw(h1))];
         apply_doublet_collapse(s, v, touched);
         ++removed;
+        if (sc.trial.active) sc.trial.removed_doublets.push_back(v);
         // x and y lost an edge; z and w (like x and y) have a new quad, which may make a doublet refused
         // for its shape acceptable now.
         work.push_back(z);

@@ -141,6 +141,11 @@ void make_doublet_cascade(QuadStore& out) {
                {{0, 1, 2, 3}, {0, 3, 4, 1}, {1, 4, 5, 2}});
 }
 
+void make_doublet_chord(QuadStore& out, float h) {
+    make_store(out, {{0, 0, h}, {1, 0, h}, {1, 1, 0}, {0, 1, 0}, {0, -1, 0}, {1, -1, 0}, {-1, 0, 0}, {2, 0, 0}},
+               {{0, 1, 2, 3}, {1, 0, 4, 5}, {0, 3, 6, 4}, {1, 5, 7, 2}});
+}
+
 void make_self_adjacent_torus(QuadStore& out) {
     make_torus(out, 6, 6);
     collapse_torus_quad(out, 6, 6, 1, 1, 2.0f, 1.0f);

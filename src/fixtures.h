@@ -45,6 +45,13 @@ void make_valence35(QuadStore& out);
 // v is a doublet; removing it leaves x a doublet; removing that leaves the one quad (w, y, z, p).
 void make_doublet_cascade(QuadStore& out);
 
+// Four quads around the edge 0-1 between two interior vertices of valence 3, A = 0 at (0, 0, h) and
+// B = 1 at (1, 0, h), the rest in the plane z = 0: (0, 1, 2, 3), (1, 0, 4, 5), (0, 3, 6, 4), (1, 5, 7, 2)
+// with 2 (1, 1), 3 (0, 1), 4 (0, -1), 5 (1, -1), 6 (-1, 0), 7 (2, 0). The chord of the first two quads
+// (boundary edge 4-5, then 0-1, then boundary edge 2-3) merges A with B into a vertex of valence 2:
+// its doublet removal leaves the one quad (3~2, 6, 4~5, 7) and takes the ridge of height h away.
+void make_doublet_chord(QuadStore& out, float h);
+
 // The next two are for topology: the merged vertices sit on the torus at their quad's middle, and on a
 // torus this coarse some quads around them are not convex (a geometric check would say normal_flip).
 // Torus 6 x 6 after the quad collapse of quad (1, 1) along corners 0-2: row 1 and

@@ -166,6 +166,7 @@ private:
     bool carried_ = false;  // store.v_quadric holds the quadrics (in frame_): used and updated, not re-summed
     std::vector<QuadricD> group_q_;  // a collapse's summed group quadrics (carried_)
     double gate_ = 0, move_limit_ = 0;
+    double doublet_gate_ = 0;  // gate_ times the poly-chord factor when GlobalPolychordSettings::doublet_loss
     uint32_t lead_ = kReadAhead;  // faces a scan reads ahead of its cursor (GlobalPolychordSettings::prefetch_bytes)
     uint32_t step_ = 1024;        // faces the collapses read ahead from each next candidate
     uint32_t stripe_faces_ = kInvalid;  // faces of a stripe of the collapses (GlobalPolychordSettings::sweep_bytes)
@@ -466,6 +467,13 @@ Status Pass::collapse_range(size_t i0, size_t i1, uint64_t& collapsed, uint64_t&
             ++r_.refused;
             continue;
         }
+        // The doublets the collapse leaves are deleted by its cascade, and no quadric sees them: the error
+        // gate sees their loss (the check's trial measured it), as in core for a quad collapse's doublet.
+        if (doublet_gate_ > 0 && cfg_.doublet_loss * sc_.trial.doublet_loss * frame_.inv_scale > doublet_gate_) {
+            ++r_.refused;
+            ++r_.doublet_loss_refused;
+            continue;
+        }
         const uint32_t before = s_.live_faces;
         // Merged quadrics go to each group's survivor (its first vertex), as in core: summed about the
         // members' positions before, written about the survivor's after.
@@ -505,6 +513,9 @@ Status Pass::run() {
     const double edge = std::sqrt(area / level_target);
     gate_ = cfg_.error_gate > 0 ? cfg_.error_gate * edge : 0;
     move_limit_ = cfg_.move_gate > 0 ? cfg_.move_gate * edge : 0;
+    doublet_gate_ = gs_.doublet_loss && cfg_.doublet_loss > 0
+                        ? gate_ * (cfg_.polychord_gate_factor > 0 ? cfg_.polychord_gate_factor : 1.0)
+                        : 0;
 
     // What a face's pages hold: its half-edges' columns, its share of the vertices', its mark.
     const double v_per_f = double(s_.num_vertices()) / double(std::max(1u, nf));

@@ -114,6 +114,15 @@ struct GlobalPolychordSettings {
     // the sweep's room that ran under memcap 32M (a sweep of 8 MiB, 65,536 units); without sweep_bytes,
     // 65,536. The result does not depend on it.
     uint64_t sync_units = 0;
+    // A chord whose collapse leaves doublets is refused when its doublet cascade loses more than the error
+    // gate allows: SimplifySettings::doublet_loss times check_polychord_collapse's trial measure (the
+    // farthest that a deleted doublet, or a member of a group whose survivor the cascade deleted, lay from
+    // the quads left around it), against the gate times the poly-chord factor. A doublet removal deletes a
+    // vertex that no quadric and no merge deviation sees; in core the same loss gates a quad collapse's
+    // doublet (doublet_loss.h). The rounds have no quad heap whose order would put such a chord off.
+    // Test: make_doublet_chord's ridge. On dragon_split2 in blocks at 128M (file order) it refused no
+    // chord: the four levels are the same bytes with it and without (session 21).
+    bool doublet_loss = true;
 };
 
 struct GlobalPolychordResult {
@@ -128,6 +137,7 @@ struct GlobalPolychordResult {
     uint32_t longest = 0;        // quads of the longest chord collapsed
     uint64_t conflicts = 0;      // candidates skipped because an earlier collapse of the round touched them
     uint64_t refused = 0;        // candidates that no longer were eligible or legal
+    uint64_t doublet_loss_refused = 0;  // of which for their doublets' loss (doublet_loss)
     OpCounts ops;                // polychord, polychord_quads, doublet
     double max_eq = 0;           // largest E_q of a collapsed chord (units of the store's bbox diagonal)
     double diagonal = 0;         // that diagonal (world units)

@@ -41,13 +41,19 @@ struct Tri {
     Vec3f p[3];
 };
 
-std::vector<Tri> triangulate(const PolygonSoup& m) {
+std::vector<Tri> triangulate(const PolygonSoup& m, HausdorffSettings::QuadCut cut) {
     std::vector<uint64_t> first(m.num_faces() + 1, 0);
     for (size_t f = 0; f < m.num_faces(); ++f) first[f + 1] = first[f] + (m.face_size(f) >= 3 ? m.face_size(f) - 2 : 0);
     std::vector<Tri> tris(first.back());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, m.num_faces(), 4096), [&](const tbb::blocked_range<size_t>& r) {
         for (size_t f = r.begin(); f < r.end(); ++f) {
             const uint32_t* v = m.face(f);
+            if (cut == HausdorffSettings::QuadCut::shorter_diagonal && m.face_size(f) == 4 &&
+                dist2(m.positions[v[1]], m.positions[v[3]]) < dist2(m.positions[v[0]], m.positions[v[2]])) {
+                tris[first[f]] = {{m.positions[v[1]], m.positions[v[2]], m.positions[v[3]]}};
+                tris[first[f] + 1] = {{m.positions[v[1]], m.positions[v[3]], m.positions[v[0]]}};
+                continue;
+            }
             for (uint64_t t = first[f], k = 1; t < first[f + 1]; ++t, ++k)
                 tris[t] = {{m.positions[v[0]], m.positions[v[k]], m.positions[v[k + 1]]}};
         }
@@ -409,20 +415,22 @@ struct HausdorffReference::Prepared {
     double diagonal = 0;
 };
 
-HausdorffReference::HausdorffReference(const PolygonSoup& a) : a_(a), p_(std::make_unique<Prepared>()) {
-    p_->bvh = build_bvh(triangulate(a));
+HausdorffReference::HausdorffReference(const PolygonSoup& a, HausdorffSettings::QuadCut cut)
+    : a_(a), p_(std::make_unique<Prepared>()) {
+    p_->bvh = build_bvh(triangulate(a, cut));
     p_->diagonal = bbox_diagonal(a);
 }
 
 HausdorffReference::~HausdorffReference() = default;
 
 HausdorffResult HausdorffReference::measure(const PolygonSoup& b, const HausdorffSettings& settings) const {
-    return compare(a_, p_->bvh, p_->diagonal, b, build_bvh(triangulate(b)), settings);
+    return compare(a_, p_->bvh, p_->diagonal, b, build_bvh(triangulate(b, settings.quad_cut)), settings);
 }
 
 HausdorffResult hausdorff(const PolygonSoup& a, const PolygonSoup& b, const HausdorffSettings& settings) {
     Bvh ba, bb;
-    tbb::parallel_invoke([&] { ba = build_bvh(triangulate(a)); }, [&] { bb = build_bvh(triangulate(b)); });
+    tbb::parallel_invoke([&] { ba = build_bvh(triangulate(a, settings.quad_cut)); },
+                         [&] { bb = build_bvh(triangulate(b, settings.quad_cut)); });
     return compare(a, ba, bbox_diagonal(a), b, bb, settings);
 }
 

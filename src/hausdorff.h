@@ -14,8 +14,15 @@ namespace qlod {
 
 struct HausdorffSettings {
     // Area-weighted points sampled on the faces of each mesh (per direction), on top of every referenced
-    // vertex. Quads are split into two triangles, larger polygons fanned from their first corner.
+    // vertex. Quads are split into two triangles (quad_cut), larger polygons fanned from their first corner.
     uint64_t face_samples = 1000000;
+    // Which diagonal splits a quad: fan (0-2, from the first corner: every figure of the README), or the
+    // shorter one (ties 0-2), as qlod's glTF writer cuts the levels it ships (gltf_level_mesh.h). The two
+    // differ only on quads that are not planar, and there by up to the quad's bend: on dragon_split2's
+    // 1/4 level in blocks one folded quad at a spike is 1.1e-4 (world units) from the input's apex
+    // split 0-2 and 1.3e-5 split 1-3, the shorter diagonal (session 21).
+    enum class QuadCut { fan, shorter_diagonal };
+    QuadCut quad_cut = QuadCut::fan;
     bool vertex_samples = true;  // also measure from every referenced vertex
     // When in (0, 1): also the q-quantile of each side's sample distances (HausdorffResult::quantile),
     // a statistic of the worst share 1 - q of the surface that one collapse cannot swing as it swings
@@ -54,7 +61,8 @@ HausdorffResult hausdorff(const PolygonSoup& a, const PolygonSoup& b, const Haus
 // field for field. Keeps a reference to `a`, which must outlive it.
 class HausdorffReference {
 public:
-    explicit HausdorffReference(const PolygonSoup& a);
+    // a's quads are cut as `cut` says (HausdorffSettings::quad_cut; measure() cuts b's by its settings).
+    explicit HausdorffReference(const PolygonSoup& a, HausdorffSettings::QuadCut cut = HausdorffSettings::QuadCut::fan);
     ~HausdorffReference();
     HausdorffReference(const HausdorffReference&) = delete;
     HausdorffReference& operator=(const HausdorffReference&) = delete;

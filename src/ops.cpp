@@ -382,6 +382,8 @@ void trial_begin(const QuadStore& s, OpScratch& sc) {
     t.f_slot.clear();
     t.v_saved.clear();
     t.active = true;
+    t.doublet_loss = 0;
+    t.removed_doublets.clear();
     t.faces.clear();
     t.he_vert.clear();
     t.he_twin.clear();
@@ -427,7 +429,7 @@ void trial_save_star(const QuadStore& s, uint32_t v, OpScratch& sc) {
     auto& t = sc.trial;
     uint32_t& saved = t.v_saved[v];
     if (saved == 0) {
-        saved = 1;
+        saved = uint32_t(t.verts.size()) + 1;  // 1 + its index in verts / v_pos
         t.verts.push_back(v);
         t.v_pos.push_back(s.v_pos[v]);
         if (!s.v_quadric.empty()) t.v_quadric.push_back(v < s.v_quadric.size() ? s.v_quadric[v] : Quadric{});

@@ -172,6 +172,9 @@ struct OpScratch {
         size_t uv_size = 0, nrm_size = 0;
         uint32_t live_faces = 0, live_vertices = 0;
         Touched touched;                      // what the trial's operation and cascade touched
+        std::vector<uint32_t> removed_doublets;  // vertices the cascade's plain doublet removals deleted
+        double doublet_loss = 0;              // world units, set by check_polychord_collapse's trial
+                                              // (polychord_collapse.h); 0 otherwise
     } trial;
 
     // Kept for the operators' calling convention: the maps need no sizing (no-op).

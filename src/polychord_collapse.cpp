@@ -14,12 +14,42 @@
 #include <cmath>
 
 #include "doublet_collapse.h"
+#include "doublet_loss.h"
 #include "feature_curves.h"
 #include "link_condition.h"
 
 namespace qlod {
 
 namespace {
+
+// After a trial's collapse and cascade: the farthest that a vertex the cascade deleted, or a member of a
+// group whose survivor it deleted, lay before the collapse from the nearest live quad the trial saved
+// (world units; 0 when the cascade deleted none). The merge deviation (merge_deviation.h) measures a
+// group against the surface before the cascade; a doublet removal then takes the merged vertex away.
+double cascade_loss(const QuadStore& s, const PolyChord& chord, const OpScratch& sc) {
+    const auto& t = sc.trial;
+    if (t.removed_doublets.empty()) return 0;
+    double loss = 0;
+    auto measure = [&](uint32_t v) {
+        const uint32_t slot = t.v_saved[v];
+        if (slot == 0) return;
+        const Vec3d p = to_d(t.v_pos[slot - 1]);
+        double best = -1;
+        for (uint32_t f : t.faces)
+            if (!s.face_dead(f)) {
+                const double d = distance_to_quad(s, f, p);
+                if (best < 0 || d < best) best = d;
+            }
+        loss = std::max(loss, best);
+    };
+    for (uint32_t v : t.removed_doublets) measure(v);
+    for (uint32_t g = 0; g < chord.num_groups(); ++g) {
+        const uint32_t* m = chord.group(g);
+        if (std::find(t.removed_doublets.begin(), t.removed_doublets.end(), m[0]) == t.removed_doublets.end()) continue;
+        for (uint32_t i = 1; i < chord.group_size(g); ++i) measure(m[i]);
+    }
+    return loss;
+}
 
 float distance(Vec3f a, Vec3f b) {
     const float dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
@@ -175,6 +205,7 @@ bool trace_polychord(const QuadStore& s, uint32_t h, PolyChord& out, OpScratch& 
 }
 
 Reject check_polychord_collapse(QuadStore& s, const PolyChord& chord, OpScratch& sc, const Vec3f* pos) {
+    sc.trial.doublet_loss = 0;
     const uint32_t k = uint32_t(chord.quads.size()), ng = chord.num_groups();
     if (k == 0 || ng == 0 || chord.edges.size() != k + (chord.closed ? 0u : 1u)) return Reject::stale;
 
@@ -296,6 +327,7 @@ Reject check_polychord_collapse(QuadStore& s, const PolyChord& chord, OpScratch&
         Touched& t = sc.trial.touched;
         apply_polychord_collapse(s, chord, pos, t, sc);
         collapse_doublets(s, t.vertices.data(), uint32_t(t.vertices.size()), t, sc);
+        sc.trial.doublet_loss = cascade_loss(s, chord, sc);
         bool doublet_left = false;  // one the cascade could not remove (a refused feature doublet) stays: refused
         for (uint32_t v : t.vertices) doublet_left = doublet_left || is_doublet(s, v);
         const Reject verdict = trial_end(s, sc);

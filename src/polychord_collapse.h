@@ -40,7 +40,12 @@ bool trace_polychord(const QuadStore& store, uint32_t h, PolyChord& out, OpScrat
 //                 the collapse and its doublet cascade some quad would have a negative scaled Jacobian it
 //                 did not have, or a turned normal (trial application, ops.h: the store is changed and
 //                 put back exactly, so it is not const).
-// Cost: O(chord length + sum of the valences of the group vertices).
+// With group_positions, scratch.trial.doublet_loss receives what the trial's doublet cascade lost (world
+// units): the farthest that a vertex it deleted, or a member of a group whose survivor it deleted, lay
+// before the collapse from the nearest live quad the trial saved; 0 when it deleted none. The global
+// poly-chord rounds gate on it (global_polychord.h GlobalPolychordSettings::doublet_loss).
+// Cost: O(chord length + sum of the valences of the group vertices), and when the cascade deletes a
+// doublet O(those vertices x the quads saved).
 Reject check_polychord_collapse(QuadStore& store, const PolyChord& chord, OpScratch& scratch,
                                 const Vec3f* group_positions = nullptr);
 

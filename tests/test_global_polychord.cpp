@@ -111,6 +111,41 @@ TEST_CASE("global_polychord_pass: a torus keeps Euler 0, and the pass is determi
     CHECK(std::memcmp(a.v_pos.data(), b.v_pos.data(), a.v_pos.size() * sizeof(Vec3f)) == 0);
 }
 
+TEST_CASE("global_polychord_pass: a chord whose doublet removal takes a ridge away is refused", "[blocks][global_polychord]") {
+    // make_doublet_chord: the chord across the ridge A-B merges it into a doublet, and the cascade leaves
+    // one flat quad. Flat, it goes first; at height 2 its loss (2, the trial's measure: 0.8 of it is 0.39
+    // of the diagonal, the gate 0.3 of the level's edge sqrt(8.94 / 17) = 0.22) refuses it, unless
+    // GlobalPolychordSettings::doublet_loss is off.
+    for (const float h : {0.0f, 2.0f}) {
+        for (const bool gate : {true, false}) {
+            INFO("h " << h << " doublet_loss " << gate);
+            QuadStore s;
+            make_doublet_chord(s, h);
+            GlobalPolychordSettings gs;
+            gs.target = 1;
+            gs.doublet_loss = gate;
+            SimplifySettings cfg;  // error_gate 0.3, doublet_loss 0.8
+            GlobalPolychordResult r;
+            const Topology before = topology(s);
+            REQUIRE(global_polychord_pass(s, cfg, gs, r));
+            check_invariants(s, before);
+            // The doublet chord went when A and B both died (the merged vertex was the doublet).
+            const bool ridge_gone = s.vertex_dead(0) && s.vertex_dead(1);
+            if (h == 0 || !gate) {
+                CHECK(ridge_gone);
+                CHECK(s.live_faces == 1);
+                CHECK(r.ops.doublet == 1);
+                CHECK(r.doublet_loss_refused == 0);
+            } else {
+                // Refused; the other chord (across 0-3 and 1-2, no doublet) is then what the pass takes.
+                CHECK_FALSE(ridge_gone);
+                CHECK(r.doublet_loss_refused == 1);
+                CHECK(r.ops.doublet == 0);
+            }
+        }
+    }
+}
+
 TEST_CASE("global_polychord_pass: nothing below the target, nothing locked", "[blocks][global_polychord]") {
     QuadStore s;
     make_grid(s, 8, 8);

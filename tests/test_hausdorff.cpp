@@ -261,3 +261,27 @@ TEST_CASE("quantile of the sample distances: a square inside a larger rectangle"
     CHECK(r.quantile == 0);
     CHECK(r.b_to_a_quantile == 0);
 }
+
+TEST_CASE("quad_cut: a bent quad against its own rotation, split from the first corner or along the shorter diagonal", "[hausdorff]") {
+    // Corners (-1, 0, 0), (0, -0.5, 0.5), (1, 0, 0), (0, 0.5, 0.5): the diagonal 1-3 (length 1) is shorter
+    // than 0-2 (length 2). Listed from corner 1, the fan of `a` splits along 1-3 (a ridge at z = 0.5), the
+    // fan of `b` along 0-2 (a valley at z = 0): the valley's middle (0, 0, 0) is 0.5 / sqrt(1.25) from the
+    // ridge's triangle (1, 2, 3) (its plane 0.5 (x - 1) + z = 0), the farthest apart the two surfaces are.
+    // Split along the shorter diagonal, both are the same two triangles.
+    const std::vector<Vec3f> c = {{-1, 0, 0}, {0, -0.5f, 0.5f}, {1, 0, 0}, {0, 0.5f, 0.5f}};
+    const PolygonSoup a = make_soup(c, {{1, 2, 3, 0}});
+    const PolygonSoup b = make_soup(c, {{0, 1, 2, 3}});
+    HausdorffSettings hs;
+    hs.face_samples = 20000;
+    const HausdorffResult fan = hausdorff(a, b, hs);
+    CHECK(fan.max <= 0.5 / std::sqrt(1.25) + 1e-9);
+    CHECK(fan.max > 0.44);  // the samples come within 0.002 of the valley's middle
+    hs.quad_cut = HausdorffSettings::QuadCut::shorter_diagonal;
+    const HausdorffResult cut = hausdorff(a, b, hs);
+    CHECK(cut.max < 1e-6);
+    // The prepared reference cuts its own mesh as it is told, the measured one by the settings.
+    const HausdorffReference ref(a, HausdorffSettings::QuadCut::shorter_diagonal);
+    CHECK(ref.measure(b, hs).max < 1e-6);
+    hs.quad_cut = HausdorffSettings::QuadCut::fan;
+    CHECK(ref.measure(b, hs).max > 0.44);
+}

@@ -7,6 +7,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "doublet_collapse.h"
 #include "feature_curves.h"
 #include "fixtures.h"
 #include "polychord_collapse.h"
@@ -112,6 +113,54 @@ TEST_CASE("polychord: grid 4x4, row 1 collapses to a 4x3 grid", "[polychord]") {
     // Row 0 now meets row 2: quad 1's top edge v(2,1) -> v(1,1) is twinned with quad 9's bottom edge.
     CHECK(s.he_twin[4 * 1 + 2] == 4 * 9 + 0);
     CHECK(s.he_vert[4 * 9 + 0] == 6);  // v(1,2) became v(1,1)
+}
+
+TEST_CASE("polychord: the trial measures what the doublet cascade takes away", "[polychord][doublet]") {
+    QuadStore s;
+    make_doublet_chord(s, 0.25f);
+    REQUIRE(validate(s));
+    CHECK(s.valence(0) == 3);
+    CHECK(s.valence(1) == 3);
+    OpScratch sc;
+    PolyChord c;
+    REQUIRE(trace_polychord(s, 4 * 0 + 0, c, sc));  // quad 0's edge 0 -> 1
+    CHECK(c.quads.size() == 2);
+    REQUIRE(c.num_groups() == 3);
+    const uint32_t g = find_group(c, 0);
+    CHECK(group_set(c, g) == std::set<uint32_t>{0, 1});
+    CHECK(c.group_valence_after[g] == 2);
+    // The ridge at height 0.25 merged at its middle: the merged vertex becomes a doublet, whose removal
+    // leaves the flat quad (3~2, 6, 4~5, 7); A and B lay 0.25 above it.
+    std::vector<Vec3f> pos = centroids(s, c);
+    CHECK(check_polychord_collapse(s, c, sc, pos.data()) == Reject::none);
+    CHECK(sc.trial.doublet_loss == Approx(0.25).margin(1e-7));
+    REQUIRE(validate(s));  // put back
+    CHECK(s.live_faces == 4);
+    // Without positions there is no trial and nothing measured; a flat ridge loses nothing.
+    CHECK(check_polychord_collapse(s, c, sc) == Reject::none);
+    CHECK(sc.trial.doublet_loss == 0);
+    QuadStore flat;
+    make_doublet_chord(flat, 0);
+    PolyChord cf;
+    REQUIRE(trace_polychord(flat, 0, cf, sc));
+    pos = centroids(flat, cf);
+    CHECK(check_polychord_collapse(flat, cf, sc, pos.data()) == Reject::none);
+    CHECK(sc.trial.doublet_loss == Approx(0).margin(1e-7));
+    // Applied with its cascade: one quad is left.
+    pos = centroids(s, c);
+    Touched t;
+    apply_polychord_collapse(s, c, pos.data(), t, sc);
+    collapse_doublets(s, t.vertices.data(), uint32_t(t.vertices.size()), t, sc);
+    REQUIRE(validate(s));
+    CHECK(s.live_faces == 1);
+    // A grid's chord leaves no doublet: nothing lost.
+    QuadStore grid;
+    make_grid(grid, 4, 4);
+    PolyChord cg;
+    REQUIRE(trace_polychord(grid, 4 * 4 + 1, cg, sc));
+    pos = centroids(grid, cg);
+    CHECK(check_polychord_collapse(grid, cg, sc, pos.data()) == Reject::none);
+    CHECK(sc.trial.doublet_loss == 0);
 }
 
 TEST_CASE("polychord: boundary row of a grid", "[polychord]") {

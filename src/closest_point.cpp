@@ -35,6 +35,13 @@ Vec3d closest_on_triangle(Vec3d p, Vec3d a, Vec3d b, Vec3d c) {
     return a + ab * v + ac * w;
 }
 
+double quad_distance(Vec3d x, const Vec3d q[4]) {
+    auto dist = [&](Vec3d a, Vec3d b, Vec3d c) { return norm(closest_on_triangle(x, a, b, c) - x); };
+    const double d02 = std::min(dist(q[0], q[1], q[2]), dist(q[0], q[2], q[3]));
+    const double d13 = std::min(dist(q[1], q[2], q[3]), dist(q[1], q[3], q[0]));
+    return std::min(d02, d13);
+}
+
 namespace {
 
 double box_dist2(const double lo[3], const double hi[3], Vec3d p) {

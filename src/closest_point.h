@@ -21,6 +21,8 @@ namespace qlod {
 
 // The point of triangle (a, b, c) nearest to p (Ericson 2005, 5.1.5); a degenerate triangle gives a.
 Vec3d closest_on_triangle(Vec3d p, Vec3d a, Vec3d b, Vec3d c);
+// Distance from x to the quad (q0, q1, q2, q3): the nearer of its two triangulations' surfaces.
+double quad_distance(Vec3d x, const Vec3d q[4]);
 
 class SurfaceProjector {
 public:

@@ -31,11 +31,4 @@ double doublet_loss(const QuadStore& s, uint32_t f, uint32_t kb, Vec3d merged) {
     return std::min(split_e, split_pq);
 }
 
-double distance_to_quad(const QuadStore& s, uint32_t f, Vec3d p) {
-    Vec3d c[4];
-    for (uint32_t k = 0; k < 4; ++k) c[k] = to_d(s.v_pos[s.he_vert[4 * f + k]]);
-    auto dist = [&](uint32_t a, uint32_t b, uint32_t d) { return norm(closest_on_triangle(p, c[a], c[b], c[d]) - p); };
-    return std::min({dist(0, 1, 2), dist(0, 2, 3), dist(0, 1, 3), dist(1, 2, 3)});
-}
-
 }  // namespace qlod

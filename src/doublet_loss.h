@@ -25,8 +25,4 @@ namespace qlod {
 // locked vertex (that doublet is refused or collapsed at b's place: doublet_collapse.h).
 double doublet_loss(const QuadStore& store, uint32_t f, uint32_t kb, Vec3d merged);
 
-// Distance (world units) from p to quad f as the nearer of its two triangulations' surfaces: the nearest
-// of its four corner triangles.
-double distance_to_quad(const QuadStore& store, uint32_t f, Vec3d p);
-
 }  // namespace qlod

@@ -11,14 +11,6 @@ namespace qlod {
 
 namespace {
 
-// Distance from x to the quad (q0, q1, q2, q3): the nearer of its two triangulations' surfaces.
-double quad_distance(Vec3d x, const Vec3d q[4]) {
-    auto dist = [&](Vec3d a, Vec3d b, Vec3d c) { return norm(closest_on_triangle(x, a, b, c) - x); };
-    const double d02 = std::min(dist(q[0], q[1], q[2]), dist(q[0], q[2], q[3]));
-    const double d13 = std::min(dist(q[1], q[2], q[3]), dist(q[1], q[3], q[0]));
-    return std::min(d02, d13);
-}
-
 double segment_distance(Vec3d x, Vec3d a, Vec3d b) {
     const Vec3d ab = b - a;
     const double l2 = dot(ab, ab);

@@ -13,8 +13,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "closest_point.h"
 #include "doublet_collapse.h"
-#include "doublet_loss.h"
 #include "feature_curves.h"
 #include "link_condition.h"
 
@@ -37,7 +37,9 @@ double cascade_loss(const QuadStore& s, const PolyChord& chord, const OpScratch&
         double best = -1;
         for (uint32_t f : t.faces)
             if (!s.face_dead(f)) {
-                const double d = distance_to_quad(s, f, p);
+                Vec3d q[4];
+                for (uint32_t k = 0; k < 4; ++k) q[k] = to_d(s.v_pos[s.he_vert[4 * f + k]]);
+                const double d = quad_distance(p, q);
                 if (best < 0 || d < best) best = d;
             }
         loss = std::max(loss, best);

@@ -33,15 +33,20 @@ using qlod::test::run_qlod;
 
 namespace {
 
+// The store written as dir/name (its format from the extension); the path.
+std::string write_store(const qlod::test::TempDir& dir, const QuadStore& s, const std::string& name) {
+    PolygonSoup soup;
+    store_to_soup(s, soup);
+    const std::string path = dir.file(name);
+    REQUIRE(write_mesh(path, soup));
+    return path;
+}
+
 // A 48 x 24 torus (1152 quads, all valence 4) written as OBJ.
 std::string write_torus(const qlod::test::TempDir& dir) {
     QuadStore s;
     make_torus(s, 48, 24);
-    PolygonSoup soup;
-    store_to_soup(s, soup);
-    const std::string path = dir.file("torus.obj");
-    REQUIRE(write_mesh(path, soup));
-    return path;
+    return write_store(dir, s, "torus.obj");
 }
 
 }  // namespace
@@ -642,10 +647,7 @@ TEST_CASE("usage errors and exhausted memory: one error line, the exit class, th
     }
     QuadStore g;
     make_grid(g, 600, 600);
-    PolygonSoup soup;
-    store_to_soup(g, soup);
-    const std::string big = dir.file("grid.obj");
-    REQUIRE(write_mesh(big, soup));
+    const std::string big = write_store(dir, g, "grid.obj");
     qlod::test::CliOptions lim;
     lim.address_space = 80ull << 20;
     check_failure(run_qlod({"build", big, "-o", out}, lim), 5, false, out);

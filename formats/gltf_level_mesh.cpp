@@ -184,10 +184,7 @@ Status build_level_mesh(const PolygonSoup& soup, const LevelMeshSettings& settin
             // Stage 4: triangles.
             uint32_t first = 0;
             if (n == 4) {
-                const uint32_t* v = soup.face(f);
-                const bool diag02 = dist2(soup.positions[v[0]], soup.positions[v[2]]) <=
-                                    dist2(soup.positions[v[1]], soup.positions[v[3]]);
-                first = diag02 ? 0 : 1;
+                first = splits_along_13(soup, f) ? 1 : 0;
                 if (settings.keep_quads && gv[first] == prev_first) first += 2;
                 ++prim.quads;
             } else if (settings.keep_quads && gv[0] == prev_first) {

@@ -86,7 +86,7 @@ ViewerBuffer viewer_buffer(const PolygonSoup& soup) {
         const uint32_t n = soup.face_size(f);
         const uint32_t* v = soup.face(f);
         if (n < 3) continue;
-        if (n == 4 && dist2(soup.positions[v[1]], soup.positions[v[3]]) < dist2(soup.positions[v[0]], soup.positions[v[2]])) {
+        if (n == 4 && splits_along_13(soup, f)) {
             tris.insert(tris.end(), {v[0], v[1], v[3], v[1], v[2], v[3]});
         } else {
             for (uint32_t k = 1; k + 1 < n; ++k) tris.insert(tris.end(), {v[0], v[k], v[k + 1]});

@@ -166,6 +166,8 @@ private:
     bool carried_ = false;  // store.v_quadric holds the quadrics (in frame_): used and updated, not re-summed
     std::vector<QuadricD> group_q_;  // a collapse's summed group quadrics (carried_)
     double gate_ = 0, move_limit_ = 0;
+    // The poly-chords' share of the gates (SimplifySettings::polychord_gate_factor; unset: the whole gate).
+    double gate_factor() const { return cfg_.polychord_gate_factor > 0 ? cfg_.polychord_gate_factor : 1.0; }
     double doublet_gate_ = 0;  // gate_ times the poly-chord factor when GlobalPolychordSettings::doublet_loss
     uint32_t lead_ = kReadAhead;  // faces a scan reads ahead of its cursor (GlobalPolychordSettings::prefetch_bytes)
     uint32_t step_ = 1024;        // faces the collapses read ahead from each next candidate
@@ -284,8 +286,7 @@ bool Pass::evaluate(const PolyChord& pc_, EvalScratch& es, float& key, double& e
         eq = std::max(eq, merge_group(pc_.group(g), pc_.group_size(g), es, pos_[g]));
         if (move_limit_ > 0) {
             // Moves within the gate's share cannot fail it: no coherence walk for them (folded_move).
-            const double f = cfg_.polychord_gate_factor > 0 ? cfg_.polychord_gate_factor : 1.0;
-            const double moot = move_limit_ * std::min(1.0, f) * frame_.scale * (1 - 1e-9);
+            const double moot = move_limit_ * std::min(1.0, gate_factor()) * frame_.scale * (1 - 1e-9);
             const Vec3d p = to_d(pos_[g]);
             for (uint32_t i = 0; i < pc_.group_size(g); ++i)
                 move = std::max(move, folded_move(s_, pc_.group(g)[i], p, cfg_.move_fold, moot) * frame_.inv_scale);
@@ -295,7 +296,7 @@ bool Pass::evaluate(const PolyChord& pc_, EvalScratch& es, float& key, double& e
     const double e = combine(w_, {eq, ed, ev});
     if (e > cfg_.polychord_max_priority) return false;
     // Tier 0 only: within both gates (scaled by the poly-chord factor, as in core).
-    const double f = cfg_.polychord_gate_factor > 0 ? cfg_.polychord_gate_factor : 1.0;
+    const double f = gate_factor();
     if (gate_ > 0 && eq / f > gate_) return false;
     if (move_limit_ > 0 && move / f > move_limit_) return false;
     // And within the gate for the merge deviation (merge_deviation.h: simplify.h's `deviation` times the
@@ -513,9 +514,7 @@ Status Pass::run() {
     const double edge = std::sqrt(area / level_target);
     gate_ = cfg_.error_gate > 0 ? cfg_.error_gate * edge : 0;
     move_limit_ = cfg_.move_gate > 0 ? cfg_.move_gate * edge : 0;
-    doublet_gate_ = gs_.doublet_loss && cfg_.doublet_loss > 0
-                        ? gate_ * (cfg_.polychord_gate_factor > 0 ? cfg_.polychord_gate_factor : 1.0)
-                        : 0;
+    doublet_gate_ = gs_.doublet_loss && cfg_.doublet_loss > 0 ? gate_ * gate_factor() : 0;
 
     // What a face's pages hold: its half-edges' columns, its share of the vertices', its mark.
     const double v_per_f = double(s_.num_vertices()) / double(std::max(1u, nf));

@@ -48,8 +48,7 @@ std::vector<Tri> triangulate(const PolygonSoup& m, HausdorffSettings::QuadCut cu
     tbb::parallel_for(tbb::blocked_range<size_t>(0, m.num_faces(), 4096), [&](const tbb::blocked_range<size_t>& r) {
         for (size_t f = r.begin(); f < r.end(); ++f) {
             const uint32_t* v = m.face(f);
-            if (cut == HausdorffSettings::QuadCut::shorter_diagonal && m.face_size(f) == 4 &&
-                dist2(m.positions[v[1]], m.positions[v[3]]) < dist2(m.positions[v[0]], m.positions[v[2]])) {
+            if (cut == HausdorffSettings::QuadCut::shorter_diagonal && m.face_size(f) == 4 && splits_along_13(m, f)) {
                 tris[first[f]] = {{m.positions[v[1]], m.positions[v[2]], m.positions[v[3]]}};
                 tris[first[f] + 1] = {{m.positions[v[1]], m.positions[v[3]], m.positions[v[0]]}};
                 continue;

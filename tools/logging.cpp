@@ -28,8 +28,8 @@ protected:
         std::tm tm{};
         gmtime_r(&secs, &tm);
         char stamp[40];
-        std::snprintf(stamp, sizeof stamp, "%04d-%02d-%02dT%02d:%02d:%02d.%03ldZ", tm.tm_year + 1900, tm.tm_mon + 1,
-                      tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, ms);
+        const size_t n = std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%S", &tm);
+        std::snprintf(stamp + n, sizeof stamp - n, ".%03ldZ", ms);
         const spdlog::string_view_t level = spdlog::level::to_string_view(msg.level);
         nlohmann::json j = {{"time", stamp},
                             {"level", std::string(level.data(), level.size())},

@@ -23,7 +23,8 @@
 //                                               --cost-threshold 0|1, --threshold-floor F, --threshold-sample K,
 //                                               --threshold-min-sample M:
 //                                               every block of a pass stops at one key (BlockSettings);
-//                                               --improve-seams 0|1 (BlockSettings::improve_seams)
+//                                               --improve-seams 0|1 (BlockSettings::improve_seams),
+//                                               --improve-blocks 0|1 (BlockSettings::improve_blocks)
 //   qlod_bench_ooc incore IN OUT [--levels L]   build_store + simplify() in core, levels to OUT_lodK.ply
 //                                               (positions and quads only, as stream_ingest reads them);
 //                                               --permute SEED: vertices and faces shuffled first
@@ -241,6 +242,7 @@ int main(int argc, char** argv) {
         bs.global_frame = arg(argc, argv, "--global-frame", "1") != "0";
         bs.check = arg(argc, argv, "--check", "0") != "0";  // validate() every pass and block (diagnosis)
         bs.improve_seams = arg(argc, argv, "--improve-seams", bs.improve_seams ? "1" : "0") != "0";
+        bs.improve_blocks = arg(argc, argv, "--improve-blocks", bs.improve_blocks ? "1" : "0") != "0";
         // --cost-threshold 1 forces it on whatever the block size, 0 off; absent: the default policy.
         const std::string ct = arg(argc, argv, "--cost-threshold", "");
         if (!ct.empty()) {

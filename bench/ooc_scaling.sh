@@ -24,7 +24,9 @@
 # Usage: nice -n 10 bench/ooc_scaling.sh [BUILD_DIR]      (BUILD_DIR default: build beside this script)
 # Environment: MEMORY (128M), ONLY (space-separated input names, default all five), REUSE=1 (print the
 # rows whose NAME.log and NAME.json are already in the output directory instead of running them again),
-# QLOD_BENCH_DIR (/tmp/qlod-bench). Logs and outputs in $QLOD_BENCH_DIR/scale/; the table on stdout.
+# QLOD_BENCH_DIR (/tmp/qlod-bench). Logs and outputs in $QLOD_BENCH_DIR/scale/; the table on stdout, then
+# the curve's shape: max / min of the CPU and wall time per quad, and the slope of a least-squares line of
+# log(time per quad) against log(quads) (0: flat; 0.1: time per quad x1.8 over the 368x of the five inputs).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
@@ -66,6 +68,8 @@ cat_seconds() {  # median wall seconds of 3 warm `cat FILE > /dev/null`
 
 printf '%-15s %10s %8s %8s %8s %8s %7s %8s %8s %-7s %8s %8s %8s %6s\n' input quads wall_s cpu_s wall_us/q \
   cpu_us/q peak major store/cap path ingest_s ing_MB/s cat_MB/s ratio
+rows=$out/rows.txt
+: > "$rows"
 for n in $names; do
   f=$(make_input "$n")
   mb=$(awk -v b="$(stat -L -c %s "$f")" 'BEGIN { printf "%.3f", b / 1048576 }')
@@ -78,7 +82,7 @@ for n in $names; do
     echo "$n: failed, see $log" >&2; tail -3 "$log" >&2; continue
   fi
   rm -f "$out/$n.glb"
-  python3 - "$n" "$log" "$json" "$mem" "$mb" "$cs" <<'EOF'
+  python3 - "$n" "$log" "$json" "$mem" "$mb" "$cs" <<'EOF' | tee -a "$rows"
 import json, re, sys
 name, log, js, mem, mb, cs = sys.argv[1:]
 text = open(log).read()
@@ -108,3 +112,15 @@ print("%-15s %10d %8.1f %8.1f %8.2f %8.2f %7s %8d %8s %-7s %8s %8s %8.1f %6s" % 
     name, q, wall, cpu, 1e6 * wall / q, 1e6 * cpu / q, peak, major, ratio, path, ing_s, ing_r, float(mb) / float(cs), rel))
 EOF
 done
+python3 - "$rows" <<'EOF'
+import math, sys
+rows = [l.split() for l in open(sys.argv[1]) if l.strip()]
+if len(rows) >= 2:
+    n = [math.log(float(r[1])) for r in rows]
+    for col, what in ((5, "CPU"), (4, "wall")):
+        t = [float(r[col]) for r in rows]
+        y = [math.log(v) for v in t]
+        mx, my = sum(n) / len(n), sum(y) / len(y)
+        slope = sum((a - mx) * (b - my) for a, b in zip(n, y)) / sum((a - mx) ** 2 for a in n)
+        print("%s us/quad: max / min %.2f, log-log slope %+.3f" % (what, max(t) / min(t), slope))
+EOF

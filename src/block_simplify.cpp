@@ -349,6 +349,7 @@ void run_block(const QuadStore& g, const PassOrder& po, uint32_t lo, uint32_t hi
         // keeps them for its last level. (They first showed a segfault here, which was Column::push_back
         // of an element of its own column in the fan split below: fixed in column.h.)
         cfg.improve.pair_moves = false;
+        if (!bs.improve_blocks) cfg.improve_levels = false;
         if (std::isfinite(base.max_error) && rescale > 0) cfg.max_error = base.max_error / rescale;
         const uint32_t live0 = s.live_faces;
         uint32_t last_live = live0;

@@ -239,6 +239,10 @@ struct BlockSettings {
     // its own interior, but rotations at its locked borders were refused, and the in-core run improves the
     // whole level.
     bool improve_seams = true;
+    // Each block's simplify() run ends with its own valence-improvement sweep (SimplifySettings::
+    // improve_levels) in every pass. Off: the blocks only collapse, and the level's rotations are the
+    // hand-over sweep's alone (improve_seams), once per level over the whole store, as in core.
+    bool improve_blocks = true;
     // Called from the pass loop (never from the parallel blocks) after every group of `concurrency` blocks:
     // the pass number, blocks done and blocks in the pass, and the quads of the input handled so far.
     // SimplifySettings::progress is not called inside blocks (they run in parallel); the in-core phase

@@ -817,27 +817,31 @@ TEST_CASE("block_simplify: the cost threshold only below threshold_below_block_q
 // like the dragon split's) in blocks with a tiny budget: the sweep before a block level is handed over
 // finds rotations the blocks refused at their locked borders, the level stays valid (run_checked), and
 // its valence energy is below the same run's without the sweep.
+namespace {
+// The jittered torus triangulated and split once (19,200 quads, valences 3, 4 and 6).
+void make_split_torus(QuadStore& s) {
+    QuadStore t;
+    make_jittered_torus(t);
+    PolygonSoup quads, tris, split;
+    store_to_soup(t, quads);
+    for (size_t v = 0; v < quads.num_vertices(); ++v) tris.positions.push_back(quads.positions[v]);
+    for (size_t f = 0; f < quads.num_faces(); ++f) {
+        const uint32_t* q = quads.face(f);
+        const uint32_t a[3] = {q[0], q[1], q[2]}, b[3] = {q[0], q[2], q[3]};
+        tris.add_face(a, 3);
+        tris.add_face(b, 3);
+    }
+    REQUIRE(catmull_clark_split(tris, split));
+    BuildReport br;
+    REQUIRE(build_store(split, s, br));
+}
+}  // namespace
+
 TEST_CASE("block_simplify: the seam sweep rotates across the locked borders", "[blocks]") {
-    auto make = [](QuadStore& s) {
-        QuadStore t;
-        make_jittered_torus(t);
-        PolygonSoup quads, tris, split;
-        store_to_soup(t, quads);
-        for (size_t v = 0; v < quads.num_vertices(); ++v) tris.positions.push_back(quads.positions[v]);
-        for (size_t f = 0; f < quads.num_faces(); ++f) {
-            const uint32_t* q = quads.face(f);
-            const uint32_t a[3] = {q[0], q[1], q[2]}, b[3] = {q[0], q[2], q[3]};
-            tris.add_face(a, 3);
-            tris.add_face(b, 3);
-        }
-        REQUIRE(catmull_clark_split(tris, split));
-        BuildReport br;
-        REQUIRE(build_store(split, s, br));
-    };
     int64_t energy[2] = {0, 0};
     for (int on = 0; on < 2; ++on) {
         QuadStore s;
-        make(s);
+        make_split_torus(s);
         REQUIRE(s.live_faces == 6 * 3200);
         SimplifySettings cfg;
         cfg.target_ratio = 0.25;
@@ -863,4 +867,37 @@ TEST_CASE("block_simplify: the seam sweep rotates across the locked borders", "[
     }
     INFO("valence energy of level 1: without the sweep " << energy[0] << ", with it " << energy[1]);
     CHECK(energy[1] < energy[0]);
+}
+
+// BlockSettings::improve_blocks: with it off the blocks only collapse, so a block level's rotations are
+// exactly its hand-over sweep's (none with the sweep off too); with it on the blocks rotate as well.
+TEST_CASE("block_simplify: improve_blocks off leaves the rotations to the hand-over sweep", "[blocks]") {
+    for (int blocks = 0; blocks < 2; ++blocks)
+        for (int seams = 0; seams < 2; ++seams) {
+            QuadStore s;
+            make_split_torus(s);
+            SimplifySettings cfg;
+            cfg.target_ratio = 0.25;
+            cfg.levels = 2;
+            BlockSettings bs;
+            bs.budget = budget_for(s, s.live_faces / 20);
+            bs.block_quads = 1500;
+            bs.check = true;
+            bs.improve_blocks = blocks == 1;
+            bs.improve_seams = seams == 1;
+            BlockResult r;
+            const std::vector<Level> levels = run_checked(s, cfg, bs, r);
+            REQUIRE(r.block_levels >= 1);
+            REQUIRE(levels[0].info.reached);
+            uint64_t swept = 0;
+            for (const BlockPassInfo& p : r.passes)  // level 1's passes: the later ones end with fewer quads
+                if (p.quads_after >= levels[0].info.quads) swept += p.seam_rotations;
+            const uint64_t rotated = levels[0].info.ops.edge_rotations + levels[0].info.ops.vertex_rotations;
+            INFO("improve_blocks " << blocks << ", improve_seams " << seams << ": " << rotated << " rotations, "
+                                   << swept << " by the sweep");
+            if (seams) CHECK(swept > 0);
+            else CHECK(swept == 0);
+            if (blocks) CHECK(rotated > swept);
+            else CHECK(rotated == swept);
+        }
 }

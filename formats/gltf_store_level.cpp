@@ -119,8 +119,7 @@ Status write_store_level(const QuadStore& s, ScratchDir& scratch, const std::str
         if (settings.keep_quads) {
             if (map[q[0]] == prev_first) k0 = 1;
         } else {
-            const Vec3f ac = sub(s.v_pos[q[2]], s.v_pos[q[0]]), bd = sub(s.v_pos[q[3]], s.v_pos[q[1]]);
-            if (dot(bd, bd) < dot(ac, ac)) k0 = 1;
+            if (splits_along_13(s.v_pos[q[0]], s.v_pos[q[1]], s.v_pos[q[2]], s.v_pos[q[3]])) k0 = 1;
         }
         const uint32_t a = map[q[k0]], b = map[q[(k0 + 1) & 3]], c = map[q[(k0 + 2) & 3]], d = map[q[(k0 + 3) & 3]];
         prev_first = a;

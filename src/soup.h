@@ -49,13 +49,13 @@ struct PolygonSoup {
     }
 };
 
-// Whether quad face f (4 corners) is split along its diagonal 1-3 rather than 0-2: only when 1-3 is
-// strictly shorter, so a square splits from its first corner. Every triangulation of a level uses this
-// rule: the glTF writer (formats/gltf_level_mesh.cpp), the report's viewer (formats/html_report.cpp) and
-// the Hausdorff measure with HausdorffSettings::QuadCut::shorter_diagonal (hausdorff.h).
+// Whether quad face f (4 corners) is split along its diagonal 1-3 rather than 0-2 (vec.h's rule: only when
+// 1-3 is strictly shorter). The glTF writer (formats/gltf_level_mesh.cpp), the report's viewer
+// (formats/html_report.cpp) and the Hausdorff measure with HausdorffSettings::QuadCut::shorter_diagonal
+// (hausdorff.h) split a soup's quads by it.
 inline bool splits_along_13(const PolygonSoup& m, size_t f) {
     const uint32_t* v = m.face(f);
-    return dist2(m.positions[v[1]], m.positions[v[3]]) < dist2(m.positions[v[0]], m.positions[v[2]]);
+    return splits_along_13(m.positions[v[0]], m.positions[v[1]], m.positions[v[2]], m.positions[v[3]]);
 }
 
 }  // namespace qlod

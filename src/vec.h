@@ -27,6 +27,10 @@ inline float dist2(Vec3f a, Vec3f b) {
     const float x = a.x - b.x, y = a.y - b.y, z = a.z - b.z;
     return x * x + y * y + z * z;
 }
+// That rule for a quad of corners p0 .. p3: split along 1-3 only when 1-3 is strictly shorter than 0-2, so
+// a square splits from its first corner. Every triangulation of a level uses it (soup.h splits_along_13;
+// the streamed levels of formats/gltf_store_level.cpp).
+inline bool splits_along_13(Vec3f p0, Vec3f p1, Vec3f p2, Vec3f p3) { return dist2(p1, p3) < dist2(p0, p2); }
 
 inline Vec3d operator+(Vec3d a, Vec3d b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 inline Vec3d operator-(Vec3d a, Vec3d b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }

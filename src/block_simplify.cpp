@@ -18,6 +18,7 @@
 
 #include "id_map.h"
 #include "indexed_heap.h"
+#include "morton_order.h"
 #include "quadric.h"
 #include "valence_improve.h"
 #include "validate.h"
@@ -65,17 +66,6 @@ void advise(const QuadStore& s, int how) {
 template <class C>
 void advise_random(const C& c) {
     advise(c, MADV_RANDOM);
-}
-
-// Bits of x spread to every third position (21 bits).
-uint64_t spread3(uint64_t x) {
-    x &= 0x1fffff;
-    x = (x | x << 32) & 0x1f00000000ffffull;
-    x = (x | x << 16) & 0x1f0000ff0000ffull;
-    x = (x | x << 8) & 0x100f00f00f00f00full;
-    x = (x | x << 4) & 0x10c30c30c30c30c3ull;
-    x = (x | x << 2) & 0x1249249249249249ull;
-    return x;
 }
 
 struct MortonFace {
@@ -878,8 +868,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
                 lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
                 hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
             }
-            const double ext = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z, 1e-30});
-            const double scale = double((1u << 21) - 1) / ext;
+            const MortonFrame frame = morton_frame(lo, hi);
             Column<MortonFace> keys;
             if (!dir.empty()) {
                 if (Status s = keys.create_file(dir + "/morton.col", 0, "morton"); !s) return s;
@@ -889,8 +878,7 @@ Status block_simplify(QuadStore& store, const SimplifySettings& settings, const 
                 if (store.face_dead(f)) continue;
                 Vec3d c{0, 0, 0};
                 for (uint32_t k = 0; k < 4; ++k) c = c + to_d(store.v_pos[store.he_vert[4 * f + k]]);
-                auto q = [&](double x, double l) { return uint64_t(std::min(2097151.0, std::max(0.0, (x / 4 - l) * scale))); };
-                keys.push_back({spread3(q(c.x, lo.x)) | spread3(q(c.y, lo.y)) << 1 | spread3(q(c.z, lo.z)) << 2, f});
+                keys.push_back({morton_code(frame, c * 0.25), f});
             }
             tbb::parallel_sort(keys.begin(), keys.end());
             if (Status s = scratch_column(order, dir, "order", keys.size(), 0u); !s) return s;

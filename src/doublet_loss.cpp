@@ -2,7 +2,6 @@
 // The geometric loss of the doublet a quadrilateral collapse creates; see doublet_loss.h.
 #include "doublet_loss.h"
 
-#include <algorithm>
 
 #include "closest_point.h"
 
@@ -23,12 +22,10 @@ double doublet_loss(const QuadStore& s, uint32_t f, uint32_t kb, Vec3d merged) {
         if (he_face(h) != f && k < 2) opp[k++] = s.he_vert[h ^ 2];
     });
     if (n != 3 || k != 2 || e == kInvalid) return 0;
-    const Vec3d pb = to_d(s.v_pos[b]), pe = to_d(s.v_pos[e]), p = to_d(s.v_pos[opp[0]]), q = to_d(s.v_pos[opp[1]]);
-    // The quad (v~, p, e, q) in its two triangulations; b's distance to the nearer surface.
-    auto dist = [&](Vec3d x, Vec3d y, Vec3d z) { return norm(closest_on_triangle(pb, x, y, z) - pb); };
-    const double split_e = std::min(dist(merged, p, pe), dist(merged, pe, q));
-    const double split_pq = std::min(dist(merged, p, q), dist(p, pe, q));
-    return std::min(split_e, split_pq);
+    // b's distance to the quad (v~, p, e, q) that replaces the doublet, the nearer of its two triangulations
+    // (closest_point.h).
+    const Vec3d quad[4] = {merged, to_d(s.v_pos[opp[0]]), to_d(s.v_pos[e]), to_d(s.v_pos[opp[1]])};
+    return quad_distance(to_d(s.v_pos[b]), quad);
 }
 
 }  // namespace qlod

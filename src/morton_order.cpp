@@ -30,15 +30,15 @@ uint32_t cell(double t, double lo, double scale) {
 
 }  // namespace
 
-MortonFrame morton_frame(Vec3f lo, Vec3f hi) {
+MortonFrame morton_frame(Vec3d lo, Vec3d hi) {
     MortonFrame f;
-    f.lo = to_d(lo);
-    const double ext = std::max({double(hi.x) - lo.x, double(hi.y) - lo.y, double(hi.z) - lo.z});
+    f.lo = lo;
+    const double ext = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
     f.scale = ext > 0 ? double(kCells - 1) / ext : 0;
     return f;
 }
 
-uint64_t morton_code(const MortonFrame& f, Vec3f p) {
+uint64_t morton_code(const MortonFrame& f, Vec3d p) {
     return spread3(cell(p.x, f.lo.x, f.scale)) | spread3(cell(p.y, f.lo.y, f.scale)) << 1 |
            spread3(cell(p.z, f.lo.z, f.scale)) << 2;
 }

@@ -21,9 +21,11 @@ struct MortonFrame {
 };
 
 // The frame of the box [lo, hi] (an empty or flat box is fine).
-MortonFrame morton_frame(Vec3f lo, Vec3f hi);
+MortonFrame morton_frame(Vec3d lo, Vec3d hi);
+inline MortonFrame morton_frame(Vec3f lo, Vec3f hi) { return morton_frame(to_d(lo), to_d(hi)); }
 
-// The 63-bit Morton code of p's cell; points outside the box are clamped to it.
-uint64_t morton_code(const MortonFrame& frame, Vec3f p);
+// The 63-bit Morton code of p's cell; points outside the box (and NaN coordinates) are clamped to it.
+uint64_t morton_code(const MortonFrame& frame, Vec3d p);
+inline uint64_t morton_code(const MortonFrame& frame, Vec3f p) { return morton_code(frame, to_d(p)); }
 
 }  // namespace qlod

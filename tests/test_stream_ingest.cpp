@@ -601,14 +601,21 @@ TEST_CASE("ingest: external sort gives the same order for any budget", "[ingest]
 }
 
 TEST_CASE("ingest: Morton codes interleave x, y, z bits", "[ingest]") {
-    const MortonFrame f = morton_frame({0, 0, 0}, {1, 1, 1});
-    CHECK(morton_code(f, {0, 0, 0}) == 0);
+    using V = Vec3f;
+    const MortonFrame f = morton_frame(V{0, 0, 0}, V{1, 1, 1});
+    CHECK(morton_code(f, V{0, 0, 0}) == 0);
     const uint64_t top = (uint64_t(1) << 63) - 1;
-    CHECK(morton_code(f, {1, 1, 1}) == top);
-    CHECK(morton_code(f, {1, 0, 0}) == 0x1249249249249249ull);
-    CHECK(morton_code(f, {0, 1, 0}) == 0x1249249249249249ull << 1);
-    CHECK(morton_code(f, {0, 0, 1}) == 0x1249249249249249ull << 2);
-    CHECK(morton_code(f, {-5, 0.5f, 7}) == morton_code(f, {0, 0.5f, 1}));  // clamped to the box
+    CHECK(morton_code(f, V{1, 1, 1}) == top);
+    CHECK(morton_code(f, V{1, 0, 0}) == 0x1249249249249249ull);
+    CHECK(morton_code(f, V{0, 1, 0}) == 0x1249249249249249ull << 1);
+    CHECK(morton_code(f, V{0, 0, 1}) == 0x1249249249249249ull << 2);
+    CHECK(morton_code(f, V{-5, 0.5f, 7}) == morton_code(f, V{0, 0.5f, 1}));  // clamped to the box
+    // The double form (block passes order quads by their centroids) is the float form on float points,
+    // and a NaN coordinate goes to cell 0.
+    const MortonFrame fd = morton_frame(Vec3d{0, 0, 0}, Vec3d{1, 1, 1});
+    CHECK(fd.scale == f.scale);
+    CHECK(morton_code(fd, Vec3d{0.25, 0.5, 0.75}) == morton_code(f, V{0.25f, 0.5f, 0.75f}));
+    CHECK(morton_code(fd, Vec3d{std::nan(""), 1, 1}) == (top & ~0x1249249249249249ull));
 }
 
 TEST_CASE("ingest: the shared models equal build_store's result up to the order", "[ingest]") {

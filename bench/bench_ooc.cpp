@@ -214,6 +214,17 @@ int main(int argc, char** argv) {
     };
     const auto t0 = std::chrono::steady_clock::now();
     auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+    // A block or in-core run's level: written as OUT_lodN.ply, and a line of what it took.
+    auto level_out = [&](const std::string& out, const QuadStore& q, const LevelInfo& info) {
+        const bool ok = write_store_ply(q, out + "_lod" + std::to_string(info.index) + ".ply");
+        std::printf("level %u: %u quads (target %u)%s at %.2f s%s; so far %llu poly-chords (%llu quads), %llu quad "
+                    "and %llu doublet collapses\n", info.index, info.quads, info.target,
+                    info.reached ? "" : " NOT REACHED", wall(), gate_counts().c_str(),
+                    (unsigned long long)info.ops.polychord, (unsigned long long)info.ops.polychord_quads,
+                    (unsigned long long)info.ops.quad, (unsigned long long)info.ops.doublet);
+        std::fflush(stdout);
+        return ok;
+    };
 
     if (mode == "blocks") {
         // Streaming ingest (stream_ingest.h) into a scratch directory, then block passes there.
@@ -260,15 +271,7 @@ int main(int argc, char** argv) {
         bs.presorted = true;  // stream_ingest orders the quads by their smallest Morton vertex
         const std::string out = argv[3];
         bool written = true;
-        auto sink = [&](const QuadStore& q, const LevelInfo& info) {
-            written &= write_store_ply(q, out + "_lod" + std::to_string(info.index) + ".ply");
-            std::printf("level %u: %u quads (target %u)%s at %.2f s%s; so far %llu poly-chords (%llu quads), %llu quad "
-                        "and %llu doublet collapses\n", info.index, info.quads, info.target,
-                        info.reached ? "" : " NOT REACHED", wall(), gate_counts().c_str(),
-                        (unsigned long long)info.ops.polychord, (unsigned long long)info.ops.polychord_quads,
-                        (unsigned long long)info.ops.quad, (unsigned long long)info.ops.doublet);
-            std::fflush(stdout);
-        };
+        auto sink = [&](const QuadStore& q, const LevelInfo& info) { written &= level_out(out, q, info); };
         BlockResult r;
         if (Status st = block_simplify(s, cfg, bs, sink, r); !st) return fail(st);
         key_quantiles();
@@ -303,15 +306,7 @@ int main(int argc, char** argv) {
         soup = PolygonSoup();
         const std::string out = argv[3];
         bool written = true;
-        auto sink = [&](const QuadStore& q, const LevelInfo& info) {
-            written &= write_store_ply(q, out + "_lod" + std::to_string(info.index) + ".ply");
-            std::printf("level %u: %u quads (target %u)%s at %.2f s%s; so far %llu poly-chords (%llu quads), %llu quad "
-                        "and %llu doublet collapses\n", info.index, info.quads, info.target,
-                        info.reached ? "" : " NOT REACHED", wall(), gate_counts().c_str(),
-                        (unsigned long long)info.ops.polychord, (unsigned long long)info.ops.polychord_quads,
-                        (unsigned long long)info.ops.quad, (unsigned long long)info.ops.doublet);
-            std::fflush(stdout);
-        };
+        auto sink = [&](const QuadStore& q, const LevelInfo& info) { written &= level_out(out, q, info); };
         SimplifyResult r;
         if (Status st = simplify(s, cfg, sink, r); !st) return fail(st);
         key_quantiles();

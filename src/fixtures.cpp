@@ -34,14 +34,24 @@ void make_store(QuadStore& out, const std::vector<Vec3f>& positions, const std::
     out.rebuild_vertex_links();
 }
 
-void make_grid(QuadStore& out, uint32_t n, uint32_t m) {
-    std::vector<Vec3f> pos;
-    std::vector<std::array<uint32_t, 4>> quads;
+namespace {
+
+// The n x m unit grid of make_grid() as positions and quads: vertex (i, j) is j (n + 1) + i, quad (i, j) is
+// j n + i, counter-clockwise.
+void grid_mesh(uint32_t n, uint32_t m, std::vector<Vec3f>& pos, std::vector<std::array<uint32_t, 4>>& quads) {
     auto v = [&](uint32_t i, uint32_t j) { return j * (n + 1) + i; };
     for (uint32_t j = 0; j <= m; ++j)
         for (uint32_t i = 0; i <= n; ++i) pos.push_back({float(i), float(j), 0.0f});
     for (uint32_t j = 0; j < m; ++j)
         for (uint32_t i = 0; i < n; ++i) quads.push_back({v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1)});
+}
+
+}  // namespace
+
+void make_grid(QuadStore& out, uint32_t n, uint32_t m) {
+    std::vector<Vec3f> pos;
+    std::vector<std::array<uint32_t, 4>> quads;
+    grid_mesh(n, m, pos, quads);
     make_store(out, pos, quads);
 }
 
@@ -123,11 +133,8 @@ void make_valence35(QuadStore& out) {
     const uint32_t n = 6, m = 6;
     std::vector<Vec3f> pos;
     std::vector<std::array<uint32_t, 4>> quads;
+    grid_mesh(n, m, pos, quads);
     auto v = [&](uint32_t i, uint32_t j) { return j * (n + 1) + i; };
-    for (uint32_t j = 0; j <= m; ++j)
-        for (uint32_t i = 0; i <= n; ++i) pos.push_back({float(i), float(j), 0.0f});
-    for (uint32_t j = 0; j < m; ++j)
-        for (uint32_t i = 0; i < n; ++i) quads.push_back({v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1)});
     // Rotate the edge p-q = v(3,3)-v(4,3) inside the hexagon q, a1, a2, p, b1, b2 of quads 21 and 15.
     const uint32_t p = v(3, 3), q = v(4, 3), a1 = v(4, 4), a2 = v(3, 4), b1 = v(3, 2), b2 = v(4, 2);
     quads[21] = {a1, a2, p, b1};

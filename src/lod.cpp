@@ -6,20 +6,25 @@
 
 namespace qlod {
 
+LodLevel snapshot_level(const QuadStore& store, const LevelInfo& info) {
+    LodLevel level;
+    level.info = info;
+    store_to_soup(store, level.mesh);
+    return level;
+}
+
+LodLevel input_level(const QuadStore& store) {
+    LevelInfo info;
+    info.index = 0;
+    info.target = info.quads = store.live_faces;
+    info.reached = true;
+    return snapshot_level(store, info);
+}
+
 Status build_lod_chain(QuadStore& store, const SimplifySettings& settings, LodChain& out) {
     out = LodChain{};
-    LodLevel input;
-    input.info.index = 0;
-    input.info.target = input.info.quads = store.live_faces;
-    input.info.reached = true;
-    store_to_soup(store, input.mesh);
-    out.levels.push_back(std::move(input));
-    auto sink = [&out](const QuadStore& s, const LevelInfo& info) {
-        LodLevel level;
-        level.info = info;
-        store_to_soup(s, level.mesh);
-        out.levels.push_back(std::move(level));
-    };
+    out.levels.push_back(input_level(store));
+    auto sink = [&out](const QuadStore& s, const LevelInfo& info) { out.levels.push_back(snapshot_level(s, info)); };
     return simplify(store, settings, sink, out.result);
 }
 

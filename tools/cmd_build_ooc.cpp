@@ -73,21 +73,11 @@ Status build_lod_chain_out_of_core(QuadStore& store, const SimplifySettings& set
     ScratchDir scratch;
     if (Status s = scratch.create(parent); !s) return s;
 
-    LodLevel input;
-    input.info.index = 0;
-    input.info.target = input.info.quads = store.live_faces;
-    input.info.reached = true;
-    store_to_soup(store, input.mesh);
-    out.levels.push_back(std::move(input));
+    out.levels.push_back(input_level(store));
 
     BlockSettings bs = block_settings(o.budget, scratch.path());
     bs.check = o.check;
-    auto sink = [&out](const QuadStore& s, const LevelInfo& info) {
-        LodLevel level;
-        level.info = info;
-        store_to_soup(s, level.mesh);
-        out.levels.push_back(std::move(level));
-    };
+    auto sink = [&out](const QuadStore& s, const LevelInfo& info) { out.levels.push_back(snapshot_level(s, info)); };
     BlockResult r;
     if (Status s = block_simplify(store, settings, bs, sink, r); !s) return s;
     spdlog::info("out of core: {} block passes, {} levels from blocks, in core from {} quads", r.passes.size(),

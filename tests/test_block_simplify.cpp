@@ -835,21 +835,26 @@ void make_split_torus(QuadStore& s) {
     BuildReport br;
     REQUIRE(build_store(split, s, br));
 }
+
+// The split torus in two levels of 1/4, in blocks of 1,500 quads under a budget of a twentieth of it, checked.
+void split_torus_case(QuadStore& s, SimplifySettings& cfg, BlockSettings& bs) {
+    make_split_torus(s);
+    cfg.target_ratio = 0.25;
+    cfg.levels = 2;
+    bs.budget = budget_for(s, s.live_faces / 20);
+    bs.block_quads = 1500;
+    bs.check = true;
+}
 }  // namespace
 
 TEST_CASE("block_simplify: the seam sweep rotates across the locked borders", "[blocks]") {
     int64_t energy[2] = {0, 0};
     for (int on = 0; on < 2; ++on) {
         QuadStore s;
-        make_split_torus(s);
-        REQUIRE(s.live_faces == 6 * 3200);
         SimplifySettings cfg;
-        cfg.target_ratio = 0.25;
-        cfg.levels = 2;
         BlockSettings bs;
-        bs.budget = budget_for(s, s.live_faces / 20);
-        bs.block_quads = 1500;
-        bs.check = true;
+        split_torus_case(s, cfg, bs);
+        REQUIRE(s.live_faces == 6 * 3200);
         bs.improve_seams = on == 1;
         BlockResult r;
         const std::vector<Level> levels = run_checked(s, cfg, bs, r);
@@ -875,14 +880,9 @@ TEST_CASE("block_simplify: improve_blocks off leaves the rotations to the hand-o
     for (int blocks = 0; blocks < 2; ++blocks)
         for (int seams = 0; seams < 2; ++seams) {
             QuadStore s;
-            make_split_torus(s);
             SimplifySettings cfg;
-            cfg.target_ratio = 0.25;
-            cfg.levels = 2;
             BlockSettings bs;
-            bs.budget = budget_for(s, s.live_faces / 20);
-            bs.block_quads = 1500;
-            bs.check = true;
+            split_torus_case(s, cfg, bs);
             bs.improve_blocks = blocks == 1;
             bs.improve_seams = seams == 1;
             BlockResult r;

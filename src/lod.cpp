@@ -13,12 +13,12 @@ LodLevel snapshot_level(const QuadStore& store, const LevelInfo& info) {
     return level;
 }
 
-LodLevel input_level(const QuadStore& store) {
+LevelInfo input_info(const QuadStore& store) {
     LevelInfo info;
     info.index = 0;
     info.target = info.quads = store.live_faces;
     info.reached = true;
-    return snapshot_level(store, info);
+    return info;
 }
 
 Status build_lod_chain(QuadStore& store, const SimplifySettings& settings, LodChain& out) {

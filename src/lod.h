@@ -26,7 +26,8 @@ struct LodChain {
 // A level as a level sink sees it: the store's live quads (store_to_soup) with `info`.
 LodLevel snapshot_level(const QuadStore& store, const LevelInfo& info);
 // Level 0 of a chain: the store as it is, index 0, target = quads = its live quads, reached.
-LodLevel input_level(const QuadStore& store);
+LevelInfo input_info(const QuadStore& store);
+inline LodLevel input_level(const QuadStore& store) { return snapshot_level(store, input_info(store)); }
 
 // Snapshots the store (level 0), simplifies it in place and snapshots every level.
 Status build_lod_chain(QuadStore& store, const SimplifySettings& settings, LodChain& out);

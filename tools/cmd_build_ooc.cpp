@@ -204,10 +204,7 @@ Status build_lod_chain_streamed(const SimplifySettings& settings, const Streamed
         }
         out.levels.push_back(std::move(level));
     };
-    LevelInfo input;
-    input.index = 0;
-    input.target = input.quads = store.live_faces;
-    input.reached = true;
+    const LevelInfo input = input_info(store);
     keep(store, input);
     if (!sink_status) return sink_status;
 

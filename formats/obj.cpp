@@ -12,6 +12,7 @@
 
 #include <charconv>
 #include <cstring>
+#include <filesystem>
 #include <cmath>
 #include <string_view>
 #include <unordered_map>
@@ -397,6 +398,65 @@ Status write_obj(const std::string& path, const PolygonSoup& soup) {
     }
     for (size_t i = 0; i + 1 < soup.feature_edges.size(); i += 2)
         o.text("l ").index(soup.feature_edges[i]).text(" ").index(soup.feature_edges[i + 1]).text("\n");
+    o.flush();
+    return f.commit();
+}
+
+Status write_store_obj(const std::string& path, const QuadStore& s, const std::string& scratch_dir) {
+    if (!s.he_uv.empty() || !s.he_nrm.empty())
+        return Status::error(ErrorKind::usage, path + ": write_store_obj: the store has texture coordinates or "
+                                                      "normals (write store_to_soup's soup instead)");
+    const uint32_t nv = s.num_vertices(), nf = s.num_faces();
+    // Vertex v's OBJ index: its rank among the live vertices, as store_to_soup numbers them.
+    Column<uint32_t> vmap;
+    const std::string map_path = scratch_dir.empty() ? std::string() : scratch_dir + "/obj-vertex-map.col";
+    struct Remove {
+        const std::string& p;
+        ~Remove() {
+            std::error_code ec;
+            if (!p.empty()) std::filesystem::remove(p, ec);
+        }
+    } remove_map{map_path};
+    if (!map_path.empty()) {
+        if (Status st = vmap.create_file(map_path, nv, "obj-vertex-map"); !st) return st;
+    } else if (!vmap.try_resize(nv)) {
+        return Status::error(ErrorKind::budget, path + ": out of memory for the vertex numbering");
+    }
+    AtomicFile f;
+    if (Status st = f.open(path); !st) return st;
+    ObjOut o(f);
+    o.text("# written by qlod\n");
+    if (!s.material_library.empty()) o.text("mtllib ").text(s.material_library).text("\n");
+    uint32_t n = 0;
+    for (uint32_t v = 0; v < nv; ++v) {
+        if (s.vertex_dead(v)) continue;
+        vmap[v] = n++;
+        const Vec3f p = s.v_pos[v];
+        o.text("v").num(p.x).num(p.y).num(p.z).text("\n");
+    }
+    const bool has_mat = !s.f_material.empty();
+    uint32_t material = kInvalid;
+    for (uint32_t q = 0; q < nf; ++q) {
+        if (s.face_dead(q)) continue;
+        if (has_mat && s.f_material[q] != material) {
+            material = s.f_material[q];
+            const std::string& name = material < s.materials.size() ? s.materials[material] : std::string();
+            o.text("usemtl ").text(name.empty() ? std::string_view("default") : std::string_view(name)).text("\n");
+        }
+        o.text("f");
+        for (uint32_t k = 0; k < 4; ++k) o.text(" ").index(vmap[s.he_vert[4 * q + k]]);
+        o.text("\n");
+    }
+    // Each feature edge once, from the half-edge with the smaller id or the boundary one (store_to_soup's rule).
+    if (!s.he_flags.empty())
+        for (uint32_t q = 0; q < nf; ++q) {
+            if (s.face_dead(q)) continue;
+            for (uint32_t k = 0; k < 4; ++k) {
+                const uint32_t h = 4 * q + k, t = s.he_twin[h];
+                if ((s.he_flags[h] & kHFeature) && (t == kInvalid || h < t))
+                    o.text("l ").index(vmap[s.he_vert[h]]).text(" ").index(vmap[s.he_vert[4 * q + ((k + 1) & 3)]]).text("\n");
+            }
+        }
     o.flush();
     return f.commit();
 }

@@ -1,14 +1,19 @@
 // SPDX-License-Identifier: MIT
 // OBJ reader: every face corner form, negative and forward indices, materials, `l` feature edges,
 // comments and groups, CRLF, chunk borders and a line longer than the reader's buffer.
+// write_store_obj against write_obj.
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <string>
 #include <utility>
 #include <vector>
 
+#include "build_store.h"
 #include "line_reader.h"
 #include "mesh_io.h"
 #include "obj.h"
+#include "simplify.h"
 #include "support.h"
 
 using namespace qlod;
@@ -221,4 +226,82 @@ TEST_CASE("OBJ: a file with vertices only is refused unless allowed", "[obj]") {
     REQUIRE(read_mesh(path, s, settings));
     CHECK(s.num_vertices() == 2);
     CHECK(s.num_faces() == 0);
+}
+
+namespace {
+
+std::string file_text(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// A bumpy 12 x 12 grid, its left half in material "left" and its right half in a nameless one, the row
+// j = 6 a feature line; with_uv: texture coordinates too.
+void bumpy_grid(PolygonSoup& in, bool with_uv) {
+    const uint32_t n = 12;
+    for (uint32_t j = 0; j <= n; ++j)
+        for (uint32_t i = 0; i <= n; ++i)
+            in.positions.push_back({float(i) * 0.5f, float(j) * 0.25f, 0.1f * float((i * 7 + j * 3) % 5)});
+    in.materials = {"left", ""};
+    for (uint32_t j = 0; j < n; ++j)
+        for (uint32_t i = 0; i < n; ++i) {
+            const uint32_t q[4] = {j * (n + 1) + i, j * (n + 1) + i + 1, (j + 1) * (n + 1) + i + 1, (j + 1) * (n + 1) + i};
+            in.add_face(q, 4, with_uv ? q : nullptr);
+            in.face_material.push_back(i < n / 2 ? 0 : 1);
+        }
+    if (with_uv)
+        for (const Vec3f& p : in.positions) in.uvs.push_back({p.x, p.y});
+    for (uint32_t i = 0; i < n; ++i) {
+        in.feature_edges.push_back(6 * (n + 1) + i);
+        in.feature_edges.push_back(6 * (n + 1) + i + 1);
+    }
+}
+
+}  // namespace
+
+// write_store_obj (the out-of-core --obj-dir levels) against write_obj of store_to_soup's soup, at every
+// level of a simplify() run, so with dead vertices and quads in the store (bumpy_grid).
+TEST_CASE("OBJ: write_store_obj writes write_obj's bytes without the soup, at every level", "[obj]") {
+    test::TempDir dir("obj_store");
+    PolygonSoup in;
+    bumpy_grid(in, false);
+    QuadStore s;
+    BuildReport br;
+    REQUIRE(build_store(in, s, br));
+    REQUIRE(!s.he_flags.empty());
+    const std::string scratch = dir.file("scratch");
+    std::filesystem::create_directories(scratch);
+    int levels = 0;
+    bool dead_seen = false;
+    auto compare = [&](const QuadStore& st, const LevelInfo& info) {
+        INFO("level " << info.index);
+        PolygonSoup soup;
+        store_to_soup(st, soup);
+        const std::string a = dir.file("soup.obj"), b = dir.file("store.obj");
+        REQUIRE(write_obj(a, soup));
+        REQUIRE(write_store_obj(b, st, info.index % 2 ? scratch : std::string()));
+        CHECK(file_text(a) == file_text(b));
+        CHECK(file_text(b).find("usemtl default") != std::string::npos);  // material 1 has no name
+        if (!soup.feature_edges.empty()) CHECK(file_text(b).find("\nl ") != std::string::npos);
+        CHECK(std::filesystem::is_empty(scratch));  // the vertex map is gone
+        dead_seen |= st.live_faces < st.num_faces();
+        ++levels;
+    };
+    compare(s, LevelInfo{});
+    SimplifySettings cfg;
+    cfg.levels = 2;
+    SimplifyResult r;
+    REQUIRE(simplify(s, cfg, compare, r));
+    CHECK(levels == 3);
+    CHECK(dead_seen);
+
+    // Texture coordinates are not written from the store: a usage error, and no file.
+    PolygonSoup uv;
+    bumpy_grid(uv, true);
+    QuadStore su;
+    REQUIRE(build_store(uv, su, br));
+    REQUIRE(!su.he_uv.empty());
+    const Status st = write_store_obj(dir.file("uv.obj"), su);
+    CHECK(st.kind() == ErrorKind::usage);
+    CHECK_FALSE(std::filesystem::exists(dir.file("uv.obj")));
 }

@@ -3,8 +3,9 @@
 // budget and small blocks (the hidden --block-quads, which waives the budget's minimum), so that the input
 // and the first level go through scratch files and block passes: the .glb's levels read back (--split
 // --keep-quads: one standalone file per level, quads rebuilt) against the --json summary, validate() and
-// the level invariants on every level, the glTF validator, the scratch directory gone at the end and on
-// error, the same bytes for --threads 1 and 2, and inputs that fit the budget written exactly as without it.
+// the level invariants on every level, --obj-dir's levels (written from the store), the glTF validator,
+// the scratch directory gone at the end and on error, the same bytes for --threads 1 and 2, and inputs
+// that fit the budget written exactly as without it.
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -57,8 +58,11 @@ TEST_CASE("qlod build --memory, file-backed: spot PLY through blocks, every leve
     if (in.empty()) return;
     const std::string scratch = dir.file("scratch"), out = dir.file("spot.glb");
     std::filesystem::create_directories(scratch);
+    const std::string lods = dir.file("lods");
     std::vector<std::string> args = ooc_args(in, out, scratch);
     for (const char* a : {"--split", "--keep-quads", "--check"}) args.push_back(a);
+    args.push_back("--obj-dir");
+    args.push_back(lods);
     const test::CliResult r = test::run_qlod(args);
     INFO(r.err);
     REQUIRE(r.exited);
@@ -134,7 +138,20 @@ TEST_CASE("qlod build --memory, file-backed: spot PLY through blocks, every leve
         const Status v = validate(st);
         INFO(v.message());
         CHECK(v);
+        // --obj-dir: the same level written from the store (streamed levels too): its quads are the glTF
+        // level's, corner for corner up to the glTF's position quantisation and vertex order.
+        PolygonSoup o;
+        REQUIRE(read_mesh(lods + "/lod" + std::to_string(k) + ".obj", o));
+        CHECK(o.num_faces() == s.num_faces());
+        CHECK(o.num_vertices() == s.num_vertices());
+        for (size_t f = 0; f < o.num_faces(); ++f) REQUIRE(o.face_size(f) == 4);
+        QuadStore so;
+        REQUIRE(build_store(o, so, br));
+        CHECK(so.live_faces == o.num_faces());
+        CHECK(validate(so));
+        if (k == 0) CHECK(o.num_faces() == input.num_faces());
     }
+    CHECK(!std::filesystem::exists(lods + "/lod" + std::to_string(n) + ".obj"));
     std::string output;
     const int vr = test::run_gltf_validator({out}, output);
     INFO(output);

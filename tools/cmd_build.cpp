@@ -220,8 +220,16 @@ Status write_chain_gltf(const BuildOptions& o, const std::vector<LodLevelOut>& o
 // The file-backed path (cmd_build_ooc.h): a PLY, OBJ or OFF quad input whose in-core working set is above --memory is never
 // read into memory. Levels too large for the budget go from scratch files into the glTF output; the others
 // are soups. Not on this path: Hausdorff (null in --json and --report: the input is not in memory; the glTF
-// extras carry the simplifier's error estimate, marked by error_source), smoothing, --html, --obj-dir and
-// feature options.
+// extras carry the simplifier's error estimate, marked by error_source), smoothing, --html and feature
+// options (--obj-dir levels are written from the store as they come).
+// --obj-dir DIR, created with its parents when missing.
+Status make_obj_dir(const std::string& dir) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) return Status::io(dir + ": cannot create the directory: " + ec.message());
+    return Status::ok();
+}
+
 // Seconds of the block passes (the in-core phase and the level writes excluded).
 double block_seconds(const BlockResult& r) {
     double t = 0;
@@ -231,8 +239,8 @@ double block_seconds(const BlockResult& r) {
 
 Status run_build_streamed(const BuildOptions& o, const SimplifySettings& settings, uint64_t budget, bool gltf_out,
                           const WorkingSet& in_core, BuildSummary& summary, Clock::time_point t0) {
-    if (!o.html.empty() || !o.obj_dir.empty())
-        return Status::error(ErrorKind::usage, o.input + ": --html and --obj-dir are not available out of core "
+    if (!o.html.empty())
+        return Status::error(ErrorKind::usage, o.input + ": --html is not available out of core "
                                                          "(the levels are not all held in memory)");
     if (!o.features->file.empty() || o.features->angle_deg > 0 || o.features->seams || o.features->materials)
         return Status::error(ErrorKind::usage, o.input + ": feature options are not available out of core yet");
@@ -246,6 +254,9 @@ Status run_build_streamed(const BuildOptions& o, const SimplifySettings& setting
     so.check = o.check;
     so.threads = o.threads;
     so.block_quads = o.block_quads;
+    so.obj_dir = o.obj_dir;
+    if (!o.obj_dir.empty())
+        if (Status s = make_obj_dir(o.obj_dir); !s) return s;
     std::string parent = o.scratch.empty() ? ScratchDir::default_parent(o.output) : o.scratch;
     ScratchDir scratch;
     if (Status s = scratch.create(parent); !s) return s;
@@ -520,9 +531,7 @@ Status run_build(const BuildOptions& o, BuildSummary& summary) {
 
     // Write.
     if (!o.obj_dir.empty()) {
-        std::error_code ec;
-        std::filesystem::create_directories(o.obj_dir, ec);
-        if (ec) return Status::io(o.obj_dir + ": cannot create the directory: " + ec.message());
+        if (Status s = make_obj_dir(o.obj_dir); !s) return s;
         for (const LodLevel& l : chain.levels)
             if (Status s = write_mesh(o.obj_dir + "/lod" + std::to_string(l.info.index) + ".obj", l.mesh); !s) return s;
     }
@@ -669,7 +678,9 @@ void add_build_command(CLI::App& app, Runner& run) {
                   "glTF: triangles as quad pairs (FB_ngon_encoding) and Draco sequential encoding, so a reader "
                   "rebuilds the quads");
     cmd->add_flag("--split", o->gltf.split, "glTF: also write one standalone file per level, <stem>_lod<k>.<ext>");
-    cmd->add_option("--obj-dir", o->obj_dir, "Also write every level as DIR/lodK.obj (lod0: the cleaned input)");
+    cmd->add_option("--obj-dir", o->obj_dir,
+                    "Also write every level as DIR/lodK.obj (lod0: the cleaned input; out of core each level as it "
+                    "comes, from the store)");
     cmd->add_option("--report", o->report, "Write a JSON report: per level the stats, Hausdorff distance to the "
                                            "input, seconds, operations and rejections");
     auto* ratio = cmd->add_option("--ratio", o->ratio, "Each level keeps this share of the previous level's quads "

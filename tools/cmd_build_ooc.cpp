@@ -19,6 +19,7 @@
 #include "line_reader.h"
 #include "ply_header.h"
 #include "mesh_io.h"
+#include "obj.h"
 #include "off.h"
 #include "progress.h"
 #include "scratch_dir.h"
@@ -201,6 +202,15 @@ Status build_lod_chain_streamed(const SimplifySettings& settings, const Streamed
                          "--memory {}", info.index, info.quads, double(level.file.index_offset +
                          level.file.triangles * (level.file.index_type == 5123 ? 6 : 12)) / 1048576.0,
                          std::chrono::duration<double>(Clock::now() - t).count(), format_size(o.budget));
+        }
+        // --obj-dir: straight from the store's columns (obj.h write_store_obj), whether or not the level fits.
+        if (sink_status && !o.obj_dir.empty()) {
+            const std::string path = o.obj_dir + "/lod" + std::to_string(info.index) + ".obj";
+            const Clock::time_point t = Clock::now();
+            sink_status = write_store_obj(path, s, scratch.path());
+            if (sink_status)
+                spdlog::info("level {}: {} ({:.2f} s)", info.index, path,
+                             std::chrono::duration<double>(Clock::now() - t).count());
         }
         out.levels.push_back(std::move(level));
     };

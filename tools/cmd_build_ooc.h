@@ -86,6 +86,7 @@ struct StreamedBuildOptions {
     int threads = 0;            // ingest threads (0: all)
     bool progress = true;       // Progress bars/lines of the block passes
     uint32_t block_quads = 0;   // BlockSettings::block_quads (tests: small blocks under a tiny budget)
+    std::string obj_dir;        // --obj-dir (existing): every level also as obj_dir/lodK.obj, from the store
 };
 
 struct StreamedLevel {

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -230,6 +231,25 @@ TEST_CASE("qlod build --memory, file-backed: errors remove the scratch directory
     CHECK(r.err.find(tri + ": face 0 has 3 vertices; the out-of-core path needs quads") != std::string::npos);
     CHECK_FALSE(std::filesystem::exists(out));
     CHECK(scratch_dirs(scratch) == 0);
+
+    // An --obj-dir level that cannot be written (lod1.obj is a directory that holds a file): an I/O error
+    // naming it, during the block passes; lod0.obj, written before, stays whole; no .glb, no scratch.
+    const std::string lods = dir.file("lods");
+    std::filesystem::create_directories(lods + "/lod1.obj");
+    std::ofstream(lods + "/lod1.obj/keep") << "x";
+    args = ooc_args(in, out, scratch);
+    args.push_back("--obj-dir");
+    args.push_back(lods);
+    r = test::run_qlod(args);
+    CHECK(r.code == 4);
+    CHECK(r.err.find(lods + "/lod1.obj") != std::string::npos);
+    CHECK_FALSE(std::filesystem::exists(out));
+    CHECK(scratch_dirs(scratch) == 0);
+    PolygonSoup lod0;
+    CHECK(read_mesh(lods + "/lod0.obj", lod0));
+    CHECK(lod0.num_faces() == 2928);
+    const auto entries = std::distance(std::filesystem::directory_iterator(lods), std::filesystem::directory_iterator());
+    CHECK(entries == 2);  // lod0.obj and the directory: no temporary left
 
     // --html is refused out of core before any work.
     args = ooc_args(in, out, scratch);

@@ -447,15 +447,13 @@ Status write_store_obj(const std::string& path, const QuadStore& s, const std::s
         for (uint32_t k = 0; k < 4; ++k) o.text(" ").index(vmap[s.he_vert[4 * q + k]]);
         o.text("\n");
     }
-    // Each feature edge once, from the half-edge with the smaller id or the boundary one (store_to_soup's rule).
+    // Each feature edge once (QuadStore::lists_feature_edge, store_to_soup's rule), in face order.
     if (!s.he_flags.empty())
         for (uint32_t q = 0; q < nf; ++q) {
             if (s.face_dead(q)) continue;
-            for (uint32_t k = 0; k < 4; ++k) {
-                const uint32_t h = 4 * q + k, t = s.he_twin[h];
-                if ((s.he_flags[h] & kHFeature) && (t == kInvalid || h < t))
-                    o.text("l ").index(vmap[s.he_vert[h]]).text(" ").index(vmap[s.he_vert[4 * q + ((k + 1) & 3)]]).text("\n");
-            }
+            for (uint32_t k = 0; k < 4; ++k)
+                if (s.lists_feature_edge(4 * q + k))
+                    o.text("l ").index(vmap[s.he_vert[4 * q + k]]).text(" ").index(vmap[s.he_vert[4 * q + ((k + 1) & 3)]]).text("\n");
         }
     o.flush();
     return f.commit();

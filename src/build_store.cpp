@@ -330,9 +330,7 @@ void store_to_soup(const QuadStore& store, PolygonSoup& out) {
         if (has_mat) out.face_material.push_back(store.f_material[f]);
         if (has_feat)
             for (uint32_t k = 0; k < 4; ++k) {
-                uint32_t h = 4 * f + k, t = store.he_twin[h];
-                // Each feature edge once: from the half-edge with the smaller id (or the boundary one).
-                if ((store.he_flags[h] & kHFeature) && (t == kInvalid || h < t)) {
+                if (store.lists_feature_edge(4 * f + k)) {
                     out.feature_edges.push_back(q[k]);
                     out.feature_edges.push_back(q[(k + 1) & 3]);
                 }

@@ -2,7 +2,6 @@
 // The geometric loss of the doublet a quadrilateral collapse creates; see doublet_loss.h.
 #include "doublet_loss.h"
 
-
 #include "closest_point.h"
 
 namespace qlod {

@@ -99,6 +99,11 @@ struct QuadStore {
     uint32_t head(uint32_t h) const { return he_vert[he_next(h)]; }
     bool is_boundary_he(uint32_t h) const { return he_twin[h] == kInvalid; }
     bool is_boundary_vertex(uint32_t v) const { return (v_flags[v] & kVBoundary) != 0; }
+    // Whether h stands for its feature edge where each is listed once (a soup's feature_edges, OBJ `l`
+    // lines): a kHFeature half-edge on the boundary, or the smaller id of its twin pair. he_flags not empty.
+    bool lists_feature_edge(uint32_t h) const {
+        return (he_flags[h] & kHFeature) && (he_twin[h] == kInvalid || h < he_twin[h]);
+    }
 
     // Next outgoing half-edge of the same vertex, counter-clockwise; kInvalid past a boundary.
     uint32_t rotate_ccw(uint32_t h) const {

@@ -217,11 +217,6 @@ Status write_chain_gltf(const BuildOptions& o, const std::vector<LodLevelOut>& o
     return write_gltf_lods(o.output, out, gs, &written);
 }
 
-// The file-backed path (cmd_build_ooc.h): a PLY, OBJ or OFF quad input whose in-core working set is above --memory is never
-// read into memory. Levels too large for the budget go from scratch files into the glTF output; the others
-// are soups. Not on this path: Hausdorff (null in --json and --report: the input is not in memory; the glTF
-// extras carry the simplifier's error estimate, marked by error_source), smoothing, --html and feature
-// options (--obj-dir levels are written from the store as they come).
 // --obj-dir DIR, created with its parents when missing.
 Status make_obj_dir(const std::string& dir) {
     std::error_code ec;
@@ -237,6 +232,11 @@ double block_seconds(const BlockResult& r) {
     return t;
 }
 
+// The file-backed path (cmd_build_ooc.h): a PLY, OBJ or OFF quad input whose in-core working set is above --memory is never
+// read into memory. Levels too large for the budget go from scratch files into the glTF output; the others
+// are soups. Not on this path: Hausdorff (null in --json and --report: the input is not in memory; the glTF
+// extras carry the simplifier's error estimate, marked by error_source), smoothing, --html and feature
+// options (--obj-dir levels are written from the store as they come).
 Status run_build_streamed(const BuildOptions& o, const SimplifySettings& settings, uint64_t budget, bool gltf_out,
                           const WorkingSet& in_core, BuildSummary& summary, Clock::time_point t0) {
     if (!o.html.empty())
